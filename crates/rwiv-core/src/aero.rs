@@ -1,0 +1,516 @@
+//! Quasi-steady aerodynamics (paper Eqs. 5-7) and the two data tables it needs.
+//!
+//! * [`AeroCoefficients`]: lift and drag coefficients `Cl(phi)`, `Cd(phi)` against the
+//!   effective angle of attack `phi` in degrees; linear interpolation, end values held
+//!   outside the table (as the shipped table's header prescribes).
+//! * [`RivuletEquilibrium`]: the rivulet equilibrium angle `theta0(U0)` in degrees
+//!   against the mean wind speed; linear interpolation, and a wind speed outside the
+//!   table is an error (no extrapolation).
+//!
+//! The tables are parsed from CSV text (`#` lines are notes, one header line, then
+//! numeric rows); reading files is the caller's business.
+
+use crate::error::{ModelError, TableError};
+
+/// The shipped surrogate `Cl, Cd` table (see its header: calibrated, not measured).
+pub const DEFAULT_AERO_CSV: &str = include_str!("../data/aero_coefficients.csv");
+/// The shipped surrogate `theta0(U0)` table (see its header: calibrated, not measured).
+pub const DEFAULT_RIVULET_EQUILIBRIUM_CSV: &str = include_str!("../data/rivulet_equilibrium.csv");
+
+/// A piecewise-linear function of one variable, with strictly increasing abscissae.
+#[derive(Debug, Clone, PartialEq)]
+struct Linear {
+    x: Vec<f64>,
+    /// Columns of ordinates, each as long as `x`.
+    y: Vec<Vec<f64>>,
+    /// `(x0, 1/dx)` when the abscissae are equally spaced (O(1) look-up).
+    uniform: Option<(f64, f64)>,
+}
+
+impl Linear {
+    fn new(x: Vec<f64>, y: Vec<Vec<f64>>) -> Self {
+        let n = x.len();
+        let dx = (x[n - 1] - x[0]) / (n - 1) as f64;
+        let uniform = x
+            .iter()
+            .enumerate()
+            .all(|(i, &xi)| (xi - (x[0] + i as f64 * dx)).abs() <= 1e-9 * dx.abs().max(1.0))
+            .then_some((x[0], 1.0 / dx));
+        Linear { x, y, uniform }
+    }
+
+    /// Index `i` of the interval `[x_i, x_{i+1}]` holding `v` (clamped to the ends)
+    /// and the fraction within it, clamped to [0, 1] (end values held).
+    #[inline]
+    fn locate(&self, v: f64) -> (usize, f64) {
+        let n = self.x.len();
+        let i = match self.uniform {
+            Some((x0, inv_dx)) => {
+                let s = (v - x0) * inv_dx;
+                // `as usize` saturates: negative and NaN map to 0.
+                (s as usize).min(n - 2)
+            }
+            None => self.x.partition_point(|&xi| xi <= v).clamp(1, n - 1) - 1,
+        };
+        let (xa, xb) = (self.x[i], self.x[i + 1]);
+        let f = ((v - xa) / (xb - xa)).clamp(0.0, 1.0);
+        (i, f)
+    }
+
+    #[inline]
+    fn eval(&self, col: usize, v: f64) -> f64 {
+        let (i, f) = self.locate(v);
+        let y = &self.y[col];
+        y[i] + f * (y[i + 1] - y[i])
+    }
+
+    /// Slope of column `col` on the interval holding `v` (zero outside the table).
+    fn slope(&self, col: usize, v: f64) -> f64 {
+        let n = self.x.len();
+        if v < self.x[0] || v > self.x[n - 1] {
+            return 0.0;
+        }
+        let (i, _) = self.locate(v);
+        (self.y[col][i + 1] - self.y[col][i]) / (self.x[i + 1] - self.x[i])
+    }
+}
+
+/// Parses `#`-commented CSV text with the given header into numeric columns.
+/// Returns the notes (the `#` lines, without the `#`) and the columns.
+fn parse_table(
+    name: &str,
+    text: &str,
+    header: &[&str],
+    min_rows: usize,
+) -> Result<(String, Vec<Vec<f64>>), TableError> {
+    let mut notes = Vec::new();
+    let mut cols: Vec<Vec<f64>> = vec![Vec::new(); header.len()];
+    let mut seen_header = false;
+    let mut last_line = 0;
+    for (k, raw) in text.lines().enumerate() {
+        let line_no = k + 1;
+        let line = raw.trim();
+        if line.is_empty() {
+            continue;
+        }
+        if let Some(note) = line.strip_prefix('#') {
+            notes.push(note.trim().to_owned());
+            continue;
+        }
+        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
+        if !seen_header {
+            let found = fields.join(",");
+            if fields != header {
+                return Err(TableError::Header {
+                    table: name.to_owned(),
+                    found,
+                    expected: header.join(","),
+                });
+            }
+            seen_header = true;
+            continue;
+        }
+        if fields.len() != header.len() {
+            return Err(TableError::Parse {
+                table: name.to_owned(),
+                line: line_no,
+                message: format!(
+                    "expected {} comma-separated values ({}), found {}",
+                    header.len(),
+                    header.join(","),
+                    fields.len()
+                ),
+            });
+        }
+        for (c, f) in fields.iter().enumerate() {
+            let v: f64 = f.parse().map_err(|_| TableError::Parse {
+                table: name.to_owned(),
+                line: line_no,
+                message: format!("`{}` = `{f}` is not a number", header[c]),
+            })?;
+            if !v.is_finite() {
+                return Err(TableError::Parse {
+                    table: name.to_owned(),
+                    line: line_no,
+                    message: format!("`{}` = {v} is not finite", header[c]),
+                });
+            }
+            cols[c].push(v);
+        }
+        let x = &cols[0];
+        if x.len() >= 2 && x[x.len() - 1] <= x[x.len() - 2] {
+            return Err(TableError::NotIncreasing {
+                table: name.to_owned(),
+                line: line_no,
+                column: header[0].to_owned(),
+                value: x[x.len() - 1],
+                previous: x[x.len() - 2],
+            });
+        }
+        last_line = line_no;
+    }
+    let _ = last_line;
+    if !seen_header {
+        return Err(TableError::Header {
+            table: name.to_owned(),
+            found: String::new(),
+            expected: header.join(","),
+        });
+    }
+    if cols[0].len() < min_rows {
+        return Err(TableError::TooShort {
+            table: name.to_owned(),
+            rows: cols[0].len(),
+            min: min_rows,
+        });
+    }
+    Ok((notes.join("\n"), cols))
+}
+
+/// Lift and drag coefficients against the effective angle of attack (paper Fig. 2a).
+#[derive(Debug, Clone, PartialEq)]
+pub struct AeroCoefficients {
+    table: Linear,
+    notes: String,
+}
+
+impl AeroCoefficients {
+    /// Header the CSV must have.
+    pub const HEADER: [&'static str; 3] = ["phi_deg", "cl", "cd"];
+
+    /// Parses a table: header `phi_deg,cl,cd`, `phi` in degrees strictly increasing,
+    /// at least 2 rows. `name` labels error messages (e.g. the file name).
+    pub fn from_csv(name: &str, text: &str) -> Result<Self, TableError> {
+        let (notes, mut cols) = parse_table(name, text, &Self::HEADER, 2)?;
+        let x = cols.remove(0);
+        Ok(AeroCoefficients {
+            table: Linear::new(x, cols),
+            notes,
+        })
+    }
+
+    /// The shipped calibrated surrogate.
+    pub fn default_surrogate() -> Self {
+        Self::from_csv("aero_coefficients.csv (built in)", DEFAULT_AERO_CSV)
+            .expect("the built-in table is valid")
+    }
+
+    /// Builds a table from arrays (`phi` in degrees).
+    pub fn from_arrays(phi_deg: &[f64], cl: &[f64], cd: &[f64]) -> Result<Self, TableError> {
+        let text = arrays_to_csv(&Self::HEADER, &[phi_deg, cl, cd]);
+        Self::from_csv("aero coefficients (arrays)", &text)
+    }
+
+    /// `(Cl, Cd)` at `phi` \[deg\]; linear in `phi`, end values held outside.
+    #[inline]
+    pub fn eval(&self, phi_deg: f64) -> (f64, f64) {
+        let (i, f) = self.table.locate(phi_deg);
+        let (cl, cd) = (&self.table.y[0], &self.table.y[1]);
+        (
+            cl[i] + f * (cl[i + 1] - cl[i]),
+            cd[i] + f * (cd[i + 1] - cd[i]),
+        )
+    }
+
+    /// `(dCl/dphi, dCd/dphi)` \[1/deg\] on the interval holding `phi` (0 outside).
+    pub fn slope(&self, phi_deg: f64) -> (f64, f64) {
+        (self.table.slope(0, phi_deg), self.table.slope(1, phi_deg))
+    }
+
+    /// The `#` header notes of the table.
+    pub fn notes(&self) -> &str {
+        &self.notes
+    }
+
+    /// The angles `phi` \[deg\] of the rows.
+    pub fn phi_deg(&self) -> &[f64] {
+        &self.table.x
+    }
+}
+
+/// Rivulet equilibrium angle against mean wind speed (paper Fig. 2b).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RivuletEquilibrium {
+    table: Linear,
+    notes: String,
+}
+
+impl RivuletEquilibrium {
+    /// Header the CSV must have.
+    pub const HEADER: [&'static str; 2] = ["u0_mps", "theta0_deg"];
+
+    /// Parses a table: header `u0_mps,theta0_deg`, `U0` strictly increasing, at
+    /// least 2 rows.
+    pub fn from_csv(name: &str, text: &str) -> Result<Self, TableError> {
+        let (notes, mut cols) = parse_table(name, text, &Self::HEADER, 2)?;
+        let x = cols.remove(0);
+        Ok(RivuletEquilibrium {
+            table: Linear::new(x, cols),
+            notes,
+        })
+    }
+
+    /// The shipped calibrated surrogate.
+    pub fn default_surrogate() -> Self {
+        Self::from_csv(
+            "rivulet_equilibrium.csv (built in)",
+            DEFAULT_RIVULET_EQUILIBRIUM_CSV,
+        )
+        .expect("the built-in table is valid")
+    }
+
+    /// Builds a table from arrays.
+    pub fn from_arrays(u0_mps: &[f64], theta0_deg: &[f64]) -> Result<Self, TableError> {
+        let text = arrays_to_csv(&Self::HEADER, &[u0_mps, theta0_deg]);
+        Self::from_csv("rivulet equilibrium (arrays)", &text)
+    }
+
+    /// `[min, max]` wind speed covered \[m/s\].
+    pub fn range(&self) -> (f64, f64) {
+        (self.table.x[0], self.table.x[self.table.x.len() - 1])
+    }
+
+    /// `theta0` \[deg\] at mean wind speed `u0` \[m/s\]; an error outside the table.
+    pub fn theta0_deg(&self, u0: f64) -> Result<f64, ModelError> {
+        let (min, max) = self.range();
+        if !(u0.is_finite() && u0 >= min && u0 <= max) {
+            return Err(ModelError::WindSpeedOutOfRange {
+                wind_speed: u0,
+                min,
+                max,
+            });
+        }
+        Ok(self.table.eval(0, u0))
+    }
+
+    /// The `#` header notes of the table.
+    pub fn notes(&self) -> &str {
+        &self.notes
+    }
+}
+
+fn arrays_to_csv(header: &[&str], cols: &[&[f64]]) -> String {
+    let mut s = header.join(",");
+    s.push('\n');
+    let n = cols.iter().map(|c| c.len()).min().unwrap_or(0);
+    if cols.iter().any(|c| c.len() != n) {
+        // A ragged input: write a row with a missing value so the parser reports it.
+        s.push_str("ragged\n");
+    }
+    for i in 0..n {
+        let row: Vec<String> = cols.iter().map(|c| format!("{:?}", c[i])).collect();
+        s.push_str(&row.join(","));
+        s.push('\n');
+    }
+    s
+}
+
+/// Both tables the model needs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AeroData {
+    pub coefficients: AeroCoefficients,
+    pub equilibrium: RivuletEquilibrium,
+}
+
+impl Default for AeroData {
+    /// The shipped calibrated surrogates.
+    fn default() -> Self {
+        AeroData {
+            coefficients: AeroCoefficients::default_surrogate(),
+            equilibrium: RivuletEquilibrium::default_surrogate(),
+        }
+    }
+}
+
+/// The mean wind normal to the cable (paper Eq. 7).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WindGeometry {
+    /// `U` \[m/s\], mean wind component perpendicular to the cable axis.
+    pub normal_speed: f64,
+    /// `gamma` \[rad\], its angle to the x-z plane (times the influence factor).
+    pub angle: f64,
+}
+
+impl WindGeometry {
+    /// Eq. 7: `U = U0 sqrt(cos^2 beta + sin^2 alpha sin^2 beta)`,
+    /// `gamma = epsilon asin(sin beta sin alpha / sqrt(...))`; angles in degrees.
+    pub fn new(u0: f64, inclination_deg: f64, yaw_deg: f64, epsilon: f64) -> Self {
+        let (a, b) = (inclination_deg.to_radians(), yaw_deg.to_radians());
+        let s = (b.cos().powi(2) + (a.sin() * b.sin()).powi(2)).sqrt();
+        let angle = if s > 0.0 {
+            epsilon * (b.sin() * a.sin() / s).clamp(-1.0, 1.0).asin()
+        } else {
+            0.0
+        };
+        WindGeometry {
+            normal_speed: u0 * s,
+            angle,
+        }
+    }
+}
+
+/// The quasi-steady load per unit length on one element (paper Eqs. 5-6).
+///
+/// Holds the constants of one wind speed so that [`ElementLoad::eval`] is cheap.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ElementLoad {
+    /// `rho R` \[kg/m^2\].
+    rho_r: f64,
+    /// `U cos gamma` \[m/s\].
+    u_cos: f64,
+    /// `U sin gamma` \[m/s\].
+    u_sin: f64,
+    /// `theta0` \[rad\].
+    theta0: f64,
+    coefficients: AeroCoefficients,
+}
+
+impl ElementLoad {
+    /// Load constants for air density `rho`, radius `radius`, the wind geometry and
+    /// the rivulet equilibrium angle `theta0` \[rad\].
+    pub fn new(
+        rho: f64,
+        radius: f64,
+        wind: WindGeometry,
+        theta0: f64,
+        coefficients: AeroCoefficients,
+    ) -> Self {
+        ElementLoad {
+            rho_r: rho * radius,
+            u_cos: wind.normal_speed * wind.angle.cos(),
+            u_sin: wind.normal_speed * wind.angle.sin(),
+            theta0,
+            coefficients,
+        }
+    }
+
+    /// `theta0` \[rad\].
+    pub fn theta0(&self) -> f64 {
+        self.theta0
+    }
+
+    /// `p` \[N/m\] for element velocity `v` \[m/s\] and rivulet angle `theta` \[rad\]:
+    /// `p = rho R U_rel^2 (Cl(phi) cos phi* - Cd(phi) sin phi*)`, with
+    /// `phi* = atan((U sin gamma + v)/(U cos gamma))` and `phi = phi* - theta - theta0`.
+    ///
+    /// Written as `rho R U_rel (Cl U cos gamma - Cd (U sin gamma + v))`, which needs
+    /// no cosine or sine of `phi*`.
+    #[inline]
+    pub fn eval(&self, v: f64, theta: f64) -> f64 {
+        let vy = self.u_sin + v;
+        let urel = (self.u_cos * self.u_cos + vy * vy).sqrt();
+        let phi_star = vy.atan2(self.u_cos);
+        let phi_deg = (phi_star - theta - self.theta0).to_degrees();
+        let (cl, cd) = self.coefficients.eval(phi_deg);
+        self.rho_r * urel * (cl * self.u_cos - cd * vy)
+    }
+
+    /// The effective angle of attack `phi` \[deg\] (Eq. 6).
+    pub fn angle_of_attack_deg(&self, v: f64, theta: f64) -> f64 {
+        ((self.u_sin + v).atan2(self.u_cos) - theta - self.theta0).to_degrees()
+    }
+
+    /// The coefficient table in use.
+    pub fn coefficients(&self) -> &AeroCoefficients {
+        &self.coefficients
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_tables_parse_with_notes() {
+        let a = AeroCoefficients::default_surrogate();
+        assert!(a.notes().contains("CALIBRATED SURROGATE"));
+        assert_eq!(a.phi_deg().len(), 341);
+        assert!(a.table.uniform.is_some());
+        let e = RivuletEquilibrium::default_surrogate();
+        assert_eq!(e.range(), (0.0, 20.0));
+        assert!((e.theta0_deg(9.0).unwrap() - 65.96).abs() < 1e-12);
+        assert!((e.theta0_deg(9.25).unwrap() - 0.5 * (65.96 + 57.20)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn interpolation_is_linear_and_held_at_the_ends() {
+        let a = AeroCoefficients::from_csv("t", "phi_deg,cl,cd\n0,1,2\n1,3,2\n3,7,0\n").unwrap();
+        assert!(a.table.uniform.is_none());
+        assert_eq!(a.eval(0.5), (2.0, 2.0));
+        assert_eq!(a.eval(2.0), (5.0, 1.0));
+        assert_eq!(a.eval(-10.0), (1.0, 2.0));
+        assert_eq!(a.eval(10.0), (7.0, 0.0));
+        assert_eq!(a.slope(2.0), (2.0, -1.0));
+        assert_eq!(a.slope(5.0), (0.0, 0.0));
+        // Uniform grid path gives the same values as the search path.
+        let u = AeroCoefficients::default_surrogate();
+        for &phi in &[-130.0, -129.75, -50.1, 0.0, 39.9, 40.0, 55.0, -200.0] {
+            let (i, f) = u.table.locate(phi);
+            let j = u
+                .table
+                .x
+                .partition_point(|&x| x <= phi)
+                .clamp(1, u.table.x.len() - 1)
+                - 1;
+            assert_eq!(i, j, "phi = {phi}");
+            assert!((0.0..=1.0).contains(&f));
+        }
+    }
+
+    #[test]
+    fn bad_tables_are_refused_with_the_line() {
+        let e = AeroCoefficients::from_csv("t", "phi_deg,cl,cd\n0,1,2\n").unwrap_err();
+        assert!(matches!(e, TableError::TooShort { rows: 1, .. }), "{e}");
+        let e =
+            AeroCoefficients::from_csv("t", "phi_deg,cl,cd\n0,1,2\n2,1,2\n1,1,2\n").unwrap_err();
+        assert!(
+            matches!(e, TableError::NotIncreasing { line: 4, .. }),
+            "{e}"
+        );
+        let e = AeroCoefficients::from_csv("t", "phi_deg,cl,cd\n0,1,2\n0,1,2\n").unwrap_err();
+        assert!(matches!(e, TableError::NotIncreasing { .. }), "{e}");
+        let e = AeroCoefficients::from_csv("t", "phi_deg,cl,cd\n0,1,x\n1,1,2\n").unwrap_err();
+        assert!(e.to_string().contains("`cd` = `x`"), "{e}");
+        let e = AeroCoefficients::from_csv("t", "phi_deg,cl,cd\n0,1,NaN\n1,1,2\n").unwrap_err();
+        assert!(e.to_string().contains("not finite"), "{e}");
+        let e = AeroCoefficients::from_csv("t", "phi,cl,cd\n0,1,2\n1,1,2\n").unwrap_err();
+        assert!(matches!(e, TableError::Header { .. }), "{e}");
+        let e = RivuletEquilibrium::from_csv("t", "u0_mps,theta0_deg\n0,1\n1\n").unwrap_err();
+        assert!(e.to_string().contains("line 3"), "{e}");
+    }
+
+    #[test]
+    fn wind_speed_outside_theta0_table_is_an_error() {
+        let e = RivuletEquilibrium::default_surrogate();
+        for u in [-1.0, 20.5, f64::NAN] {
+            let err = e.theta0_deg(u).unwrap_err();
+            assert!(err.to_string().contains("outside"), "{err}");
+        }
+    }
+
+    #[test]
+    fn wind_geometry_of_table_1() {
+        // alpha = beta = 45 deg: U = U0 sqrt(0.75), gamma = 0.4 asin(0.5 / sqrt(0.75)).
+        let w = WindGeometry::new(10.0, 45.0, 45.0, 0.4);
+        assert!((w.normal_speed - 10.0 * 0.75f64.sqrt()).abs() < 1e-12);
+        assert!((w.angle - 0.4 * (0.5 / 0.75f64.sqrt()).asin()).abs() < 1e-12);
+        // No yaw: the full wind, horizontal.
+        let w = WindGeometry::new(10.0, 30.0, 0.0, 1.0);
+        assert!((w.normal_speed - 10.0).abs() < 1e-12 && w.angle.abs() < 1e-15);
+    }
+
+    #[test]
+    fn element_load_matches_eq_5_written_out() {
+        let w = WindGeometry::new(9.0, 45.0, 45.0, 0.4);
+        let load = ElementLoad::new(1.25, 0.07, w, 1.1, AeroCoefficients::default_surrogate());
+        for &(v, th) in &[(0.0, 0.0), (0.3, -0.1), (-1.2, 0.2)] {
+            let (u, g) = (w.normal_speed, w.angle);
+            let urel2 = (u * g.cos()).powi(2) + (u * g.sin() + v).powi(2);
+            let phis = ((u * g.sin() + v) / (u * g.cos())).atan();
+            let phi = phis - th - 1.1;
+            let (cl, cd) = load.coefficients().eval(phi.to_degrees());
+            let p = 1.25 * 0.07 * urel2 * (cl * phis.cos() - cd * phis.sin());
+            assert!((load.eval(v, th) - p).abs() <= 1e-12 * p.abs().max(1.0));
+        }
+    }
+}

@@ -1,0 +1,315 @@
+//! The taut cable as N linear finite elements (paper Eq. 1).
+//!
+//! `M0`, `K0` and the Rayleigh `C0 = a0 M0 + a1 K0` are symmetric tridiagonal
+//! `(N-1) x (N-1)` matrices over the free nodes; they are stored as bands and `M0` is
+//! factorised once, so the time loop solves with it in O(N).
+
+use crate::params::CableParams;
+
+/// A symmetric tridiagonal matrix: `diag` (n) and `off` (n - 1, sub = super diagonal).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SymTridiag {
+    pub diag: Vec<f64>,
+    pub off: Vec<f64>,
+}
+
+impl SymTridiag {
+    /// Dimension.
+    pub fn dim(&self) -> usize {
+        self.diag.len()
+    }
+
+    /// `y = A x`.
+    pub fn mul(&self, x: &[f64], y: &mut [f64]) {
+        let n = self.dim();
+        for i in 0..n {
+            let mut s = self.diag[i] * x[i];
+            if i > 0 {
+                s += self.off[i - 1] * x[i - 1];
+            }
+            if i + 1 < n {
+                s += self.off[i] * x[i + 1];
+            }
+            y[i] = s;
+        }
+    }
+
+    /// `x^T A x`.
+    pub fn quadratic_form(&self, x: &[f64]) -> f64 {
+        let n = self.dim();
+        let mut s = 0.0;
+        for i in 0..n {
+            s += self.diag[i] * x[i] * x[i];
+            if i + 1 < n {
+                s += 2.0 * self.off[i] * x[i] * x[i + 1];
+            }
+        }
+        s
+    }
+
+    /// `a A + b B` for two matrices of the same size.
+    pub fn combine(a: f64, ma: &SymTridiag, b: f64, mb: &SymTridiag) -> SymTridiag {
+        SymTridiag {
+            diag: ma
+                .diag
+                .iter()
+                .zip(&mb.diag)
+                .map(|(x, y)| a * x + b * y)
+                .collect(),
+            off: ma
+                .off
+                .iter()
+                .zip(&mb.off)
+                .map(|(x, y)| a * x + b * y)
+                .collect(),
+        }
+    }
+
+    /// The dense matrix, row-major (for tests and the linearisation).
+    pub fn to_dense(&self) -> Vec<Vec<f64>> {
+        let n = self.dim();
+        let mut a = vec![vec![0.0; n]; n];
+        for i in 0..n {
+            a[i][i] = self.diag[i];
+            if i + 1 < n {
+                a[i][i + 1] = self.off[i];
+                a[i + 1][i] = self.off[i];
+            }
+        }
+        a
+    }
+
+    /// Factorises for repeated solves (Thomas algorithm; the matrix must be
+    /// diagonally dominant or SPD, as `M0` and `K0` are).
+    pub fn factor(&self) -> TridiagSolver {
+        let n = self.dim();
+        let mut inv_den = vec![0.0; n];
+        let mut cp = vec![0.0; n.saturating_sub(1)];
+        let mut prev_cp = 0.0;
+        for i in 0..n {
+            let a = if i > 0 { self.off[i - 1] } else { 0.0 };
+            let den = self.diag[i] - a * prev_cp;
+            inv_den[i] = 1.0 / den;
+            if i + 1 < n {
+                cp[i] = self.off[i] * inv_den[i];
+                prev_cp = cp[i];
+            }
+        }
+        TridiagSolver {
+            sub: self.off.clone(),
+            inv_den,
+            cp,
+        }
+    }
+}
+
+/// A factorised tridiagonal matrix: solves in O(n) without allocating.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TridiagSolver {
+    sub: Vec<f64>,
+    inv_den: Vec<f64>,
+    cp: Vec<f64>,
+}
+
+impl TridiagSolver {
+    /// Solves `A x = b` in place (`b` becomes `x`).
+    #[inline]
+    pub fn solve_in_place(&self, b: &mut [f64]) {
+        let n = self.inv_den.len();
+        b[0] *= self.inv_den[0];
+        for i in 1..n {
+            b[i] = (b[i] - self.sub[i - 1] * b[i - 1]) * self.inv_den[i];
+        }
+        for i in (0..n - 1).rev() {
+            b[i] -= self.cp[i] * b[i + 1];
+        }
+    }
+}
+
+/// The FE cable: geometry, matrices and the exact discrete modes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Cable {
+    /// `L` \[m\].
+    pub length: f64,
+    /// `T` \[N\].
+    pub tension: f64,
+    /// `mu` \[kg/m\].
+    pub mass_per_length: f64,
+    /// `N`, number of elements.
+    pub elements: usize,
+    /// `M0` \[kg\], consistent mass.
+    pub mass: SymTridiag,
+    /// `K0` \[N/m\], geometric stiffness of the taut cable.
+    pub stiffness: SymTridiag,
+    /// `C0` \[N s/m\], Rayleigh damping `a0 M0 + a1 K0`.
+    pub damping: SymTridiag,
+    /// Rayleigh coefficients `(a0 [1/s], a1 [s])`.
+    pub rayleigh: (f64, f64),
+}
+
+impl Cable {
+    /// Assembles the N-element cable; Rayleigh damping gives `zeta_s` on modes 1 and 2.
+    pub fn new(p: &CableParams) -> Self {
+        let n = p.elements;
+        let h = p.length / n as f64;
+        let nf = n - 1;
+        // Element matrices: mu h / 6 [[2, 1], [1, 2]] and T / h [[1, -1], [-1, 1]].
+        let mass = SymTridiag {
+            diag: vec![4.0 * p.mass_per_length * h / 6.0; nf],
+            off: vec![p.mass_per_length * h / 6.0; nf.saturating_sub(1)],
+        };
+        let stiffness = SymTridiag {
+            diag: vec![2.0 * p.tension / h; nf],
+            off: vec![-p.tension / h; nf.saturating_sub(1)],
+        };
+        let mut cable = Cable {
+            length: p.length,
+            tension: p.tension,
+            mass_per_length: p.mass_per_length,
+            elements: n,
+            damping: SymTridiag {
+                diag: vec![0.0; nf],
+                off: vec![0.0; nf.saturating_sub(1)],
+            },
+            mass,
+            stiffness,
+            rayleigh: (0.0, 0.0),
+        };
+        let w1 = cable.circular_frequency(1);
+        // With N = 2 there is one mode only: stiffness-proportional damping fits it.
+        let (a0, a1) = if nf >= 2 {
+            let w2 = cable.circular_frequency(2);
+            let z = p.damping_ratio;
+            (2.0 * z * w1 * w2 / (w1 + w2), 2.0 * z / (w1 + w2))
+        } else {
+            (0.0, 2.0 * p.damping_ratio / w1)
+        };
+        cable.rayleigh = (a0, a1);
+        cable.damping = SymTridiag::combine(a0, &cable.mass, a1, &cable.stiffness);
+        cable
+    }
+
+    /// Number of free nodes `N - 1`.
+    pub fn free_nodes(&self) -> usize {
+        self.elements - 1
+    }
+
+    /// Element length `h = L / N` \[m\].
+    pub fn element_length(&self) -> f64 {
+        self.length / self.elements as f64
+    }
+
+    /// Position `x` \[m\] of free node `k` (0-based: node 1 of the paper is `k = 0`).
+    pub fn node_position(&self, k: usize) -> f64 {
+        (k + 1) as f64 * self.element_length()
+    }
+
+    /// Circular frequency `omega_n` \[rad/s\] of FE mode `n` (1-based), exact for the
+    /// uniform mesh: `omega_n^2 = 6 T / (mu h^2) (1 - cos(n pi / N)) / (2 + cos(n pi / N))`.
+    ///
+    /// The matching shape is `sin(n pi x_j / L)` at the nodes (see [`Cable::mode_shape`]);
+    /// both satisfy `K0 phi = omega^2 M0 phi` exactly (checked by the tests).
+    pub fn circular_frequency(&self, n: usize) -> f64 {
+        let h = self.element_length();
+        let c = (n as f64 * std::f64::consts::PI / self.elements as f64).cos();
+        (6.0 * self.tension / (self.mass_per_length * h * h) * (1.0 - c) / (2.0 + c)).sqrt()
+    }
+
+    /// Nodal shape of FE mode `n`, `sin(n pi x_j / L)` at the free nodes.
+    pub fn mode_shape(&self, n: usize) -> Vec<f64> {
+        (0..self.free_nodes())
+            .map(|k| {
+                (n as f64 * std::f64::consts::PI * (k + 1) as f64 / self.elements as f64).sin()
+            })
+            .collect()
+    }
+
+    /// Weights `(k, w)` giving the FE displacement at midspan as
+    /// `sum w_k u_k`: the middle node for even N, the mean of the two middle nodes
+    /// (the linear shape function at `L/2`) for odd N.
+    pub fn midspan_weights(&self) -> [(usize, f64); 2] {
+        let n = self.elements;
+        if n % 2 == 0 {
+            [(n / 2 - 1, 0.5), (n / 2 - 1, 0.5)]
+        } else {
+            // Global nodes (n-1)/2 and (n+1)/2, both free for odd n >= 3.
+            [((n - 1) / 2 - 1, 0.5), (n.div_ceil(2) - 1, 0.5)]
+        }
+    }
+
+    /// FE displacement at midspan from the nodal vector `u`.
+    #[inline]
+    pub fn midspan(&self, u: &[f64]) -> f64 {
+        let [(a, wa), (b, wb)] = self.midspan_weights();
+        wa * u[a] + wb * u[b]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn closed_form_modes_satisfy_the_fe_eigenproblem() {
+        for n_el in [2, 3, 7, 50] {
+            let cable = Cable::new(&CableParams {
+                elements: n_el,
+                ..CableParams::default()
+            });
+            let nf = cable.free_nodes();
+            for mode in 1..=nf {
+                let phi = cable.mode_shape(mode);
+                let w2 = cable.circular_frequency(mode).powi(2);
+                let mut kp = vec![0.0; nf];
+                let mut mp = vec![0.0; nf];
+                cable.stiffness.mul(&phi, &mut kp);
+                cable.mass.mul(&phi, &mut mp);
+                let scale = kp.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+                for k in 0..nf {
+                    assert!(
+                        (kp[k] - w2 * mp[k]).abs() <= 1e-12 * scale,
+                        "N={n_el} mode={mode}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn rayleigh_gives_zeta_on_modes_1_and_2() {
+        let cable = Cable::new(&CableParams::default());
+        let (a0, a1) = cable.rayleigh;
+        for n in [1, 2] {
+            let w = cable.circular_frequency(n);
+            let zeta = 0.5 * (a0 / w + a1 * w);
+            assert!((zeta - 0.005).abs() < 1e-15);
+        }
+    }
+
+    #[test]
+    fn tridiagonal_solve_inverts_mul() {
+        let cable = Cable::new(&CableParams {
+            elements: 9,
+            ..CableParams::default()
+        });
+        let x: Vec<f64> = (0..8).map(|i| (i as f64 * 0.7).sin() + 0.1).collect();
+        let mut b = vec![0.0; 8];
+        cable.mass.mul(&x, &mut b);
+        cable.mass.factor().solve_in_place(&mut b);
+        for (xi, bi) in x.iter().zip(&b) {
+            assert!((xi - bi).abs() < 1e-13);
+        }
+    }
+
+    #[test]
+    fn midspan_weights_even_and_odd() {
+        let even = Cable::new(&CableParams::default());
+        assert_eq!(even.node_position(even.midspan_weights()[0].0), 75.0);
+        let odd = Cable::new(&CableParams {
+            elements: 5,
+            ..CableParams::default()
+        });
+        let [(a, _), (b, _)] = odd.midspan_weights();
+        assert_eq!((odd.node_position(a), odd.node_position(b)), (60.0, 90.0));
+    }
+}

@@ -1,0 +1,407 @@
+//! Dormand-Prince 5(4) with FSAL, Hairer's PI step-size controller and the
+//! 4th-order continuous extension.
+//!
+//! Reference: E. Hairer, S. P. Norsett, G. Wanner, *Solving Ordinary Differential
+//! Equations I*, 2nd ed., Springer 1993, Section II.4 (Table 5.2, the method) and
+//! II.6 (dense output), and the authors' Fortran code DOPRI5 (step-size control
+//! with the PI stabilisation of Section IV.2, starting step of Section II.4). The
+//! counts of steps and evaluations match that code's (checked against the
+//! `ode_solvers` crate, a port of it, in the tests).
+
+use super::{OdeSystem, SolverOptions, Stats, StepControl};
+use crate::error::IntegrateError;
+
+/// A Butcher tableau with an embedded error estimate and a dense-output row.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tableau {
+    /// Nodes `c_i`.
+    pub c: [f64; 7],
+    /// Stage coefficients `a_ij` (row i for stage i, lower triangular).
+    pub a: [[f64; 6]; 7],
+    /// Error weights `e_i = b_i - b*_i` (5th minus 4th order).
+    pub e: [f64; 7],
+    /// Dense-output weights `d_i` of Hairer's continuous extension.
+    pub d: [f64; 7],
+}
+
+/// The Dormand-Prince 5(4) coefficients (Hairer, Norsett, Wanner I, Table II.5.2).
+/// Row 7 of `a` equals the 5th-order weights `b` (FSAL).
+pub const TABLEAU: Tableau = Tableau {
+    c: [0.0, 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0, 1.0, 1.0],
+    a: [
+        [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [1.0 / 5.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0],
+        [44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0, 0.0, 0.0, 0.0],
+        [
+            19372.0 / 6561.0,
+            -25360.0 / 2187.0,
+            64448.0 / 6561.0,
+            -212.0 / 729.0,
+            0.0,
+            0.0,
+        ],
+        [
+            9017.0 / 3168.0,
+            -355.0 / 33.0,
+            46732.0 / 5247.0,
+            49.0 / 176.0,
+            -5103.0 / 18656.0,
+            0.0,
+        ],
+        [
+            35.0 / 384.0,
+            0.0,
+            500.0 / 1113.0,
+            125.0 / 192.0,
+            -2187.0 / 6784.0,
+            11.0 / 84.0,
+        ],
+    ],
+    e: [
+        71.0 / 57600.0,
+        0.0,
+        -71.0 / 16695.0,
+        71.0 / 1920.0,
+        -17253.0 / 339200.0,
+        22.0 / 525.0,
+        -1.0 / 40.0,
+    ],
+    d: [
+        -12715105075.0 / 11282082432.0,
+        0.0,
+        87487479700.0 / 32700410799.0,
+        -10690763975.0 / 1880347072.0,
+        701980252875.0 / 199316789632.0,
+        -1453857185.0 / 822651844.0,
+        69997945.0 / 29380423.0,
+    ],
+};
+
+/// Safety factor on the optimal step (DOPRI5 `SAFE`).
+pub(crate) const SAFETY: f64 = 0.9;
+/// Smallest step-size factor (DOPRI5 `FAC1`).
+pub(crate) const FAC_MIN: f64 = 0.2;
+/// Largest step-size factor (DOPRI5 `FAC2`).
+pub(crate) const FAC_MAX: f64 = 10.0;
+/// PI stabilisation (DOPRI5 `BETA`).
+pub(crate) const BETA: f64 = 0.04;
+/// Order used in the error exponent (`1/5`) and the starting step.
+const ORDER: f64 = 5.0;
+/// Consecutive non-finite trial steps tolerated (each shrinks `h` by `FAC_MIN`)
+/// before the state is declared non-finite.
+const MAX_NON_FINITE_TRIALS: u32 = 40;
+
+fn all_finite(v: &[f64]) -> bool {
+    v.iter().all(|x| x.is_finite())
+}
+
+/// Integrates `sys` from `t0` to `t_end`, starting from `y` and leaving the final
+/// state in `y`.
+///
+/// `observe(t, y(t))` is called once for each time in `t_out` (sorted, within
+/// `[t0, t_end]`), with `y(t)` from the 4th-order dense output (exact at `t0`).
+///
+/// Buffers are allocated once here; the step loop allocates nothing.
+///
+/// # Errors
+/// [`IntegrateError::StepSizeTooSmall`], [`IntegrateError::MaxStepsExceeded`] and
+/// [`IntegrateError::NonFiniteState`], each with the time reached, or
+/// [`IntegrateError::InvalidRequest`] for inconsistent arguments.
+///
+/// # Example
+/// ```
+/// use rwiv_core::integrate::{dopri5, OdeSystem, SolverOptions};
+/// struct Decay;
+/// impl OdeSystem for Decay {
+///     fn dim(&self) -> usize { 1 }
+///     fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) { dy[0] = -y[0]; }
+/// }
+/// let mut y = [1.0];
+/// let stats = dopri5(&mut Decay, 0.0, &mut y, 1.0, &[], &SolverOptions::default(), |_, _| {})
+///     .unwrap();
+/// assert!((y[0] - (-1.0f64).exp()).abs() < 1e-7);
+/// assert!(stats.n_accepted > 0);
+/// ```
+pub fn dopri5<S: OdeSystem + ?Sized>(
+    sys: &mut S,
+    t0: f64,
+    y: &mut [f64],
+    t_end: f64,
+    t_out: &[f64],
+    opts: &SolverOptions,
+    mut observe: impl FnMut(f64, &[f64]),
+) -> Result<Stats, IntegrateError> {
+    let n = sys.dim();
+    check_request(n, t0, y, t_end, t_out, opts)?;
+    let tb = &TABLEAU;
+    let h_max = opts.max_step.unwrap_or(t_end - t0).min(t_end - t0);
+    let uround = f64::EPSILON;
+    let expo1 = 1.0 / ORDER - opts.beta * 0.75;
+    let (facc1, facc2) = (1.0 / opts.fac_min, 1.0 / opts.fac_max);
+
+    // k holds the seven stages contiguously: stage j is k[j*n..(j+1)*n].
+    let mut k = vec![0.0; 7 * n];
+    let mut y1 = vec![0.0; n];
+    let mut ytmp = vec![0.0; n];
+    let mut stats = Stats::default();
+
+    let mut out_idx = 0;
+    while out_idx < t_out.len() && t_out[out_idx] <= t0 {
+        observe(t_out[out_idx], y);
+        out_idx += 1;
+    }
+
+    sys.rhs(t0, y, &mut k[..n]);
+    stats.n_rhs += 1;
+    if !all_finite(&k[..n]) || !all_finite(y) {
+        return Err(IntegrateError::NonFiniteState { time: t0 });
+    }
+
+    let mut h = match (opts.step_control, opts.initial_step) {
+        (StepControl::Fixed(hf), _) => hf,
+        (StepControl::Adaptive, Some(h0)) => h0.min(h_max),
+        (StepControl::Adaptive, None) => {
+            let (f0, rest) = k.split_at_mut(n);
+            let h0 = initial_step(sys, t0, y, f0, &mut rest[..n], &mut ytmp, opts, h_max);
+            stats.n_rhs += 1;
+            h0
+        }
+    };
+
+    let mut x = t0;
+    let mut fac_old: f64 = 1e-4;
+    let mut reject = false;
+    let mut last = false;
+    let mut n_step: u64 = 0;
+    let mut non_finite_trials = 0;
+
+    loop {
+        if n_step >= opts.max_steps {
+            return Err(IntegrateError::MaxStepsExceeded {
+                time: x,
+                max_steps: opts.max_steps,
+            });
+        }
+        if 0.1 * h.abs() <= x.abs() * uround || h <= 0.0 {
+            return Err(IntegrateError::StepSizeTooSmall { time: x, step: h });
+        }
+        if x + 1.01 * h - t_end > 0.0 {
+            h = t_end - x;
+            last = true;
+        }
+        n_step += 1;
+
+        // Stages 2..7; stage 7 is evaluated at the 5th-order solution y1 (FSAL).
+        for s in 1..7 {
+            let dst = if s == 6 { &mut y1 } else { &mut ytmp };
+            let a = &tb.a[s];
+            for i in 0..n {
+                let mut acc = 0.0;
+                for (j, &aij) in a.iter().enumerate().take(s) {
+                    acc += aij * k[j * n + i];
+                }
+                dst[i] = y[i] + h * acc;
+            }
+            let arg = if s == 6 { &y1 } else { &ytmp };
+            sys.rhs(x + tb.c[s] * h, arg, &mut k[s * n..(s + 1) * n]);
+        }
+        stats.n_rhs += 6;
+
+        // Scaled RMS norm of the embedded error estimate.
+        let mut err = 0.0;
+        for i in 0..n {
+            let mut e = 0.0;
+            for (j, &ej) in tb.e.iter().enumerate() {
+                e += ej * k[j * n + i];
+            }
+            let sk = opts.atol + opts.rtol * y[i].abs().max(y1[i].abs());
+            let r = h * e / sk;
+            err += r * r;
+        }
+        let err = (err / n as f64).sqrt();
+
+        if let StepControl::Fixed(_) = opts.step_control {
+            if !err.is_finite() || !all_finite(&y1) {
+                return Err(IntegrateError::NonFiniteState { time: x + h });
+            }
+        } else if !err.is_finite() {
+            // A trial step that overflowed: shrink hard and retry; a state that stays
+            // non-finite for ever smaller steps has really blown up.
+            non_finite_trials += 1;
+            if non_finite_trials > MAX_NON_FINITE_TRIALS {
+                return Err(IntegrateError::NonFiniteState { time: x });
+            }
+            if stats.n_accepted >= 1 {
+                stats.n_rejected += 1;
+            }
+            h *= opts.fac_min;
+            reject = true;
+            last = false;
+            continue;
+        }
+        non_finite_trials = 0;
+
+        let fac11 = err.powf(expo1);
+        let fac = (fac11 / fac_old.powf(opts.beta) / opts.safety).clamp(facc2, facc1);
+        let mut h_new = h / fac;
+
+        let accepted = matches!(opts.step_control, StepControl::Fixed(_)) || err <= 1.0;
+        if accepted {
+            fac_old = err.max(1e-4);
+            stats.n_accepted += 1;
+            let x_new = x + h;
+            // Dense output for every requested time in (x, x + h].
+            while out_idx < t_out.len() && (t_out[out_idx] <= x_new || last) {
+                let theta = (t_out[out_idx] - x) / h;
+                let theta1 = 1.0 - theta;
+                for i in 0..n {
+                    let ydiff = y1[i] - y[i];
+                    let bspl = h * k[i] - ydiff;
+                    let r4 = ydiff - h * k[6 * n + i] - bspl;
+                    let mut d = 0.0;
+                    for (j, &dj) in tb.d.iter().enumerate() {
+                        d += dj * k[j * n + i];
+                    }
+                    let r5 = h * d;
+                    ytmp[i] = y[i] + theta * (ydiff + theta1 * (bspl + theta * (r4 + theta1 * r5)));
+                }
+                observe(t_out[out_idx], &ytmp);
+                out_idx += 1;
+            }
+            k.copy_within(6 * n..7 * n, 0);
+            y.copy_from_slice(&y1);
+            x = if last { t_end } else { x_new };
+            if last {
+                return Ok(stats);
+            }
+            if let StepControl::Fixed(hf) = opts.step_control {
+                h_new = hf;
+            } else {
+                if h_new.abs() > h_max {
+                    h_new = h_max;
+                }
+                if reject {
+                    h_new = h_new.min(h);
+                }
+            }
+            reject = false;
+        } else {
+            h_new = h / facc1.min(fac11 / opts.safety);
+            reject = true;
+            last = false;
+            if stats.n_accepted >= 1 {
+                stats.n_rejected += 1;
+            }
+        }
+        h = h_new;
+    }
+}
+
+fn check_request(
+    n: usize,
+    t0: f64,
+    y: &[f64],
+    t_end: f64,
+    t_out: &[f64],
+    opts: &SolverOptions,
+) -> Result<(), IntegrateError> {
+    let bad = |m: String| Err(IntegrateError::InvalidRequest(m));
+    if y.len() != n {
+        return bad(format!("state has length {}, the system {n}", y.len()));
+    }
+    if !(t0.is_finite() && t_end.is_finite() && t_end > t0) {
+        return bad(format!(
+            "end time {t_end} must be finite and after the start {t0}"
+        ));
+    }
+    if !(opts.rtol.is_finite() && opts.rtol > 0.0) {
+        return bad(format!("rtol = {} must be finite and > 0", opts.rtol));
+    }
+    if !(opts.atol.is_finite() && opts.atol > 0.0) {
+        return bad(format!("atol = {} must be finite and > 0", opts.atol));
+    }
+    if let StepControl::Fixed(h) = opts.step_control {
+        if !(h.is_finite() && h > 0.0) {
+            return bad(format!("fixed step {h} must be finite and > 0"));
+        }
+    }
+    if let Some(h) = opts.max_step {
+        if !(h.is_finite() && h > 0.0) {
+            return bad(format!("max_step = {h} must be finite and > 0"));
+        }
+    }
+    if t_out.windows(2).any(|w| w[1] < w[0]) || t_out.iter().any(|&t| !(t >= t0 && t <= t_end)) {
+        return bad(format!(
+            "output times must be sorted within [{t0}, {t_end}]"
+        ));
+    }
+    Ok(())
+}
+
+/// Hairer's starting step (DOPRI5 `HINIT`): one extra evaluation of `f`.
+#[allow(clippy::too_many_arguments)]
+fn initial_step<S: OdeSystem + ?Sized>(
+    sys: &mut S,
+    t0: f64,
+    y: &[f64],
+    f0: &[f64],
+    f1: &mut [f64],
+    ytmp: &mut [f64],
+    opts: &SolverOptions,
+    h_max: f64,
+) -> f64 {
+    let mut dnf = 0.0;
+    let mut dny = 0.0;
+    for i in 0..y.len() {
+        let sk = opts.atol + opts.rtol * y[i].abs();
+        dnf += (f0[i] / sk).powi(2);
+        dny += (y[i] / sk).powi(2);
+    }
+    let mut h = if dnf <= 1e-10 || dny <= 1e-10 {
+        1e-6
+    } else {
+        (dny / dnf).sqrt() * 0.01
+    };
+    h = h.min(h_max);
+    for i in 0..y.len() {
+        ytmp[i] = y[i] + h * f0[i];
+    }
+    sys.rhs(t0 + h, ytmp, f1);
+    let mut der2 = 0.0;
+    for i in 0..y.len() {
+        let sk = opts.atol + opts.rtol * y[i].abs();
+        der2 += ((f1[i] - f0[i]) / sk).powi(2);
+    }
+    let der2 = der2.sqrt() / h;
+    let der12 = der2.abs().max(dnf.sqrt());
+    let h1 = if der12 <= 1e-15 {
+        (h.abs() * 1e-3).max(1e-6)
+    } else {
+        (0.01 / der12).powf(1.0 / ORDER)
+    };
+    let h = (100.0 * h.abs()).min(h1).min(h_max);
+    if h.is_finite() && h > 0.0 {
+        h
+    } else {
+        1e-6f64.min(h_max)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tableau_is_consistent() {
+        let tb = TABLEAU;
+        for i in 0..7 {
+            let row: f64 = tb.a[i].iter().sum();
+            assert!((row - tb.c[i]).abs() < 1e-15, "row {i}");
+        }
+        let b: f64 = tb.a[6].iter().sum();
+        assert!((b - 1.0).abs() < 1e-15);
+        let e: f64 = tb.e.iter().sum();
+        assert!(e.abs() < 1e-16);
+    }
+}

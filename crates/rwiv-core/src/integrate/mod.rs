@@ -1,0 +1,87 @@
+//! Explicit time integration: the problem ([`OdeSystem`]), the options
+//! ([`SolverOptions`]) and the outcome ([`Stats`] or an [`IntegrateError`]).
+//!
+//! The one method is Dormand-Prince 5(4) with FSAL, Hairer's step-size controller
+//! and the 4th-order dense output ([`dopri5`]).
+
+mod dopri5;
+
+pub use dopri5::{TABLEAU, Tableau, dopri5};
+
+pub use crate::error::IntegrateError;
+
+/// A first-order system `dy/dt = f(t, y)`.
+///
+/// `rhs` takes `&mut self` so that an implementation can keep its scratch buffers
+/// and never allocate while integrating.
+pub trait OdeSystem {
+    /// Length of the state vector.
+    fn dim(&self) -> usize;
+    /// Writes `f(t, y)` into `dydt` (both of length [`OdeSystem::dim`]).
+    fn rhs(&mut self, t: f64, y: &[f64], dydt: &mut [f64]);
+}
+
+/// How the step is chosen.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum StepControl {
+    /// Adaptive: Hairer's PI controller on the scaled error norm (the default).
+    Adaptive,
+    /// Fixed step `h` \[s\] (the last step is shortened to land on the end time);
+    /// for convergence studies.
+    Fixed(f64),
+}
+
+/// Integrator settings. The defaults are Hairer's DOPRI5 (safety 0.9, step factor in
+/// [0.2, 10], beta = 0.04) with rtol = 1e-6, atol = 1e-9.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SolverOptions {
+    /// Relative tolerance.
+    pub rtol: f64,
+    /// Absolute tolerance.
+    pub atol: f64,
+    /// Largest number of steps (accepted and rejected).
+    pub max_steps: u64,
+    /// Largest step \[s\]; `None`: the whole interval.
+    pub max_step: Option<f64>,
+    /// First step \[s\]; `None`: Hairer's starting-step estimate.
+    pub initial_step: Option<f64>,
+    /// Adaptive or fixed steps.
+    pub step_control: StepControl,
+    /// Safety factor of the controller.
+    pub safety: f64,
+    /// Smallest step-size factor per step.
+    pub fac_min: f64,
+    /// Largest step-size factor per step.
+    pub fac_max: f64,
+    /// PI stabilisation exponent (0 gives the classical I controller).
+    pub beta: f64,
+}
+
+impl Default for SolverOptions {
+    fn default() -> Self {
+        SolverOptions {
+            rtol: 1e-6,
+            atol: 1e-9,
+            max_steps: 20_000_000,
+            max_step: None,
+            initial_step: None,
+            step_control: StepControl::Adaptive,
+            safety: dopri5::SAFETY,
+            fac_min: dopri5::FAC_MIN,
+            fac_max: dopri5::FAC_MAX,
+            beta: dopri5::BETA,
+        }
+    }
+}
+
+/// Work done by one integration.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Stats {
+    /// Right-hand-side evaluations (including the starting-step estimate).
+    pub n_rhs: u64,
+    /// Accepted steps.
+    pub n_accepted: u64,
+    /// Rejected steps (not counting rejections before the first accepted step, as in
+    /// Hairer's code).
+    pub n_rejected: u64,
+}

@@ -1,0 +1,1 @@
+pub use rwiv_core::*;
