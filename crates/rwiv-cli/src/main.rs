@@ -1,1 +1,403 @@
-fn main() {}
+//! `rwiv`: rain-wind induced vibration of stay cables from the command line.
+//!
+//! Thin by design: parse arguments and files, call rwiv-core, write files, report.
+
+mod config;
+mod output;
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::Mutex;
+
+use clap::{Args, Parser, Subcommand};
+use indicatif::{ProgressBar, ProgressStyle};
+use rwiv_core::{
+    AeroData, CableRivuletModel, ControlCase, DamperCoefficient, Params, Record, RwivError,
+    simulate, sweep, wind_speed_grid,
+};
+
+/// Exit code for bad input (as clap uses for bad arguments).
+const EXIT_INPUT: u8 = 2;
+/// Exit code for a failed computation (or a sweep with failed points).
+const EXIT_FAILED: u8 = 1;
+
+#[derive(Parser)]
+#[command(
+    name = "rwiv",
+    version,
+    about = "Rain-wind induced vibration of bridge stay cables: nonlinear cable-rivulet simulation and vibration control",
+    long_about = "Simulates a taut stay cable with an oscillating upper rivulet under quasi-steady wind \
+                  (FE cable, Dormand-Prince 5(4)), with or without a passive viscous damper.\n\
+                  The built-in aerodynamic and rivulet-equilibrium tables are calibrated surrogates, not measurements."
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Time series at one mean wind speed.
+    #[command(allow_negative_numbers = true)]
+    Simulate(SimulateArgs),
+    /// Peak, steady and RMS response over a range of wind speeds, in parallel.
+    #[command(allow_negative_numbers = true)]
+    Sweep(SweepArgs),
+    /// Write a commented TOML config with every default.
+    Init {
+        /// Where to write it (`-` for stdout).
+        #[arg(default_value = "rwiv.toml")]
+        file: PathBuf,
+        /// Overwrite an existing file.
+        #[arg(long)]
+        force: bool,
+    },
+}
+
+/// Options shared by `simulate` and `sweep`; they override the config file.
+#[derive(Args, Clone)]
+struct Common {
+    /// TOML config (see `rwiv init`).
+    #[arg(long, value_name = "FILE")]
+    config: Option<PathBuf>,
+    /// Own Cl/Cd table (CSV `phi_deg,cl,cd`, `#` notes allowed).
+    #[arg(long, value_name = "FILE")]
+    aero: Option<PathBuf>,
+    /// Own rivulet-equilibrium table (CSV `u0_mps,theta0_deg`).
+    #[arg(long, value_name = "FILE")]
+    rivulet_equilibrium: Option<PathBuf>,
+    /// Number of finite elements N.
+    #[arg(long)]
+    elements: Option<usize>,
+    /// Simulated time [s].
+    #[arg(long)]
+    duration: Option<f64>,
+    /// Output sampling interval [s].
+    #[arg(long)]
+    output_interval: Option<f64>,
+    /// Relative tolerance of the integrator.
+    #[arg(long)]
+    rtol: Option<f64>,
+    /// Absolute tolerance of the integrator.
+    #[arg(long)]
+    atol: Option<f64>,
+    /// Cable tension T [N].
+    #[arg(long)]
+    tension: Option<f64>,
+    /// Cable length L [m].
+    #[arg(long)]
+    length: Option<f64>,
+    /// Mass per unit length mu [kg/m].
+    #[arg(long)]
+    mass_per_length: Option<f64>,
+    /// Cable diameter D [m].
+    #[arg(long)]
+    diameter: Option<f64>,
+    /// Structural damping ratio zeta_s (modes 1 and 2).
+    #[arg(long)]
+    damping_ratio: Option<f64>,
+    /// Cable inclination alpha [deg].
+    #[arg(long)]
+    inclination: Option<f64>,
+    /// Wind yaw angle beta [deg].
+    #[arg(long)]
+    yaw: Option<f64>,
+    /// Damper distance from the lower support a [m].
+    #[arg(long)]
+    damper_position: Option<f64>,
+    /// Damper coefficient [N s/m] or `optimal` (Krenk).
+    #[arg(long, value_parser = parse_coefficient)]
+    damper_coefficient: Option<DamperCoefficient>,
+}
+
+#[derive(Args)]
+struct SimulateArgs {
+    /// Mean wind speed U0 [m/s].
+    #[arg(long)]
+    wind: f64,
+    /// Control: none or passive.
+    #[arg(long, default_value = "none")]
+    control: ControlCase,
+    /// Output CSV (`-` for stdout).
+    #[arg(long, default_value = "ts.csv")]
+    out: PathBuf,
+    /// Also write every nodal displacement and every rivulet angle.
+    #[arg(long)]
+    full: bool,
+    #[command(flatten)]
+    common: Common,
+}
+
+#[derive(Args)]
+struct SweepArgs {
+    /// First wind speed [m/s].
+    #[arg(long, default_value_t = 6.0)]
+    from: f64,
+    /// Last wind speed [m/s].
+    #[arg(long, default_value_t = 14.0)]
+    to: f64,
+    /// Wind-speed step [m/s].
+    #[arg(long, default_value_t = 0.5)]
+    step: f64,
+    /// Cases to run, comma-separated: none, passive.
+    #[arg(long, value_delimiter = ',', default_value = "none,passive")]
+    cases: Vec<ControlCase>,
+    /// Output CSV (`-` for stdout; the table then goes to stderr).
+    #[arg(long, default_value = "sweep.csv")]
+    out: PathBuf,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    #[command(flatten)]
+    common: Common,
+}
+
+fn parse_coefficient(s: &str) -> Result<DamperCoefficient, String> {
+    if s.trim().eq_ignore_ascii_case("optimal") {
+        return Ok(DamperCoefficient::Named(rwiv_core::OptimalTag::Optimal));
+    }
+    s.trim()
+        .parse::<f64>()
+        .map(DamperCoefficient::Value)
+        .map_err(|_| format!("`{s}` is neither a number [N s/m] nor `optimal`"))
+}
+
+/// An error for the user, with its exit code.
+struct Failure {
+    message: String,
+    code: u8,
+}
+
+impl Failure {
+    fn input(message: impl Into<String>) -> Self {
+        Failure {
+            message: message.into(),
+            code: EXIT_INPUT,
+        }
+    }
+}
+
+impl From<RwivError> for Failure {
+    fn from(e: RwivError) -> Self {
+        let code = if e.is_input_error() {
+            EXIT_INPUT
+        } else {
+            EXIT_FAILED
+        };
+        Failure {
+            message: e.to_string(),
+            code,
+        }
+    }
+}
+
+/// Config file, then flags; then the tables (flags over `[data]`).
+fn resolve(common: &Common) -> Result<(Params, AeroData), Failure> {
+    let cfg = match &common.config {
+        Some(p) => config::read_config(p).map_err(Failure::input)?,
+        None => config::Config::default(),
+    };
+    let mut p = cfg.params;
+    let set = |dst: &mut f64, v: Option<f64>| {
+        if let Some(v) = v {
+            *dst = v;
+        }
+    };
+    if let Some(n) = common.elements {
+        p.cable.elements = n;
+    }
+    set(&mut p.simulation.duration_s, common.duration);
+    set(&mut p.simulation.output_interval_s, common.output_interval);
+    set(&mut p.solver.rtol, common.rtol);
+    set(&mut p.solver.atol, common.atol);
+    set(&mut p.cable.tension, common.tension);
+    set(&mut p.cable.length, common.length);
+    set(&mut p.cable.mass_per_length, common.mass_per_length);
+    set(&mut p.cable.diameter, common.diameter);
+    set(&mut p.cable.damping_ratio, common.damping_ratio);
+    set(&mut p.wind.inclination_deg, common.inclination);
+    set(&mut p.wind.yaw_deg, common.yaw);
+    set(&mut p.damper.position_m, common.damper_position);
+    if let Some(c) = common.damper_coefficient {
+        p.damper.coefficient = c;
+    }
+    p.validate().map_err(|e| Failure::input(e.to_string()))?;
+    let aero = common.aero.as_deref().or(cfg.data.aero.as_deref());
+    let eq = common
+        .rivulet_equilibrium
+        .as_deref()
+        .or(cfg.data.rivulet_equilibrium.as_deref());
+    let data = config::load_data(aero, eq).map_err(Failure::input)?;
+    Ok((p, data))
+}
+
+fn run_simulate(a: &SimulateArgs) -> Result<(), Failure> {
+    let (params, data) = resolve(&a.common)?;
+    let model = CableRivuletModel::assemble(&params, &data, a.wind)?;
+    let record = if a.full {
+        Record::Full
+    } else {
+        Record::Midspan
+    };
+    let started = std::time::Instant::now();
+    let sim = simulate(&model, a.control, record)?;
+    let elapsed = started.elapsed();
+    output::write_atomic(&a.out, |w| output::write_timeseries(w, &sim)).map_err(|m| Failure {
+        message: m,
+        code: EXIT_FAILED,
+    })?;
+    let s = sim.summary();
+    let to_stderr = a.out == Path::new("-");
+    let report = format!(
+        "U0 = {} m/s, case {}, N = {}, {} s simulated in {:.2} s\n{}\
+         peak midspan {:.4} m, steady (last 25 %) {:.4} m, RMS {:.4} m, peak force {:.1} N\n\
+         integrator: {} RHS evaluations, {} accepted and {} rejected steps\n{}",
+        a.wind,
+        a.control,
+        params.cable.elements,
+        params.simulation.duration_s,
+        elapsed.as_secs_f64(),
+        sim.controller
+            .as_ref()
+            .map(|c| format!("{c}\n"))
+            .unwrap_or_default(),
+        s.peak_midspan_m,
+        s.steady_midspan_m,
+        s.rms_midspan_m,
+        s.peak_force_n,
+        s.stats.n_rhs,
+        s.stats.n_accepted,
+        s.stats.n_rejected,
+        if to_stderr {
+            String::new()
+        } else {
+            format!("wrote {}\n", a.out.display())
+        }
+    );
+    if to_stderr {
+        eprint!("{report}");
+    } else {
+        print!("{report}");
+    }
+    Ok(())
+}
+
+fn run_sweep(a: &SweepArgs) -> Result<(), Failure> {
+    let (params, data) = resolve(&a.common)?;
+    let speeds =
+        wind_speed_grid(a.from, a.to, a.step).map_err(|e| Failure::input(e.to_string()))?;
+    if a.cases.is_empty() {
+        return Err(Failure::input(
+            "--cases: give at least one of none, passive",
+        ));
+    }
+    if a.threads == Some(0) {
+        return Err(Failure::input("--threads = 0: must be >= 1"));
+    }
+    let total = (speeds.len() * a.cases.len()) as u64;
+    let bar = if std::io::stderr().is_terminal() {
+        let b = ProgressBar::new(total);
+        b.set_style(
+            ProgressStyle::with_template(
+                "{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} points  {msg}",
+            )
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+        b
+    } else {
+        ProgressBar::hidden()
+    };
+    let last = Mutex::new(String::new());
+    let on_done = |p: &rwiv_core::SweepPoint| {
+        if let Ok(mut l) = last.lock() {
+            *l = format!("last: {} m/s {}", p.wind_speed, p.case);
+            bar.set_message(l.clone());
+        }
+        bar.inc(1);
+    };
+    let started = std::time::Instant::now();
+    let run = || sweep(&params, &data, &speeds, &a.cases, &on_done);
+    let points = match a.threads {
+        Some(n) => rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .map_err(|e| Failure::input(format!("--threads = {n}: {e}")))?
+            .install(run),
+        None => run(),
+    }?;
+    bar.finish_and_clear();
+    let elapsed = started.elapsed();
+    output::write_atomic(&a.out, |w| output::write_sweep(w, &points)).map_err(|m| Failure {
+        message: m,
+        code: EXIT_FAILED,
+    })?;
+    let failed = points.iter().filter(|p| p.result.is_err()).count();
+    let mut report = String::new();
+    let mut described = std::collections::BTreeSet::new();
+    for p in &points {
+        if let Some(c) = &p.controller {
+            if described.insert(p.case) {
+                report.push_str(&format!("{}: {c}\n", p.case));
+            }
+        }
+    }
+    report.push_str(&output::sweep_table(&points));
+    report.push_str(&format!(
+        "{} points ({} wind speeds x {} cases, N = {}, {} s each) in {:.1} s wall{}\n",
+        points.len(),
+        speeds.len(),
+        a.cases.len(),
+        params.cable.elements,
+        params.simulation.duration_s,
+        elapsed.as_secs_f64(),
+        if a.out == Path::new("-") {
+            String::new()
+        } else {
+            format!("; wrote {}", a.out.display())
+        }
+    ));
+    if a.out == Path::new("-") {
+        eprint!("{report}");
+    } else {
+        print!("{report}");
+    }
+    if failed > 0 {
+        return Err(Failure {
+            message: format!("{failed} of {} points failed (see `status`)", points.len()),
+            code: EXIT_FAILED,
+        });
+    }
+    Ok(())
+}
+
+fn run_init(file: &Path, force: bool) -> Result<(), Failure> {
+    if file != Path::new("-") && file.exists() && !force {
+        return Err(Failure::input(format!(
+            "`{}` exists; use --force to overwrite",
+            file.display()
+        )));
+    }
+    output::write_atomic(file, |w| w.write_all(config::TEMPLATE.as_bytes()))
+        .map_err(Failure::input)?;
+    if file != Path::new("-") {
+        println!("wrote {}", file.display());
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match &cli.command {
+        Command::Simulate(a) => run_simulate(a),
+        Command::Sweep(a) => run_sweep(a),
+        Command::Init { file, force } => run_init(file, *force),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(f) => {
+            eprintln!("error: {}", f.message);
+            ExitCode::from(f.code)
+        }
+    }
+}

@@ -1,0 +1,159 @@
+//! Reading the TOML config and the data tables; the commented template of `rwiv init`.
+
+use std::path::{Path, PathBuf};
+
+use rwiv_core::{AeroCoefficients, AeroData, Params, RivuletEquilibrium};
+use serde::Deserialize;
+
+/// The `[data]` table of a config file: paths of the user's own tables, relative to
+/// the config file.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DataPaths {
+    pub aero: Option<PathBuf>,
+    pub rivulet_equilibrium: Option<PathBuf>,
+}
+
+/// A parsed config: the core parameters plus the data paths.
+#[derive(Debug, Default)]
+pub struct Config {
+    pub params: Params,
+    pub data: DataPaths,
+}
+
+/// Parses config text; `base` resolves relative data paths.
+pub fn parse_config(text: &str, source: &str, base: &Path) -> Result<Config, String> {
+    let mut table: toml::Table = text
+        .parse()
+        .map_err(|e| format!("config `{source}`: {e}"))?;
+    let data = match table.remove("data") {
+        Some(v) => v
+            .try_into::<DataPaths>()
+            .map_err(|e| format!("config `{source}`, [data]: {e}"))?,
+        None => DataPaths::default(),
+    };
+    let params: Params = toml::Value::Table(table)
+        .try_into()
+        .map_err(|e| format!("config `{source}`: {e}"))?;
+    let resolve = |p: Option<PathBuf>| p.map(|p| if p.is_relative() { base.join(p) } else { p });
+    Ok(Config {
+        params,
+        data: DataPaths {
+            aero: resolve(data.aero),
+            rivulet_equilibrium: resolve(data.rivulet_equilibrium),
+        },
+    })
+}
+
+/// Reads a config file.
+pub fn read_config(path: &Path) -> Result<Config, String> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("cannot read config `{}`: {e}", path.display()))?;
+    let base = path.parent().unwrap_or(Path::new("."));
+    parse_config(&text, &path.display().to_string(), base)
+}
+
+/// The tables: the user's files where given, else the shipped surrogates.
+pub fn load_data(aero: Option<&Path>, equilibrium: Option<&Path>) -> Result<AeroData, String> {
+    let read = |p: &Path| {
+        std::fs::read_to_string(p).map_err(|e| format!("cannot read table `{}`: {e}", p.display()))
+    };
+    let coefficients = match aero {
+        Some(p) => AeroCoefficients::from_csv(&p.display().to_string(), &read(p)?)
+            .map_err(|e| e.to_string())?,
+        None => AeroCoefficients::default_surrogate(),
+    };
+    let equilibrium = match equilibrium {
+        Some(p) => RivuletEquilibrium::from_csv(&p.display().to_string(), &read(p)?)
+            .map_err(|e| e.to_string())?,
+        None => RivuletEquilibrium::default_surrogate(),
+    };
+    Ok(AeroData {
+        coefficients,
+        equilibrium,
+    })
+}
+
+/// The commented config of `rwiv init`: every field at its default (the test
+/// `init_template_parses_to_the_defaults` keeps it in step with `Params::default()`).
+pub const TEMPLATE: &str = r#"# rwiv configuration: every parameter at its default (the paper's Table 1).
+# Use it with `rwiv simulate --config rwiv.toml ...` or `rwiv sweep --config rwiv.toml ...`;
+# command-line flags override the values here.
+
+[cable]
+length = 150.0            # L [m], chord length; > 0
+diameter = 0.140          # D [m], diameter (radius R = D/2); > 0
+tension = 1.147e6         # T [N]; > 0
+mass_per_length = 51.0    # mu [kg/m]; > 0
+damping_ratio = 0.005     # zeta_s [-], structural damping of modes 1 and 2 (Rayleigh); [0, 1)
+elements = 50             # N [-], linear finite elements (N-1 free nodes); 2..2000
+
+[wind]
+inclination_deg = 45.0    # alpha [deg], cable inclination; [0, 90]
+yaw_deg = 45.0            # beta [deg], yaw of the mean wind to the cable plane; [-90, 90]
+influence_factor = 0.4    # epsilon [-], influence factor on the wind angle (Eq. 7); [0, 1]
+air_density = 1.25        # rho [kg/m^3]; >= 0 (0 = no aerodynamic load)
+
+[rivulet]
+damping_ratio = 10.0      # zeta_r [-]; >= 0
+damping_exponent = 1.0    # alpha_r [-]: 0 viscous, 1 fluid damping; [0, 4]
+# frequency_rad_s = 3.14  # omega_r [rad/s]; default: the FE model's first circular frequency
+
+[damper]
+position_m = 3.0          # a [m] from the lower support; acts at the nearest free node; (0, L)
+coefficient = "optimal"   # c [N s/m], or "optimal" = Krenk: sqrt(T mu) L / (n pi a)
+target_mode = 1           # n [-], mode the optimal damper is tuned to; >= 1
+
+[initial]
+perturbation_m = 0.005    # [m], midspan amplitude of the mode-shape perturbation
+perturbation_mode = 1     # n [-], perturbed cable mode, shape sin(n pi x / L); 1..N-1
+from_static = true        # start from the static deflection under the mean wind
+rivulet_angle_rad = 0.0   # theta(0) [rad], relative to theta0
+
+[solver]
+rtol = 1e-6               # relative tolerance; [1e-13, 1)
+atol = 1e-9               # absolute tolerance [m, rad, m/s, rad/s]; > 0
+max_steps = 20000000      # largest number of steps per simulation
+# max_step_s = 0.01       # [s], largest step; default: none
+
+[simulation]
+duration_s = 600.0        # [s], simulated time; > 0
+output_interval_s = 0.02  # [s], output sampling (dense output); (0, duration]
+
+[data]
+# Your own tables, in the format of the shipped ones (paths relative to this file).
+# The defaults are calibrated surrogates built into rwiv, not measured data.
+# aero = "aero_coefficients.csv"                 # header phi_deg,cl,cd
+# rivulet_equilibrium = "rivulet_equilibrium.csv" # header u0_mps,theta0_deg
+"#;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn init_template_parses_to_the_defaults() {
+        let c = parse_config(TEMPLATE, "template", Path::new(".")).unwrap();
+        assert_eq!(c.params, Params::default());
+        assert!(c.data.aero.is_none());
+    }
+
+    #[test]
+    fn unknown_keys_and_bad_types_are_named() {
+        let e = parse_config("[cable]\ntension_n = 5\n", "t", Path::new(".")).unwrap_err();
+        assert!(e.contains("tension_n"), "{e}");
+        let e = parse_config("[cable]\ntension = \"high\"\n", "t", Path::new(".")).unwrap_err();
+        assert!(e.contains("tension") || e.contains("invalid type"), "{e}");
+        let c = parse_config(
+            "[damper]\ncoefficient = 1.5e5\n[data]\naero = \"a.csv\"\n",
+            "t",
+            Path::new("/x"),
+        )
+        .unwrap();
+        assert_eq!(
+            c.params.damper.coefficient,
+            rwiv_core::DamperCoefficient::Value(1.5e5)
+        );
+        assert_eq!(c.data.aero.unwrap(), Path::new("/x/a.csv"));
+    }
+}
