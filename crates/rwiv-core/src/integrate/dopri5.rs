@@ -184,6 +184,10 @@ pub fn dopri5<S: OdeSystem + ?Sized>(
             });
         }
         if 0.1 * h.abs() <= x.abs() * uround || h <= 0.0 {
+            // Shrinking because the trial states overflowed is a blow-up, not stiffness.
+            if non_finite_trials > 0 {
+                return Err(IntegrateError::NonFiniteState { time: x });
+            }
             return Err(IntegrateError::StepSizeTooSmall { time: x, step: h });
         }
         if x + 1.01 * h - t_end > 0.0 {

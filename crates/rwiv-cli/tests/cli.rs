@@ -1,0 +1,323 @@
+//! The `rwiv` binary end to end: outputs, exit codes, error messages, and that a
+//! failed run leaves no file behind.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn rwiv(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_rwiv"))
+        .current_dir(dir)
+        .args(args)
+        .output()
+        .expect("run rwiv")
+}
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+fn files(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn simulate_writes_the_time_series() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = rwiv(
+        dir.path(),
+        &[
+            "simulate",
+            "--wind",
+            "9",
+            "--duration",
+            "4",
+            "--out",
+            "ts.csv",
+        ],
+    );
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(text(&out.stdout).contains("peak midspan"));
+    let csv = std::fs::read_to_string(dir.path().join("ts.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines[0], "t_s,midspan_m,force_n");
+    assert_eq!(lines.len(), 1 + 201, "4 s at 0.02 s plus t = 0");
+    let first: Vec<f64> = lines[1].split(',').map(|v| v.parse().unwrap()).collect();
+    assert_eq!(first[0], 0.0);
+    assert!(
+        (first[1] - 0.005).abs() < 1e-12,
+        "mode-1 perturbation at midspan"
+    );
+    assert_eq!(first[2], 0.0, "no force without control");
+
+    let out = rwiv(
+        dir.path(),
+        &[
+            "simulate",
+            "--wind",
+            "9",
+            "--duration",
+            "2",
+            "--control",
+            "passive",
+            "--full",
+            "--elements",
+            "10",
+            "--out",
+            "full.csv",
+        ],
+    );
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(
+        text(&out.stdout).contains("at node 1"),
+        "{}",
+        text(&out.stdout)
+    );
+    let csv = std::fs::read_to_string(dir.path().join("full.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    assert_eq!(header.len(), 3 + 9 + 10);
+    assert_eq!(header[3], "u_1_m");
+    assert_eq!(header[21], "theta_10_rad");
+    let forces: Vec<f64> = csv
+        .lines()
+        .skip(2)
+        .map(|l| l.split(',').nth(2).unwrap().parse().unwrap())
+        .collect();
+    assert!(
+        forces.iter().any(|f| f.abs() > 1.0),
+        "the damper pushes back"
+    );
+}
+
+#[test]
+fn sweep_writes_every_point_and_a_table() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = rwiv(
+        dir.path(),
+        &[
+            "sweep",
+            "--from",
+            "8",
+            "--to",
+            "9",
+            "--step",
+            "1",
+            "--duration",
+            "10",
+            "--out",
+            "s.csv",
+        ],
+    );
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let stdout = text(&out.stdout);
+    assert!(
+        stdout.contains("U0 m/s") && stdout.contains("passive"),
+        "{stdout}"
+    );
+    // Not a terminal: no progress bar.
+    assert!(
+        !text(&out.stderr).contains("points"),
+        "{}",
+        text(&out.stderr)
+    );
+    let csv = std::fs::read_to_string(dir.path().join("s.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "wind_speed_mps,case,peak_midspan_m,steady_midspan_m,rms_midspan_m,peak_force_n,n_rhs,n_accepted,n_rejected,status"
+    );
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 4);
+    assert_eq!((rows[0][0], rows[0][1]), ("8", "none"));
+    assert_eq!((rows[3][0], rows[3][1]), ("9", "passive"));
+    for r in &rows {
+        assert_eq!(r[9], "ok");
+        let peak: f64 = r[2].parse().unwrap();
+        assert!(peak >= 0.005 - 1e-9 && peak < 2.0);
+    }
+    assert_eq!(files(dir.path()), vec!["s.csv"], "no temporary files left");
+}
+
+#[test]
+fn a_failed_point_is_reported_and_the_others_complete() {
+    let dir = tempfile::tempdir().unwrap();
+    // The damped case needs ~4x the steps of the bare cable: with this budget only it fails.
+    std::fs::write(dir.path().join("c.toml"), "[solver]\nmax_steps = 2000\n").unwrap();
+    let out = rwiv(
+        dir.path(),
+        &[
+            "sweep",
+            "--from",
+            "9",
+            "--to",
+            "9",
+            "--duration",
+            "10",
+            "--config",
+            "c.toml",
+            "--out",
+            "s.csv",
+        ],
+    );
+    assert_eq!(out.status.code(), Some(1), "{}", text(&out.stderr));
+    assert!(
+        text(&out.stderr).contains("1 of 2 points failed"),
+        "{}",
+        text(&out.stderr)
+    );
+    let csv = std::fs::read_to_string(dir.path().join("s.csv")).unwrap();
+    assert!(!csv.to_lowercase().contains("nan"));
+    let rows: Vec<&str> = csv.lines().skip(1).collect();
+    assert!(
+        rows[0].starts_with("9,none,") && rows[0].ends_with(",ok"),
+        "{}",
+        rows[0]
+    );
+    assert!(
+        rows[1].starts_with("9,passive,,,,,,,,error: more than 2000 steps"),
+        "{}",
+        rows[1]
+    );
+}
+
+#[test]
+fn bad_input_is_named_exits_2_and_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("short.csv"),
+        "# one row\nphi_deg,cl,cd\n0,1,1\n",
+    )
+    .unwrap();
+    std::fs::write(
+        dir.path().join("unsorted.csv"),
+        "u0_mps,theta0_deg\n0,80\n10,50\n5,60\n",
+    )
+    .unwrap();
+    std::fs::write(dir.path().join("bad.toml"), "[cable]\ntension = -3.0\n").unwrap();
+    let cases: &[(&[&str], &str)] = &[
+        (
+            &["simulate", "--wind", "9", "--tension", "-5"],
+            "`cable.tension` = -5",
+        ),
+        (
+            &["simulate", "--wind", "9", "--elements", "1"],
+            "`cable.elements` = 1",
+        ),
+        (
+            &["simulate", "--wind", "9", "--rtol", "NaN"],
+            "`solver.rtol` = NaN",
+        ),
+        (
+            &["simulate", "--wind", "9", "--atol", "0"],
+            "`solver.atol` = 0",
+        ),
+        (
+            &["simulate", "--wind", "9", "--duration", "-1"],
+            "`simulation.duration_s` = -1",
+        ),
+        (
+            &["simulate", "--wind", "25"],
+            "wind speed 25 m/s is outside",
+        ),
+        (
+            &["simulate", "--wind", "NaN"],
+            "wind speed NaN m/s is outside",
+        ),
+        (
+            &["simulate", "--wind", "9", "--aero", "short.csv"],
+            "1 data row(s)",
+        ),
+        (
+            &[
+                "simulate",
+                "--wind",
+                "9",
+                "--rivulet-equilibrium",
+                "unsorted.csv",
+            ],
+            "line 4",
+        ),
+        (
+            &["simulate", "--wind", "9", "--aero", "missing.csv"],
+            "cannot read table `missing.csv`",
+        ),
+        (
+            &["simulate", "--wind", "9", "--config", "bad.toml"],
+            "`cable.tension` = -3",
+        ),
+        (
+            &["sweep", "--from", "6", "--to", "25"],
+            "outside the rivulet-equilibrium table",
+        ),
+        (&["sweep", "--step", "0"], "`sweep.step` = 0"),
+        (
+            &["sweep", "--damper-position", "200"],
+            "`damper.position_m` = 200",
+        ),
+    ];
+    for (args, needle) in cases {
+        let mut a = args.to_vec();
+        a.extend(["--out", "out.csv"]);
+        let out = rwiv(dir.path(), &a);
+        let err = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(
+            err.contains(needle),
+            "{args:?}: expected `{needle}` in: {err}"
+        );
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+        assert!(!dir.path().join("out.csv").exists(), "{args:?} left a file");
+    }
+    assert_eq!(
+        files(dir.path()),
+        vec!["bad.toml", "short.csv", "unsorted.csv"]
+    );
+}
+
+#[test]
+fn init_writes_a_config_that_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = rwiv(dir.path(), &["init", "my.toml"]);
+    assert!(out.status.success());
+    let cfg = std::fs::read_to_string(dir.path().join("my.toml")).unwrap();
+    assert!(cfg.contains("tension = 1.147e6"));
+    // Refuses to overwrite without --force.
+    assert_eq!(
+        rwiv(dir.path(), &["init", "my.toml"]).status.code(),
+        Some(2)
+    );
+    // Edit it: 12 elements and the user's own tables (relative paths).
+    let shipped = Path::new(env!("CARGO_MANIFEST_DIR")).join("../rwiv-core/data");
+    std::fs::copy(
+        shipped.join("aero_coefficients.csv"),
+        dir.path().join("aero.csv"),
+    )
+    .unwrap();
+    let cfg = cfg
+        .replace("elements = 50", "elements = 12")
+        .replace("# aero = \"aero_coefficients.csv\"", "aero = \"aero.csv\"");
+    std::fs::write(dir.path().join("my.toml"), cfg).unwrap();
+    let out = rwiv(
+        dir.path(),
+        &[
+            "simulate",
+            "--config",
+            "my.toml",
+            "--wind",
+            "9",
+            "--duration",
+            "1",
+            "--full",
+            "--out",
+            "-",
+        ],
+    );
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let header = text(&out.stdout).lines().next().unwrap().to_owned();
+    assert!(header.ends_with("u_11_m,theta_1_rad,theta_2_rad,theta_3_rad,theta_4_rad,theta_5_rad,theta_6_rad,theta_7_rad,theta_8_rad,theta_9_rad,theta_10_rad,theta_11_rad,theta_12_rad"), "{header}");
+    assert!(text(&out.stderr).contains("N = 12"));
+}
