@@ -1,1 +1,103 @@
-fn main() {}
+//! Criterion benches of the simulator: one RHS evaluation, one 600 s simulation
+//! (bare and with the optimal damper), and (opt-in, `RWIV_BENCH_SWEEP=1`) the
+//! default sweep. See benches/README.md for the figures and targets.
+
+use std::hint::black_box;
+use std::time::Duration;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use rwiv::exact::HarmonicOscillator;
+use rwiv::{
+    AeroData, CableRivuletModel, ControlCase, OdeSystem, Params, Record, SolverOptions, dopri5,
+    simulate, sweep, wind_speed_grid,
+};
+
+/// A state on the 9 m/s limit cycle (after 300 s), so the loads see real motion.
+fn limit_cycle_state(model: &CableRivuletModel) -> Vec<f64> {
+    let mut p = model.params().clone();
+    p.simulation.duration_s = 300.0;
+    let m = CableRivuletModel::assemble(&p, &AeroData::default(), model.wind_speed()).unwrap();
+    simulate(&m, ControlCase::None, Record::Midspan)
+        .unwrap()
+        .final_state
+}
+
+fn rhs(c: &mut Criterion) {
+    let mut g = c.benchmark_group("rhs");
+    for n in [20, 50] {
+        let mut p = Params::default();
+        p.cable.elements = n;
+        let model = CableRivuletModel::assemble(&p, &AeroData::default(), 9.0).unwrap();
+        let z = limit_cycle_state(&model);
+        let mut dz = vec![0.0; z.len()];
+        let mut sys = model.system(None);
+        g.bench_function(format!("none_N{n}"), |b| {
+            b.iter(|| sys.rhs(0.0, black_box(&z), &mut dz))
+        });
+        let damper = model.passive_damper().unwrap();
+        let mut sys = model.system(Some(&damper));
+        g.bench_function(format!("passive_N{n}"), |b| {
+            b.iter(|| sys.rhs(0.0, black_box(&z), &mut dz))
+        });
+    }
+    g.finish();
+}
+
+fn integrator_overhead(c: &mut Criterion) {
+    // 1000 s of a harmonic oscillator: the cost of the stepping itself.
+    c.bench_function("dopri5_oscillator_1000s", |b| {
+        b.iter(|| {
+            let mut y = [1.0, 0.0];
+            let mut sys = HarmonicOscillator { omega: 3.0 };
+            dopri5(
+                &mut sys,
+                0.0,
+                &mut y,
+                1000.0,
+                &[],
+                &SolverOptions::default(),
+                |_, _| {},
+            )
+            .unwrap()
+        })
+    });
+}
+
+fn simulation(c: &mut Criterion) {
+    let mut g = c.benchmark_group("simulate_600s_9mps");
+    g.sample_size(10).measurement_time(Duration::from_secs(20));
+    let p = Params::default();
+    let model = CableRivuletModel::assemble(&p, &AeroData::default(), 9.0).unwrap();
+    for case in [ControlCase::None, ControlCase::Passive] {
+        g.bench_function(format!("{case}_N50"), |b| {
+            b.iter(|| simulate(&model, case, Record::Midspan).unwrap())
+        });
+    }
+    g.finish();
+}
+
+fn default_sweep(c: &mut Criterion) {
+    if std::env::var_os("RWIV_BENCH_SWEEP").is_none() {
+        return;
+    }
+    let mut g = c.benchmark_group("sweep");
+    g.sample_size(10).measurement_time(Duration::from_secs(400));
+    let speeds = wind_speed_grid(6.0, 14.0, 0.5).unwrap();
+    let cases = [ControlCase::None, ControlCase::Passive];
+    g.bench_function("default_17x2_N50", |b| {
+        b.iter(|| {
+            sweep(
+                &Params::default(),
+                &AeroData::default(),
+                &speeds,
+                &cases,
+                &|_| {},
+            )
+            .unwrap()
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, rhs, integrator_overhead, simulation, default_sweep);
+criterion_main!(benches);

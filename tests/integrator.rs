@@ -276,24 +276,15 @@ fn matches_an_independent_dopri5_on_the_cable_rivulet_system() {
         1e-6,
         1e-9,
     );
-    // The step sequences part after the first step: there the error estimate is
-    // 1e-7 of the tolerance and dominated by rounding, which the two codes do in
-    // different orders (ours sums `y + h (a1 k1 + ...)` as Hairer's Fortran does).
-    // Measured over 30 s: 2206 vs 2219 accepted, 237 vs 268 rejected, 14660 vs
-    // 14925 evaluations, states 5e-5 apart (relative to the largest component).
-    let rel = |a: u64, b: u32| (a as f64 / f64::from(b) - 1.0).abs();
-    assert!(
-        rel(s.n_accepted, ts.accepted_steps) < 0.02,
-        "{s:?} vs {ts:?}"
-    );
-    assert!(rel(s.n_rhs, ts.num_eval) < 0.04, "{s:?} vs {ts:?}");
-    assert!(
-        s.n_rejected < 2 * u64::from(ts.rejected_steps)
-            && u64::from(ts.rejected_steps) < 2 * s.n_rejected
-    );
+    // The same arithmetic step for step: identical counts over 2,000+ steps of a
+    // nonlinear 38-state system (ode_solvers evaluates f(t0, y0) once more).
+    assert_eq!(s.n_accepted, u64::from(ts.accepted_steps));
+    assert_eq!(s.n_rejected, u64::from(ts.rejected_steps));
+    assert_eq!(s.n_rhs + 1, u64::from(ts.num_eval));
+    assert!(s.n_accepted > 2000 && s.n_rejected > 100, "{s:?}");
     let scale = ty.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     for (a, b) in y.iter().zip(&ty) {
-        assert!((a - b).abs() <= 2e-4 * scale, "{a} vs {b} (scale {scale})");
+        assert!((a - b).abs() <= 1e-12 * scale, "{a} vs {b} (scale {scale})");
     }
 }
 

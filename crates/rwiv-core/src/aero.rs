@@ -44,17 +44,19 @@ impl Linear {
     #[inline]
     fn locate(&self, v: f64) -> (usize, f64) {
         let n = self.x.len();
-        let i = match self.uniform {
+        match self.uniform {
             Some((x0, inv_dx)) => {
                 let s = (v - x0) * inv_dx;
                 // `as usize` saturates: negative and NaN map to 0.
-                (s as usize).min(n - 2)
+                let i = (s as usize).min(n - 2);
+                (i, (s - i as f64).clamp(0.0, 1.0))
             }
-            None => self.x.partition_point(|&xi| xi <= v).clamp(1, n - 1) - 1,
-        };
-        let (xa, xb) = (self.x[i], self.x[i + 1]);
-        let f = ((v - xa) / (xb - xa)).clamp(0.0, 1.0);
-        (i, f)
+            None => {
+                let i = self.x.partition_point(|&xi| xi <= v).clamp(1, n - 1) - 1;
+                let (xa, xb) = (self.x[i], self.x[i + 1]);
+                (i, ((v - xa) / (xb - xa)).clamp(0.0, 1.0))
+            }
+        }
     }
 
     #[inline]
@@ -172,6 +174,9 @@ fn parse_table(
 pub struct AeroCoefficients {
     table: Linear,
     notes: String,
+    /// Per interval `[Cl_i, Cl_{i+1} - Cl_i, Cd_i, Cd_{i+1} - Cd_i]`: one cache line
+    /// per look-up in the load evaluation.
+    segments: Vec<[f64; 4]>,
 }
 
 impl AeroCoefficients {
@@ -183,9 +188,14 @@ impl AeroCoefficients {
     pub fn from_csv(name: &str, text: &str) -> Result<Self, TableError> {
         let (notes, mut cols) = parse_table(name, text, &Self::HEADER, 2)?;
         let x = cols.remove(0);
+        let (cl, cd) = (&cols[0], &cols[1]);
+        let segments = (0..x.len() - 1)
+            .map(|i| [cl[i], cl[i + 1] - cl[i], cd[i], cd[i + 1] - cd[i]])
+            .collect();
         Ok(AeroCoefficients {
             table: Linear::new(x, cols),
             notes,
+            segments,
         })
     }
 
@@ -360,6 +370,8 @@ pub struct ElementLoad {
     u_cos: f64,
     /// `U sin gamma` \[m/s\].
     u_sin: f64,
+    /// `1 / (U cos gamma)` \[s/m\] (0 without wind).
+    inv_u_cos: f64,
     /// `theta0` \[rad\].
     theta0: f64,
     coefficients: AeroCoefficients,
@@ -375,9 +387,11 @@ impl ElementLoad {
         theta0: f64,
         coefficients: AeroCoefficients,
     ) -> Self {
+        let u_cos = wind.normal_speed * wind.angle.cos();
         ElementLoad {
             rho_r: rho * radius,
-            u_cos: wind.normal_speed * wind.angle.cos(),
+            u_cos,
+            inv_u_cos: if u_cos > 0.0 { 1.0 / u_cos } else { 0.0 },
             u_sin: wind.normal_speed * wind.angle.sin(),
             theta0,
             coefficients,
@@ -399,7 +413,12 @@ impl ElementLoad {
     pub fn eval(&self, v: f64, theta: f64) -> f64 {
         let vy = self.u_sin + v;
         let urel = (self.u_cos * self.u_cos + vy * vy).sqrt();
-        let phi_star = vy.atan2(self.u_cos);
+        // U cos(gamma) > 0 whenever there is wind: atan is cheaper than atan2.
+        let phi_star = if self.u_cos > 0.0 {
+            (vy * self.inv_u_cos).atan()
+        } else {
+            vy.atan2(self.u_cos)
+        };
         let phi_deg = (phi_star - theta - self.theta0).to_degrees();
         let (cl, cd) = self.coefficients.eval(phi_deg);
         self.rho_r * urel * (cl * self.u_cos - cd * vy)

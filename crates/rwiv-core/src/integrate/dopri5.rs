@@ -92,6 +92,19 @@ const ORDER: f64 = 5.0;
 /// before the state is declared non-finite.
 const MAX_NON_FINITE_TRIALS: u32 = 40;
 
+/// The seven stage slices of the flat stage buffer.
+#[inline]
+#[allow(clippy::type_complexity)]
+fn stages(k: &[f64], n: usize) -> (&[f64], &[f64], &[f64], &[f64], &[f64], &[f64], &[f64]) {
+    let (k1, r) = k.split_at(n);
+    let (k2, r) = r.split_at(n);
+    let (k3, r) = r.split_at(n);
+    let (k4, r) = r.split_at(n);
+    let (k5, r) = r.split_at(n);
+    let (k6, k7) = r.split_at(n);
+    (k1, k2, k3, k4, k5, k6, &k7[..n])
+}
+
 fn all_finite(v: &[f64]) -> bool {
     v.iter().all(|x| x.is_finite())
 }
@@ -197,33 +210,39 @@ pub fn dopri5<S: OdeSystem + ?Sized>(
         n_step += 1;
 
         // Stages 2..7; stage 7 is evaluated at the 5th-order solution y1 (FSAL).
+        // Each stage is y + sum_j (h k_j) a_sj, one vectorisable pass per term.
         for s in 1..7 {
+            let (done, rest) = k.split_at_mut(s * n);
             let dst = if s == 6 { &mut y1 } else { &mut ytmp };
-            let a = &tb.a[s];
-            for i in 0..n {
-                let mut acc = 0.0;
-                for (j, &aij) in a.iter().enumerate().take(s) {
-                    acc += aij * k[j * n + i];
+            dst.copy_from_slice(y);
+            for (kj, &a) in done.chunks_exact(n).zip(&tb.a[s]) {
+                if a != 0.0 {
+                    for (d, &kv) in dst.iter_mut().zip(kj) {
+                        *d += kv * h * a;
+                    }
                 }
-                dst[i] = y[i] + h * acc;
             }
-            let arg = if s == 6 { &y1 } else { &ytmp };
-            sys.rhs(x + tb.c[s] * h, arg, &mut k[s * n..(s + 1) * n]);
+            sys.rhs(x + tb.c[s] * h, dst, &mut rest[..n]);
         }
         stats.n_rhs += 6;
 
-        // Scaled RMS norm of the embedded error estimate.
-        let mut err = 0.0;
-        for i in 0..n {
-            let mut e = 0.0;
-            for (j, &ej) in tb.e.iter().enumerate() {
-                e += ej * k[j * n + i];
+        // Scaled RMS norm of the embedded error estimate h sum_j e_j k_j.
+        let err = {
+            let mut acc = 0.0;
+            let (k1, _, k3, k4, k5, k6, k7) = stages(&k, n);
+            for i in 0..n {
+                let e = k1[i] * tb.e[0]
+                    + k3[i] * tb.e[2]
+                    + k4[i] * tb.e[3]
+                    + k5[i] * tb.e[4]
+                    + k6[i] * tb.e[5]
+                    + k7[i] * tb.e[6];
+                let sk = opts.atol + opts.rtol * y[i].abs().max(y1[i].abs());
+                let r = e * h / sk;
+                acc += r * r;
             }
-            let sk = opts.atol + opts.rtol * y[i].abs().max(y1[i].abs());
-            let r = h * e / sk;
-            err += r * r;
-        }
-        let err = (err / n as f64).sqrt();
+            (acc / n as f64).sqrt()
+        };
 
         if let StepControl::Fixed(_) = opts.step_control {
             if !err.is_finite() || !all_finite(&y1) {
@@ -247,7 +266,10 @@ pub fn dopri5<S: OdeSystem + ?Sized>(
         non_finite_trials = 0;
 
         let fac11 = err.powf(expo1);
-        let fac = (fac11 / fac_old.powf(opts.beta) / opts.safety).clamp(facc2, facc1);
+        // fac11 * fac_old^-beta (Hairer's Fortran divides by fac_old^beta; the
+        // product is what the ode_solvers port computes, which lets the tests pin
+        // step counts against it exactly).
+        let fac = (fac11 * fac_old.powf(-opts.beta) / opts.safety).clamp(facc2, facc1);
         let mut h_new = h / fac;
 
         let accepted = matches!(opts.step_control, StepControl::Fixed(_)) || err <= 1.0;
@@ -259,15 +281,19 @@ pub fn dopri5<S: OdeSystem + ?Sized>(
             while out_idx < t_out.len() && (t_out[out_idx] <= x_new || last) {
                 let theta = (t_out[out_idx] - x) / h;
                 let theta1 = 1.0 - theta;
+                let (k1, _, k3, k4, k5, k6, k7) = stages(&k, n);
+                let d = &tb.d;
                 for i in 0..n {
                     let ydiff = y1[i] - y[i];
-                    let bspl = h * k[i] - ydiff;
-                    let r4 = ydiff - h * k[6 * n + i] - bspl;
-                    let mut d = 0.0;
-                    for (j, &dj) in tb.d.iter().enumerate() {
-                        d += dj * k[j * n + i];
-                    }
-                    let r5 = h * d;
+                    let bspl = h * k1[i] - ydiff;
+                    let r4 = ydiff - h * k7[i] - bspl;
+                    let r5 = h
+                        * (d[0] * k1[i]
+                            + d[2] * k3[i]
+                            + d[3] * k4[i]
+                            + d[4] * k5[i]
+                            + d[5] * k6[i]
+                            + d[6] * k7[i]);
                     ytmp[i] = y[i] + theta * (ydiff + theta1 * (bspl + theta * (r4 + theta1 * r5)));
                 }
                 observe(t_out[out_idx], &ytmp);
