@@ -1,18 +1,23 @@
 //! The RHS evaluation never allocates, and the integrator allocates only its
-//! buffers, once, whatever the length of the run (a counting global allocator).
+//! buffers, once, whatever the length of the run (a counting global allocator,
+//! counting the test's own thread).
 
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::cell::Cell;
 
 use rwiv::{AeroData, CableRivuletModel, ControlCase, OdeSystem, Params, dopri5};
 
 struct Counting;
 
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    // Per thread, so the test harness's own threads do not count; a const-initialised
+    // Cell has no destructor, so reading it inside the allocator allocates nothing.
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        ALLOCATIONS.with(|c| c.set(c.get() + 1));
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
@@ -24,7 +29,7 @@ unsafe impl GlobalAlloc for Counting {
 static GLOBAL: Counting = Counting;
 
 fn allocations() -> usize {
-    ALLOCATIONS.load(Ordering::SeqCst)
+    ALLOCATIONS.with(|c| c.get())
 }
 
 #[test]

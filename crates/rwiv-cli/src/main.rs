@@ -4,6 +4,7 @@
 
 mod config;
 mod output;
+mod plot;
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -13,8 +14,8 @@ use std::sync::Mutex;
 use clap::{Args, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use rwiv_core::{
-    AeroData, CableRivuletModel, ControlCase, DamperCoefficient, Params, Record, RwivError,
-    simulate, sweep, wind_speed_grid,
+    AeroData, CableRivuletModel, ControlCase, DamperCoefficient, DampingTarget, ModeSelection,
+    Params, Record, RwivError, simulate, sweep, wind_speed_grid,
 };
 
 /// Exit code for bad input (as clap uses for bad arguments).
@@ -44,6 +45,9 @@ enum Command {
     /// Peak, steady and RMS response over a range of wind speeds, in parallel.
     #[command(allow_negative_numbers = true)]
     Sweep(SweepArgs),
+    /// Open- and closed-loop poles of the linearised system and the modal gains.
+    #[command(allow_negative_numbers = true)]
+    Poles(PolesArgs),
     /// Write a commented TOML config with every default.
     Init {
         /// Where to write it (`-` for stdout).
@@ -109,6 +113,18 @@ struct Common {
     /// Damper coefficient [N s/m] or `optimal` (Krenk).
     #[arg(long, value_parser = parse_coefficient)]
     damper_coefficient: Option<DamperCoefficient>,
+    /// Actively controlled cable modes, comma-separated (e.g. `1,2`), or `unstable`.
+    #[arg(long, value_parser = parse_modes)]
+    modes: Option<ModeSelection>,
+    /// Closed-loop damping ratio of the controlled modes.
+    #[arg(long)]
+    target_damping: Option<f64>,
+    /// Rivulet angular-velocity standard deviation of the stochastic linearisation [rad/s].
+    #[arg(long)]
+    rivulet_velocity_std: Option<f64>,
+    /// Actuator distance from the lower support [m] (default: the damper's).
+    #[arg(long)]
+    actuator_position: Option<f64>,
 }
 
 #[derive(Args)]
@@ -116,9 +132,12 @@ struct SimulateArgs {
     /// Mean wind speed U0 [m/s].
     #[arg(long)]
     wind: f64,
-    /// Control: none or passive.
+    /// Control: none, passive or active.
     #[arg(long, default_value = "none")]
     control: ControlCase,
+    /// Also draw the midspan displacement and the force as SVG.
+    #[arg(long, value_name = "FILE")]
+    plot: Option<PathBuf>,
     /// Output CSV (`-` for stdout).
     #[arg(long, default_value = "ts.csv")]
     out: PathBuf,
@@ -140,9 +159,12 @@ struct SweepArgs {
     /// Wind-speed step [m/s].
     #[arg(long, default_value_t = 0.5)]
     step: f64,
-    /// Cases to run, comma-separated: none, passive.
-    #[arg(long, value_delimiter = ',', default_value = "none,passive")]
+    /// Cases to run, comma-separated: none, passive, active.
+    #[arg(long, value_delimiter = ',', default_value = "none,passive,active")]
     cases: Vec<ControlCase>,
+    /// Also draw peak midspan response vs wind speed as SVG.
+    #[arg(long, value_name = "FILE")]
+    plot: Option<PathBuf>,
     /// Output CSV (`-` for stdout; the table then goes to stderr).
     #[arg(long, default_value = "sweep.csv")]
     out: PathBuf,
@@ -151,6 +173,38 @@ struct SweepArgs {
     threads: Option<usize>,
     #[command(flatten)]
     common: Common,
+}
+
+#[derive(Args)]
+struct PolesArgs {
+    /// Mean wind speed U0 [m/s].
+    #[arg(long)]
+    wind: f64,
+    /// Print JSON instead of tables.
+    #[arg(long)]
+    json: bool,
+    /// List every open-loop mode (default: the 12 lowest and the controlled ones).
+    #[arg(long)]
+    all: bool,
+    /// Also draw open- and closed-loop poles in the complex plane as SVG.
+    #[arg(long, value_name = "FILE")]
+    plot: Option<PathBuf>,
+    #[command(flatten)]
+    common: Common,
+}
+
+fn parse_modes(s: &str) -> Result<ModeSelection, String> {
+    if s.trim().eq_ignore_ascii_case("unstable") {
+        return Ok(ModeSelection::Named(rwiv_core::UnstableTag::Unstable));
+    }
+    s.split(',')
+        .map(|m| {
+            m.trim()
+                .parse::<usize>()
+                .map_err(|_| format!("`{m}` is not a cable mode number (or use `unstable`)"))
+        })
+        .collect::<Result<Vec<_>, _>>()
+        .map(ModeSelection::Modes)
 }
 
 fn parse_coefficient(s: &str) -> Result<DamperCoefficient, String> {
@@ -174,6 +228,13 @@ impl Failure {
         Failure {
             message: message.into(),
             code: EXIT_INPUT,
+        }
+    }
+
+    fn failed(message: String) -> Self {
+        Failure {
+            message,
+            code: EXIT_FAILED,
         }
     }
 }
@@ -222,6 +283,19 @@ fn resolve(common: &Common) -> Result<(Params, AeroData), Failure> {
     if let Some(c) = common.damper_coefficient {
         p.damper.coefficient = c;
     }
+    if let Some(m) = &common.modes {
+        p.control.modes = m.clone();
+    }
+    if let Some(z) = common.target_damping {
+        p.control.target_damping_ratio = DampingTarget::All(z);
+    }
+    set(
+        &mut p.control.rivulet_velocity_std,
+        common.rivulet_velocity_std,
+    );
+    if common.actuator_position.is_some() {
+        p.control.actuator_position_m = common.actuator_position;
+    }
     p.validate().map_err(|e| Failure::input(e.to_string()))?;
     let aero = common.aero.as_deref().or(cfg.data.aero.as_deref());
     let eq = common
@@ -243,10 +317,12 @@ fn run_simulate(a: &SimulateArgs) -> Result<(), Failure> {
     let started = std::time::Instant::now();
     let sim = simulate(&model, a.control, record)?;
     let elapsed = started.elapsed();
-    output::write_atomic(&a.out, |w| output::write_timeseries(w, &sim)).map_err(|m| Failure {
-        message: m,
-        code: EXIT_FAILED,
-    })?;
+    output::write_atomic(&a.out, |w| output::write_timeseries(w, &sim)).map_err(Failure::failed)?;
+    if let Some(path) = &a.plot {
+        let svg = plot::timeseries_svg(&sim, &format!("U0 = {} m/s, {}", a.wind, a.control))
+            .map_err(Failure::failed)?;
+        output::write_atomic(path, |w| w.write_all(svg.as_bytes())).map_err(Failure::failed)?;
+    }
     let s = sim.summary();
     let to_stderr = a.out == Path::new("-");
     let report = format!(
@@ -276,9 +352,9 @@ fn run_simulate(a: &SimulateArgs) -> Result<(), Failure> {
         }
     );
     if to_stderr {
-        eprint!("{report}");
+        err_out(&report);
     } else {
-        print!("{report}");
+        out(&report);
     }
     Ok(())
 }
@@ -358,15 +434,37 @@ fn run_sweep(a: &SweepArgs) -> Result<(), Failure> {
         }
     ));
     if a.out == Path::new("-") {
-        eprint!("{report}");
+        err_out(&report);
     } else {
-        print!("{report}");
+        out(&report);
     }
     if failed > 0 {
         return Err(Failure {
             message: format!("{failed} of {} points failed (see `status`)", points.len()),
             code: EXIT_FAILED,
         });
+    }
+    Ok(())
+}
+
+fn run_poles(a: &PolesArgs) -> Result<(), Failure> {
+    let (params, data) = resolve(&a.common)?;
+    let model = CableRivuletModel::assemble(&params, &data, a.wind)?;
+    let design = rwiv_core::control::design_active(&model)?;
+    let report = output::PolesReport::new(&design, a.wind, params.cable.elements, a.all);
+    if a.json {
+        let text =
+            serde_json::to_string_pretty(&report).map_err(|e| Failure::failed(e.to_string()))?;
+        out(&format!("{text}\n"));
+    } else {
+        out(&report.table());
+    }
+    if let Some(path) = &a.plot {
+        let svg = plot::poles_svg(&design, a.wind).map_err(Failure::failed)?;
+        output::write_atomic(path, |w| w.write_all(svg.as_bytes())).map_err(Failure::failed)?;
+        if !a.json {
+            out(&format!("wrote {}\n", path.display()));
+        }
     }
     Ok(())
 }
@@ -381,9 +479,21 @@ fn run_init(file: &Path, force: bool) -> Result<(), Failure> {
     output::write_atomic(file, |w| w.write_all(config::TEMPLATE.as_bytes()))
         .map_err(Failure::input)?;
     if file != Path::new("-") {
-        println!("wrote {}", file.display());
+        out(&format!("wrote {}\n", file.display()));
     }
     Ok(())
+}
+
+/// Prints to stdout; a closed pipe (`rwiv poles | head`) is not an error.
+fn out(text: &str) {
+    use std::io::Write;
+    let _ = std::io::stdout().lock().write_all(text.as_bytes());
+}
+
+/// Prints to stderr, ignoring a closed pipe.
+fn err_out(text: &str) {
+    use std::io::Write;
+    let _ = std::io::stderr().lock().write_all(text.as_bytes());
 }
 
 fn main() -> ExitCode {
@@ -391,12 +501,13 @@ fn main() -> ExitCode {
     let result = match &cli.command {
         Command::Simulate(a) => run_simulate(a),
         Command::Sweep(a) => run_sweep(a),
+        Command::Poles(a) => run_poles(a),
         Command::Init { file, force } => run_init(file, *force),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(f) => {
-            eprintln!("error: {}", f.message);
+            err_out(&format!("error: {}\n", f.message));
             ExitCode::from(f.code)
         }
     }

@@ -3,6 +3,7 @@
 use std::io::{self, Write};
 use std::path::Path;
 
+use rwiv_core::modal::Complex64;
 use rwiv_core::{Simulation, SweepPoint};
 
 /// Writes `path` through a temporary file in the same folder, renamed into place
@@ -156,4 +157,158 @@ pub fn sweep_table(points: &[SweepPoint]) -> String {
         }
     }
     s
+}
+
+/// What `rwiv poles` reports (Fig. 3b data), as JSON or as tables.
+#[derive(serde::Serialize)]
+pub struct PolesReport {
+    pub wind_speed_mps: f64,
+    pub elements: usize,
+    pub actuator_node: usize,
+    pub actuator_distance_m: f64,
+    pub rivulet_equivalent_damping_per_s: f64,
+    /// Open-loop modes (conjugate pairs), by natural frequency.
+    pub open_loop: Vec<rwiv_core::modal::ModeInfo>,
+    /// The controlled open-loop modes.
+    pub controlled: Vec<rwiv_core::modal::ModeInfo>,
+    /// Target poles.
+    pub targets: Vec<rwiv_core::control::Pole>,
+    /// The eigenvalue of A - b k nearest each target.
+    pub closed_loop_at_targets: Vec<rwiv_core::control::Pole>,
+    /// Every eigenvalue of A - b k.
+    pub closed_loop: Vec<rwiv_core::control::Pole>,
+    /// Largest distance from an uncontrolled open-loop eigenvalue to the nearest
+    /// closed-loop one, relative to its modulus.
+    pub max_relative_shift_of_uncontrolled: f64,
+    /// Closed-loop eigenvalues with a positive real part.
+    pub closed_loop_unstable: usize,
+    /// The gain row k (f_c = -k (z - z_s)), state order [u, theta, u', theta'].
+    pub gain: Vec<f64>,
+    pub gain_imag_ratio: f64,
+    #[serde(skip)]
+    list_all: bool,
+}
+
+impl PolesReport {
+    pub fn new(
+        d: &rwiv_core::control::ActiveDesign,
+        wind: f64,
+        elements: usize,
+        list_all: bool,
+    ) -> Self {
+        let cl = &d.closed_loop_eigenvalues;
+        let at_targets = d
+            .placement
+            .targets
+            .iter()
+            .map(|&t| nearest(cl, t).into())
+            .collect();
+        let ev = &d.decomposition.eigenvalues;
+        let shift = (0..ev.len())
+            .filter(|j| !d.placement.controlled.contains(j))
+            .map(|j| (nearest(cl, ev[j]) - ev[j]).norm() / ev[j].norm().max(1e-12))
+            .fold(0.0f64, f64::max);
+        PolesReport {
+            wind_speed_mps: wind,
+            elements,
+            actuator_node: d.state_space.actuator.node + 1,
+            actuator_distance_m: d.state_space.actuator.distance_m,
+            rivulet_equivalent_damping_per_s: d.state_space.rivulet_damping,
+            open_loop: d.open_loop.clone(),
+            controlled: d.controlled_modes.clone(),
+            targets: d.placement.targets.iter().map(|&z| z.into()).collect(),
+            closed_loop_at_targets: at_targets,
+            closed_loop: cl.iter().map(|&z| z.into()).collect(),
+            max_relative_shift_of_uncontrolled: shift,
+            closed_loop_unstable: cl.iter().filter(|z| z.re > 0.0).count(),
+            gain: d.placement.gain.clone(),
+            gain_imag_ratio: d.placement.gain_imag_ratio,
+            list_all,
+        }
+    }
+
+    pub fn table(&self) -> String {
+        let mut s = format!(
+            "U0 = {} m/s, N = {}, actuator at node {} (x = {:.3} m); rivulet c_eq = {:.4} 1/s\n\nopen-loop modes{}:\n",
+            self.wind_speed_mps,
+            self.elements,
+            self.actuator_node,
+            self.actuator_distance_m,
+            self.rivulet_equivalent_damping_per_s,
+            if self.list_all {
+                ""
+            } else {
+                " (the 12 lowest; --all for every one)"
+            }
+        );
+        s.push_str(&format!(
+            "{:>12} {:>12} {:>9} {:>10}  {:<8} {:>6} {:>6} {:>10}\n",
+            "Re [1/s]", "Im [rad/s]", "f [Hz]", "zeta", "kind", "cable", "mode", "ctrl"
+        ));
+        for (i, m) in self.open_loop.iter().enumerate() {
+            let controlled = self.controlled.iter().any(|c| c.index == m.index);
+            if !self.list_all && i >= 12 && !controlled {
+                continue;
+            }
+            s.push_str(&format!(
+                "{:>12.5} {:>12.5} {:>9.4} {:>10.5}  {:<8} {:>6.2} {:>6} {:>10}\n",
+                m.re,
+                m.im,
+                m.natural_frequency_hz,
+                m.damping_ratio,
+                format!("{:?}", m.kind).to_lowercase(),
+                m.cable_participation,
+                m.cable_mode,
+                if controlled { "controlled" } else { "" }
+            ));
+        }
+        s.push_str("\ncontrolled pairs: open loop -> target | eig(A - b k) nearest the target\n");
+        for (t, c) in self.targets.iter().zip(&self.closed_loop_at_targets) {
+            let zeta = -t.re / t.re.hypot(t.im);
+            s.push_str(&format!(
+                "  target {:>10.5} {:+.5}i (zeta {:.4})  |  closed loop {:>10.5} {:+.5}i\n",
+                t.re, t.im, zeta, c.re, c.im
+            ));
+        }
+        for m in &self.controlled {
+            s.push_str(&format!(
+                "  open loop cable mode {}: {:.5} {:+.5}i (zeta {:+.4})\n",
+                m.cable_mode, m.re, m.im, m.damping_ratio
+            ));
+        }
+        s.push_str(&format!(
+            "uncontrolled eigenvalues moved by at most {:.2e} (relative); {} closed-loop eigenvalue(s) with Re > 0\n",
+            self.max_relative_shift_of_uncontrolled, self.closed_loop_unstable
+        ));
+        let nz = self.gain.len();
+        let nw = nz / 2;
+        let nu = (nw - 1) / 2;
+        let label = |i: usize| -> String {
+            let (base, dot) = if i < nw { (i, "") } else { (i - nw, "'") };
+            if base < nu {
+                format!("u{}{dot}", base + 1)
+            } else {
+                format!("theta{}{dot}", base - nu + 1)
+            }
+        };
+        s.push_str(&format!(
+            "\ngain row k (f_c = -k (z - z_s); |Im| / |Re| = {:.1e}):\n",
+            self.gain_imag_ratio
+        ));
+        for chunk in (0..nz).collect::<Vec<_>>().chunks(4) {
+            let line: Vec<String> = chunk
+                .iter()
+                .map(|&i| format!("{:>10} {:>12.4e}", label(i), self.gain[i]))
+                .collect();
+            s.push_str(&format!("  {}\n", line.join("  ")));
+        }
+        s
+    }
+}
+
+/// The member of `set` nearest to `z` (matching without relying on eigenvalue order).
+fn nearest(set: &[Complex64], z: Complex64) -> Complex64 {
+    *set.iter()
+        .min_by(|a, b| (**a - z).norm().total_cmp(&(**b - z).norm()))
+        .unwrap_or(&z)
 }

@@ -131,9 +131,11 @@ fn sweep_writes_every_point_and_a_table() {
         "wind_speed_mps,case,peak_midspan_m,steady_midspan_m,rms_midspan_m,peak_force_n,n_rhs,n_accepted,n_rejected,status"
     );
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
-    assert_eq!(rows.len(), 4);
+    // The default cases: none, passive, active for each speed.
+    assert_eq!(rows.len(), 6);
     assert_eq!((rows[0][0], rows[0][1]), ("8", "none"));
-    assert_eq!((rows[3][0], rows[3][1]), ("9", "passive"));
+    assert_eq!((rows[4][0], rows[4][1]), ("9", "passive"));
+    assert_eq!((rows[5][0], rows[5][1]), ("9", "active"));
     for r in &rows {
         assert_eq!(r[9], "ok");
         let peak: f64 = r[2].parse().unwrap();
@@ -157,6 +159,8 @@ fn a_failed_point_is_reported_and_the_others_complete() {
             "9",
             "--duration",
             "10",
+            "--cases",
+            "none,passive",
             "--config",
             "c.toml",
             "--out",

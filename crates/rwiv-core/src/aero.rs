@@ -424,6 +424,37 @@ impl ElementLoad {
         self.rho_r * urel * (cl * self.u_cos - cd * vy)
     }
 
+    /// `(p, dp/dv, dp/dtheta)`: the load \[N/m\] and its analytic first derivatives
+    /// with respect to the element velocity \[N s/m^2\] and the rivulet angle
+    /// \[N/(m rad)\], using the slopes of the piecewise-linear tables (the interval
+    /// holding `phi`; zero outside the table, where the ends are held). Behind
+    /// `C_a` and `K_a` of Eq. 8.
+    ///
+    /// With `g = Cl U cos(gamma) - Cd (U sin(gamma) + v)`:
+    /// `dp/dv = rho R [ (vy / U_rel) g + U_rel (g'(phi) U cos(gamma) / U_rel^2 - Cd) ]`,
+    /// `dp/dtheta = -rho R U_rel g'(phi)`.
+    pub fn eval_with_derivatives(&self, v: f64, theta: f64) -> (f64, f64, f64) {
+        let vy = self.u_sin + v;
+        let urel2 = self.u_cos * self.u_cos + vy * vy;
+        let urel = urel2.sqrt();
+        let phi_deg = (vy.atan2(self.u_cos) - theta - self.theta0).to_degrees();
+        let (cl, cd) = self.coefficients.eval(phi_deg);
+        let (dcl, dcd) = self.coefficients.slope(phi_deg);
+        let per_rad = 180.0 / std::f64::consts::PI;
+        let (dcl, dcd) = (dcl * per_rad, dcd * per_rad);
+        let g = cl * self.u_cos - cd * vy;
+        let dg_dphi = dcl * self.u_cos - dcd * vy;
+        let p = self.rho_r * urel * g;
+        if urel == 0.0 {
+            // Still air and a cable at rest: p ~ v|v|, flat at v = 0.
+            return (p, 0.0, 0.0);
+        }
+        let dphi_dv = self.u_cos / urel2;
+        let dp_dv = self.rho_r * (vy / urel * g + urel * (dg_dphi * dphi_dv - cd));
+        let dp_dtheta = -self.rho_r * urel * dg_dphi;
+        (p, dp_dv, dp_dtheta)
+    }
+
     /// The effective angle of attack `phi` \[deg\] (Eq. 6).
     pub fn angle_of_attack_deg(&self, v: f64, theta: f64) -> f64 {
         ((self.u_sin + v).atan2(self.u_cos) - theta - self.theta0).to_degrees()

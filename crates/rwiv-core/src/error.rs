@@ -107,6 +107,8 @@ pub enum RwivError {
     Integrate(#[from] IntegrateError),
     #[error(transparent)]
     Model(#[from] ModelError),
+    #[error(transparent)]
+    Control(#[from] crate::control::ControlError),
 }
 
 impl RwivError {

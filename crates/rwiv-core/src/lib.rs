@@ -39,6 +39,8 @@ pub mod control;
 pub mod error;
 pub mod exact;
 pub mod integrate;
+pub mod linearize;
+pub mod modal;
 pub mod params;
 pub mod rivulet;
 pub mod sweep;
@@ -48,9 +50,11 @@ pub use aero::{AeroCoefficients, AeroData, RivuletEquilibrium, WindGeometry};
 pub use control::{ControlCase, Controller, PassiveDamper, Placement};
 pub use error::{IntegrateError, ModelError, ParamError, RwivError, TableError};
 pub use integrate::{OdeSystem, SolverOptions, Stats, StepControl, dopri5};
+pub use linearize::{StateSpace, linearize};
 pub use params::{
-    CableParams, DamperCoefficient, DamperParams, InitialParams, OptimalTag, Params, RivuletParams,
-    SimulationParams, SolverParams, WindParams,
+    CableParams, ControlParams, DamperCoefficient, DamperParams, DampingTarget, InitialParams,
+    ModeSelection, OptimalTag, Params, RivuletParams, SimulationParams, SolverParams, UnstableTag,
+    WindParams,
 };
 pub use sweep::{SweepPoint, sweep, wind_speed_grid};
 pub use system::{

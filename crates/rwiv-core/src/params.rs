@@ -17,6 +17,7 @@ pub struct Params {
     pub wind: WindParams,
     pub rivulet: RivuletParams,
     pub damper: DamperParams,
+    pub control: ControlParams,
     pub initial: InitialParams,
     pub solver: SolverParams,
     pub simulation: SimulationParams,
@@ -145,6 +146,69 @@ impl Default for DamperParams {
             position_m: 3.0,
             coefficient: DamperCoefficient::Named(OptimalTag::Optimal),
             target_mode: 1,
+        }
+    }
+}
+
+/// Which modes the active modal controller moves.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum ModeSelection {
+    /// Cable mode numbers `n` (1 = fundamental), e.g. `[1]` or `[1, 2]`.
+    Modes(Vec<usize>),
+    /// The string `"unstable"`: every open-loop pair with a positive real part.
+    Named(UnstableTag),
+}
+
+/// The one accepted string for [`ModeSelection::Named`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum UnstableTag {
+    Unstable,
+}
+
+/// Target damping of the controlled modes.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum DampingTarget {
+    /// One damping ratio for every controlled mode.
+    All(f64),
+    /// One damping ratio per selected cable mode, in the order of `control.modes`.
+    PerMode(Vec<f64>),
+}
+
+/// The active modal controller (paper Section 3): linearisation and pole placement.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ControlParams {
+    /// `sigma` \[rad/s\], standard deviation of the rivulet angular velocity assumed
+    /// by the stochastic linearisation of the rivulet damping,
+    /// `c_eq = 2 zeta_r omega_r sigma^alpha_r 2^(alpha_r/2+1) Gamma((alpha_r+3)/2) / sqrt(pi)`.
+    /// The paper does not give it; the default 0.01 rad/s is a small-amplitude
+    /// design (the controller must stop the growth from equilibrium, where the
+    /// rivulet barely moves). Default 0.01. Valid: finite, >= 0.
+    pub rivulet_velocity_std: f64,
+    /// Controlled modes: cable mode numbers or `"unstable"`. Default `[1]`.
+    pub modes: ModeSelection,
+    /// `zeta` \[-\], closed-loop damping ratio of each controlled mode, placed at
+    /// the open-loop pair's natural frequency. Default 0.005. Valid: each in (-1, 1).
+    pub target_damping_ratio: DampingTarget,
+    /// Explicit closed-loop poles `[re, im]` \[1/s\] replacing the damping targets:
+    /// as many as the controlled eigenvalues, closed under conjugation. Default: none.
+    pub target_poles: Option<Vec<[f64; 2]>>,
+    /// \[m\], actuator distance from the lower support (nearest free node).
+    /// Default: none, meaning `damper.position_m` (the same point as the damper).
+    pub actuator_position_m: Option<f64>,
+}
+
+impl Default for ControlParams {
+    fn default() -> Self {
+        ControlParams {
+            rivulet_velocity_std: 0.01,
+            modes: ModeSelection::Modes(vec![1]),
+            target_damping_ratio: DampingTarget::All(0.005),
+            target_poles: None,
+            actuator_position_m: None,
         }
     }
 }
@@ -306,6 +370,62 @@ impl Params {
                 d.target_mode,
                 "must be >= 1",
             ));
+        }
+        let k = &self.control;
+        non_negative("control.rivulet_velocity_std", k.rivulet_velocity_std)?;
+        if let ModeSelection::Modes(m) = &k.modes {
+            if m.is_empty() {
+                return Err(ParamError::new(
+                    "control.modes",
+                    "[]",
+                    "must name at least one cable mode",
+                ));
+            }
+            if let Some(&bad) = m.iter().find(|&&n| n < 1 || n >= c.elements) {
+                return Err(ParamError::new(
+                    "control.modes",
+                    bad,
+                    &format!(
+                        "cable modes must lie in [1, cable.elements - 1 = {}]",
+                        c.elements - 1
+                    ),
+                ));
+            }
+        }
+        let ratios: &[f64] = match &k.target_damping_ratio {
+            DampingTarget::All(z) => std::slice::from_ref(z),
+            DampingTarget::PerMode(v) => v,
+        };
+        if let Some(&bad) = ratios.iter().find(|z| !(z.is_finite() && z.abs() < 1.0)) {
+            return Err(ParamError::new(
+                "control.target_damping_ratio",
+                bad,
+                "must lie in (-1, 1)",
+            ));
+        }
+        if let Some(poles) = &k.target_poles {
+            if let Some(bad) = poles
+                .iter()
+                .find(|p| !(p[0].is_finite() && p[1].is_finite()))
+            {
+                return Err(ParamError::new(
+                    "control.target_poles",
+                    format!("[{}, {}]", bad[0], bad[1]),
+                    "must be finite",
+                ));
+            }
+        }
+        if let Some(a) = k.actuator_position_m {
+            if !(a.is_finite() && a > 0.0 && a < c.length) {
+                return Err(ParamError::new(
+                    "control.actuator_position_m",
+                    a,
+                    &format!(
+                        "must lie strictly between 0 and cable.length = {}",
+                        c.length
+                    ),
+                ));
+            }
         }
         let i = &self.initial;
         if !i.perturbation_m.is_finite() {

@@ -5,10 +5,10 @@
 use rayon::prelude::*;
 
 use crate::aero::AeroData;
-use crate::control::ControlCase;
+use crate::control::{ControlCase, Controller};
 use crate::error::{ParamError, RwivError};
 use crate::params::Params;
-use crate::system::{CableRivuletModel, Record, ResponseSummary, simulate};
+use crate::system::{CableRivuletModel, Record, ResponseSummary, simulate_with};
 
 /// One finished point of a sweep.
 #[derive(Debug, Clone, PartialEq)]
@@ -87,11 +87,16 @@ pub fn sweep(
         .iter()
         .map(|&u| CableRivuletModel::assemble(params, data, u))
         .collect::<Result<_, _>>()?;
-    for m in &models {
-        for &c in cases {
-            m.controller(c)?;
-        }
-    }
+    // Controllers are built (and active ones designed) once, before any run.
+    let controllers: Vec<Vec<Option<Box<dyn Controller>>>> = models
+        .iter()
+        .map(|m| {
+            cases
+                .iter()
+                .map(|&c| m.controller(c))
+                .collect::<Result<_, _>>()
+        })
+        .collect::<Result<_, _>>()?;
     let mut jobs: Vec<(usize, usize)> = (0..models.len())
         .flat_map(|i| (0..cases.len()).map(move |j| (i, j)))
         .collect();
@@ -103,7 +108,7 @@ pub fn sweep(
         .map(|&(i, j)| {
             let model = &models[i];
             let case = cases[j];
-            let sim = simulate(model, case, Record::Midspan);
+            let sim = simulate_with(model, controllers[i][j].as_deref(), Record::Midspan);
             let point = SweepPoint {
                 wind_speed: wind_speeds[i],
                 case,

@@ -213,6 +213,7 @@ impl CableRivuletModel {
         Ok(match case {
             ControlCase::None => None,
             ControlCase::Passive => Some(Box::new(self.passive_damper()?)),
+            ControlCase::Active => Some(Box::new(crate::control::design_active(self)?.controller)),
         })
     }
 

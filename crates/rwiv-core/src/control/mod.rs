@@ -5,10 +5,15 @@
 //! (`b_c f_c` of Eq. 11). The passive viscous damper is one; the active modal
 //! controller plugs into the same loop.
 
+mod modal;
 mod passive;
 
 use serde::{Deserialize, Serialize};
 
+pub use modal::{
+    ActiveDesign, ActiveModalController, ControlError, Pole, PolePlacement, design_active,
+    place_poles,
+};
 pub use passive::{PassiveDamper, krenk_optimal_coefficient, krenk_optimal_damping_ratio};
 
 use crate::cable::Cable;
@@ -32,17 +37,22 @@ pub enum ControlCase {
     None,
     /// The passive viscous damper of `Params::damper`.
     Passive,
+    /// The active modal controller of `Params::control` (pole placement on the
+    /// linearised system, applied to the nonlinear one).
+    Active,
 }
 
 impl ControlCase {
     /// Every case, in report order.
-    pub const ALL: [ControlCase; 2] = [ControlCase::None, ControlCase::Passive];
+    pub const ALL: [ControlCase; 3] =
+        [ControlCase::None, ControlCase::Passive, ControlCase::Active];
 
     /// The lowercase name used in files and on the command line.
     pub fn name(self) -> &'static str {
         match self {
             ControlCase::None => "none",
             ControlCase::Passive => "passive",
+            ControlCase::Active => "active",
         }
     }
 }
@@ -59,8 +69,9 @@ impl std::str::FromStr for ControlCase {
         match s.trim().to_ascii_lowercase().as_str() {
             "none" => Ok(ControlCase::None),
             "passive" => Ok(ControlCase::Passive),
+            "active" => Ok(ControlCase::Active),
             other => Err(format!(
-                "unknown control case `{other}`: expected one of none, passive"
+                "unknown control case `{other}`: expected one of none, passive, active"
             )),
         }
     }

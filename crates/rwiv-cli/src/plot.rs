@@ -1,0 +1,285 @@
+//! SVG figures with plotters (SVG backend only: no system fonts needed).
+
+use plotters::prelude::*;
+use rwiv_core::control::{ActiveDesign, ControlCase};
+use rwiv_core::{Simulation, SweepPoint};
+
+type PlotResult = Result<String, String>;
+
+fn err(e: impl std::fmt::Display) -> String {
+    format!("plotting failed: {e}")
+}
+
+fn case_color(case: ControlCase) -> RGBColor {
+    match case {
+        ControlCase::None => RGBColor(200, 30, 30),
+        ControlCase::Passive => RGBColor(30, 90, 200),
+        ControlCase::Active => RGBColor(20, 150, 60),
+    }
+}
+
+fn case_label(case: ControlCase) -> &'static str {
+    match case {
+        ControlCase::None => "no control",
+        ControlCase::Passive => "optimal viscous damper",
+        ControlCase::Active => "active modal control",
+    }
+}
+
+fn padded(lo: f64, hi: f64) -> (f64, f64) {
+    let span = (hi - lo).abs().max(1e-9);
+    (lo - 0.05 * span, hi + 0.05 * span)
+}
+
+/// Peak midspan displacement against wind speed, one curve per case (paper Fig. 3a).
+pub fn sweep_svg(points: &[SweepPoint]) -> PlotResult {
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (900, 560)).into_drawing_area();
+        root.fill(&WHITE).map_err(err)?;
+        let ok: Vec<(f64, ControlCase, f64)> = points
+            .iter()
+            .filter_map(|p| {
+                p.result
+                    .as_ref()
+                    .ok()
+                    .map(|r| (p.wind_speed, p.case, r.peak_midspan_m))
+            })
+            .collect();
+        let (x0, x1) = ok
+            .iter()
+            .fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.0), b.max(p.0)));
+        let ymax = ok.iter().fold(0.0f64, |m, p| m.max(p.2));
+        let (x0, x1) = if ok.is_empty() {
+            (0.0, 1.0)
+        } else {
+            padded(x0, x1)
+        };
+        let mut chart = ChartBuilder::on(&root)
+            .caption(
+                "Peak midspan response vs mean wind speed",
+                ("sans-serif", 22),
+            )
+            .margin(15)
+            .x_label_area_size(45)
+            .y_label_area_size(70)
+            .build_cartesian_2d(x0..x1, 0.0..(ymax * 1.1).max(0.01))
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc("mean wind speed U0 [m/s]")
+            .y_desc("peak midspan displacement [m]")
+            .draw()
+            .map_err(err)?;
+        for case in ControlCase::ALL {
+            let pts: Vec<(f64, f64)> = ok
+                .iter()
+                .filter(|p| p.1 == case)
+                .map(|p| (p.0, p.2))
+                .collect();
+            if pts.is_empty() {
+                continue;
+            }
+            let c = case_color(case);
+            chart
+                .draw_series(LineSeries::new(pts.clone(), c.stroke_width(2)))
+                .map_err(err)?
+                .label(case_label(case))
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
+                });
+            chart
+                .draw_series(pts.iter().map(|&p| Circle::new(p, 3, c.filled())))
+                .map_err(err)?;
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()
+            .map_err(err)?;
+        root.present().map_err(err)?;
+    }
+    Ok(svg)
+}
+
+/// Open- and closed-loop poles in the complex plane (paper Fig. 3b): every
+/// eigenvalue with |lambda| within twice the highest controlled mode, the
+/// controlled ones marked.
+pub fn poles_svg(d: &ActiveDesign, wind_speed: f64) -> PlotResult {
+    let wmax = d
+        .controlled_modes
+        .iter()
+        .fold(0.0f64, |m, x| m.max(x.natural_frequency_rad_s))
+        * 2.0;
+    let near = |z: &rwiv_core::modal::Complex64| z.norm() <= wmax && z.im >= -1e-12;
+    let open: Vec<(f64, f64)> = d
+        .decomposition
+        .eigenvalues
+        .iter()
+        .filter(|z| near(z))
+        .map(|z| (z.re, z.im))
+        .collect();
+    let closed: Vec<(f64, f64)> = d
+        .closed_loop_eigenvalues
+        .iter()
+        .filter(|z| near(z))
+        .map(|z| (z.re, z.im))
+        .collect();
+    let ctrl: Vec<(f64, f64)> = d.controlled_modes.iter().map(|m| (m.re, m.im)).collect();
+    let targets: Vec<(f64, f64)> = d
+        .placement
+        .targets
+        .iter()
+        .filter(|z| z.im >= 0.0)
+        .map(|z| (z.re, z.im))
+        .collect();
+    let all: Vec<&(f64, f64)> = open.iter().chain(&closed).collect();
+    let (rx0, rx1) = all
+        .iter()
+        .fold((0.0f64, 0.0f64), |(a, b), p| (a.min(p.0), b.max(p.0)));
+    let ymax = all.iter().fold(0.0f64, |m, p| m.max(p.1));
+    let (rx0, rx1) = padded(rx0, rx1);
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (900, 620)).into_drawing_area();
+        root.fill(&WHITE).map_err(err)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(
+                format!("Open- and closed-loop poles, U0 = {wind_speed} m/s"),
+                ("sans-serif", 22),
+            )
+            .margin(15)
+            .x_label_area_size(45)
+            .y_label_area_size(70)
+            .build_cartesian_2d(rx0..rx1, 0.0..ymax * 1.1)
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc("real part [1/s]")
+            .y_desc("imaginary part [rad/s]")
+            .draw()
+            .map_err(err)?;
+        chart
+            .draw_series(LineSeries::new(
+                vec![(0.0, 0.0), (0.0, ymax * 1.1)],
+                BLACK.mix(0.5),
+            ))
+            .map_err(err)?;
+        let grey = RGBColor(150, 150, 150);
+        chart
+            .draw_series(open.iter().map(|&p| Cross::new(p, 5, grey.stroke_width(1))))
+            .map_err(err)?
+            .label("open loop")
+            .legend(move |(x, y)| Cross::new((x + 10, y), 5, grey.stroke_width(1)));
+        let red = RGBColor(200, 30, 30);
+        chart
+            .draw_series(ctrl.iter().map(|&p| Cross::new(p, 9, red.stroke_width(3))))
+            .map_err(err)?
+            .label("open loop, controlled mode")
+            .legend(move |(x, y)| Cross::new((x + 10, y), 6, red.stroke_width(3)));
+        let green = RGBColor(20, 150, 60);
+        chart
+            .draw_series(
+                closed
+                    .iter()
+                    .map(|&p| Circle::new(p, 4, green.stroke_width(1))),
+            )
+            .map_err(err)?
+            .label("closed loop (eig of A - b k)")
+            .legend(move |(x, y)| Circle::new((x + 10, y), 4, green.stroke_width(1)));
+        chart
+            .draw_series(
+                targets
+                    .iter()
+                    .map(|&p| Circle::new(p, 9, green.stroke_width(3))),
+            )
+            .map_err(err)?
+            .label("closed loop, target")
+            .legend(move |(x, y)| Circle::new((x + 10, y), 6, green.stroke_width(3)));
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .position(SeriesLabelPosition::UpperLeft)
+            .draw()
+            .map_err(err)?;
+        root.present().map_err(err)?;
+    }
+    Ok(svg)
+}
+
+/// Midspan displacement and the control force against time (paper Fig. 4).
+pub fn timeseries_svg(sim: &Simulation, title: &str) -> PlotResult {
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (900, 720)).into_drawing_area();
+        root.fill(&WHITE).map_err(err)?;
+        let (top, bottom) = root.split_vertically(370);
+        let t1 = *sim.t.last().unwrap_or(&1.0);
+        let absmax = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(x.abs())).max(1e-9);
+        let series = |area: &DrawingArea<SVGBackend, plotters::coord::Shift>,
+                      y: &[f64],
+                      caption: &str,
+                      ydesc: &str,
+                      color: RGBColor|
+         -> Result<(), String> {
+            let ym = absmax(y) * 1.1;
+            let mut chart = ChartBuilder::on(area)
+                .caption(caption, ("sans-serif", 20))
+                .margin(12)
+                .x_label_area_size(40)
+                .y_label_area_size(75)
+                .build_cartesian_2d(0.0..t1, -ym..ym)
+                .map_err(err)?;
+            chart
+                .configure_mesh()
+                .x_desc("time [s]")
+                .y_desc(ydesc)
+                .draw()
+                .map_err(err)?;
+            // At most ~4000 points per curve: min/max per bin keeps the envelope.
+            let n = sim.t.len();
+            let bin = n.div_ceil(2000).max(1);
+            let mut pts = Vec::with_capacity(2 * n / bin + 2);
+            for (tc, yc) in sim.t.chunks(bin).zip(y.chunks(bin)) {
+                let (imin, imax) = (0..yc.len()).fold((0, 0), |(a, b), i| {
+                    (
+                        if yc[i] < yc[a] { i } else { a },
+                        if yc[i] > yc[b] { i } else { b },
+                    )
+                });
+                let (i0, i1) = if imin <= imax {
+                    (imin, imax)
+                } else {
+                    (imax, imin)
+                };
+                pts.push((tc[i0], yc[i0]));
+                if i1 != i0 {
+                    pts.push((tc[i1], yc[i1]));
+                }
+            }
+            chart
+                .draw_series(LineSeries::new(pts, color))
+                .map_err(err)?;
+            Ok(())
+        };
+        series(
+            &top,
+            &sim.midspan,
+            &format!("{title}: midspan displacement"),
+            "u(L/2) - u_static [m]",
+            RGBColor(30, 90, 200),
+        )?;
+        series(
+            &bottom,
+            &sim.force,
+            &format!("{title}: force on the cable"),
+            "force [N]",
+            RGBColor(200, 30, 30),
+        )?;
+        root.present().map_err(err)?;
+    }
+    Ok(svg)
+}

@@ -1,0 +1,431 @@
+//! Modal decomposition (residuals, bi-orthonormality), modal pole placement (Eq. 12)
+//! checked by recomputing eig(A - b k), against Ackermann's formula on a small
+//! system, its refusals, and the active controller on the nonlinear system.
+
+use faer::Mat;
+use nalgebra::{DMatrix, DVector};
+use rwiv::control::{ControlError, design_active, place_poles};
+use rwiv::modal::{Complex64, ModeKind, classify, decompose, find_cable_mode};
+use rwiv::{
+    AeroData, CableRivuletModel, ControlCase, ModeSelection, Params, RwivError, UnstableTag,
+    linearize, sweep,
+};
+
+fn model(n: usize, u0: f64) -> CableRivuletModel {
+    let mut p = Params::default();
+    p.cable.elements = n;
+    CableRivuletModel::assemble(&p, &AeroData::default(), u0).unwrap()
+}
+
+fn max_abs(m: &Mat<f64>) -> f64 {
+    let mut s = 0.0f64;
+    for j in 0..m.ncols() {
+        for i in 0..m.nrows() {
+            s = s.max(m[(i, j)].abs());
+        }
+    }
+    s
+}
+
+/// Greedy nearest matching of `b` to `a`, each used once; the largest relative
+/// distance (so no reliance on eigenvalue order).
+fn match_sets(a: &[Complex64], b: &[Complex64]) -> f64 {
+    let mut free: Vec<Complex64> = b.to_vec();
+    let mut worst = 0.0f64;
+    for &z in a {
+        let (k, d) = free
+            .iter()
+            .enumerate()
+            .map(|(k, w)| (k, (w - z).norm()))
+            .min_by(|x, y| x.1.total_cmp(&y.1))
+            .unwrap();
+        worst = worst.max(d / z.norm().max(1e-12));
+        free.swap_remove(k);
+    }
+    worst
+}
+
+#[test]
+fn decomposition_residuals_are_at_rounding_level() {
+    for (n, u0) in [(10, 9.0), (50, 9.0), (50, 13.0)] {
+        let m = model(n, u0);
+        let lin = linearize(&m, true).unwrap();
+        let d = decompose(lin.a.as_ref()).unwrap();
+        let nz = lin.a.nrows();
+        let tol = f64::EPSILON * (nz as f64).sqrt();
+        let a_norm = max_abs(&lin.a) * nz as f64;
+        let (mut right, mut left, mut bio) = (0.0f64, 0.0f64, 0.0f64);
+        for j in 0..nz {
+            let lam = d.eigenvalues[j];
+            let phi_norm: f64 = (0..nz)
+                .map(|i| d.right[(i, j)].norm_sqr())
+                .sum::<f64>()
+                .sqrt();
+            let psi_norm: f64 = (0..nz)
+                .map(|i| d.left[(i, j)].norm_sqr())
+                .sum::<f64>()
+                .sqrt();
+            for i in 0..nz {
+                // A Phi_j - lambda_j Phi_j and Psi_j^T A - lambda_j Psi_j^T.
+                let ap: Complex64 = (0..nz).map(|k| d.right[(k, j)] * lin.a[(i, k)]).sum();
+                right = right.max((ap - lam * d.right[(i, j)]).norm() / (a_norm * phi_norm));
+                let pa: Complex64 = (0..nz).map(|k| d.left[(k, j)] * lin.a[(k, i)]).sum();
+                left = left.max((pa - lam * d.left[(i, j)]).norm() / (a_norm * psi_norm));
+            }
+            for k in (0..nz).step_by(7) {
+                let dot: Complex64 = (0..nz).map(|i| d.left[(i, j)] * d.right[(i, k)]).sum();
+                let expected = if j == k { 1.0 } else { 0.0 };
+                bio = bio.max((dot - expected).norm());
+            }
+        }
+        // Measured: right ~1e-17, left ~2e-16 (relative), Psi^T Phi - I ~1e-10: the
+        // ~50 nearly equal rivulet eigenvalues make Phi ill-conditioned, and the
+        // left vectors inherit its condition number.
+        assert!(
+            right < tol,
+            "N = {n}, {u0} m/s: right residual {right:e} (tol {tol:e})"
+        );
+        assert!(
+            left < 100.0 * tol,
+            "N = {n}, {u0} m/s: left residual {left:e}"
+        );
+        assert!(bio < 1e-8, "N = {n}, {u0} m/s: Psi^T Phi - I = {bio:e}");
+    }
+}
+
+#[test]
+fn eigenvalues_match_an_independent_solver() {
+    // nalgebra's real Schur form, a different code path from faer's.
+    let m = model(12, 9.0);
+    let lin = linearize(&m, false).unwrap();
+    let nz = lin.a.nrows();
+    let a = DMatrix::from_fn(nz, nz, |i, j| lin.a[(i, j)]);
+    let theirs: Vec<Complex64> = a
+        .complex_eigenvalues()
+        .iter()
+        .map(|z| Complex64::new(z.re, z.im))
+        .collect();
+    let ours = decompose(lin.a.as_ref()).unwrap().eigenvalues;
+    assert!(match_sets(&ours, &theirs) < 1e-9);
+}
+
+#[test]
+fn the_first_mode_is_unstable_at_9_m_s_and_is_placed_at_the_target() {
+    let m = model(50, 9.0);
+    let d = design_active(&m).unwrap();
+    let mode1 = &d.controlled_modes[0];
+    assert_eq!(mode1.cable_mode, 1);
+    assert_eq!(mode1.kind, ModeKind::Cable);
+    assert!(
+        mode1.re > 0.0,
+        "open-loop mode 1: {} + {}i",
+        mode1.re,
+        mode1.im
+    );
+    // Targets at zeta = 0.5 % at the pair's natural frequency.
+    let wn = mode1.natural_frequency_rad_s;
+    let t = d.placement.targets[0];
+    assert!((-t.re / t.norm() - 0.005).abs() < 1e-12 && (t.norm() - wn).abs() < 1e-12 * wn);
+    // eig(A - b k): the targets to 1e-8 relative, every other eigenvalue unchanged.
+    let controlled: Vec<Complex64> = d
+        .placement
+        .controlled
+        .iter()
+        .map(|&j| d.decomposition.eigenvalues[j])
+        .collect();
+    let others: Vec<Complex64> = d
+        .decomposition
+        .eigenvalues
+        .iter()
+        .copied()
+        .filter(|z| !controlled.contains(z))
+        .collect();
+    let mut expected = d.placement.targets.clone();
+    expected.extend(&others);
+    assert_eq!(expected.len(), d.closed_loop_eigenvalues.len());
+    let worst = match_sets(&expected, &d.closed_loop_eigenvalues);
+    assert!(
+        worst < 1e-8,
+        "closed loop differs from targets + untouched eigenvalues by {worst:e}"
+    );
+    assert!(
+        d.placement.gain_imag_ratio < 1e-10,
+        "Im k / Re k = {:e}",
+        d.placement.gain_imag_ratio
+    );
+    assert!(d.placement.gain.iter().all(|g| g.is_finite()));
+}
+
+#[test]
+fn several_modes_and_explicit_poles() {
+    let mut p = Params::default();
+    p.cable.elements = 20;
+    p.control.modes = ModeSelection::Modes(vec![1, 2]);
+    p.control.target_damping_ratio = rwiv::DampingTarget::PerMode(vec![0.01, 0.02]);
+    let m = CableRivuletModel::assemble(&p, &AeroData::default(), 9.5).unwrap();
+    let d = design_active(&m).unwrap();
+    assert_eq!(d.placement.targets.len(), 4);
+    let zetas: Vec<f64> = d
+        .placement
+        .targets
+        .iter()
+        .map(|t| -t.re / t.norm())
+        .collect();
+    assert!(
+        (zetas[0] - 0.01).abs() < 1e-12 && (zetas[2] - 0.02).abs() < 1e-12,
+        "{zetas:?}"
+    );
+    for t in &d.placement.targets {
+        assert!(match_sets(&[*t], &d.closed_loop_eigenvalues) < 1e-8);
+    }
+    p.control.target_poles = Some(vec![[-0.5, 3.0], [-0.5, -3.0], [-1.0, 4.5], [-1.0, -4.5]]);
+    let m = CableRivuletModel::assemble(&p, &AeroData::default(), 9.5).unwrap();
+    let d = design_active(&m).unwrap();
+    for t in [Complex64::new(-0.5, 3.0), Complex64::new(-1.0, -4.5)] {
+        assert!(match_sets(&[t], &d.closed_loop_eigenvalues) < 1e-8);
+    }
+}
+
+#[test]
+fn unstable_selection_leaves_no_unstable_closed_loop_eigenvalue() {
+    let mut p = Params::default();
+    p.control.modes = ModeSelection::Named(UnstableTag::Unstable);
+    for u0 in [9.0, 10.0] {
+        let m = CableRivuletModel::assemble(&p, &AeroData::default(), u0).unwrap();
+        let d = design_active(&m).unwrap();
+        let expected = if u0 == 9.0 { 3 } else { 1 };
+        assert_eq!(
+            d.controlled_modes.len(),
+            expected,
+            "{u0} m/s: unstable pairs"
+        );
+        let worst = d
+            .closed_loop_eigenvalues
+            .iter()
+            .map(|z| z.re)
+            .fold(f64::MIN, f64::max);
+        assert!(worst < 0.0, "{u0} m/s: closed-loop max Re = {worst}");
+        let open_worst = d
+            .decomposition
+            .eigenvalues
+            .iter()
+            .map(|z| z.re)
+            .fold(f64::MIN, f64::max);
+        assert!(open_worst > 0.0);
+    }
+    // At 7 m/s the cable is stable: nothing to control.
+    let m = CableRivuletModel::assemble(&p, &AeroData::default(), 7.0).unwrap();
+    assert!(matches!(
+        design_active(&m),
+        Err(RwivError::Control(ControlError::NothingUnstable))
+    ));
+}
+
+/// Ackermann's formula k = e_n^T C^-1 Delta(A) for the full desired spectrum.
+fn ackermann(a: &DMatrix<f64>, b: &DVector<f64>, poles: &[Complex64]) -> DVector<f64> {
+    let n = a.nrows();
+    // Real coefficients of prod (s - p).
+    let mut coeffs = vec![Complex64::new(1.0, 0.0)];
+    for &p in poles {
+        let mut next = vec![Complex64::new(0.0, 0.0); coeffs.len() + 1];
+        for (i, &c) in coeffs.iter().enumerate() {
+            next[i] += c;
+            next[i + 1] -= c * p;
+        }
+        coeffs = next;
+    }
+    let mut delta = DMatrix::<f64>::zeros(n, n);
+    for c in &coeffs {
+        delta = &delta * a + DMatrix::<f64>::identity(n, n) * c.re;
+    }
+    let mut ctrb = DMatrix::<f64>::zeros(n, n);
+    let mut col = b.clone();
+    for j in 0..n {
+        ctrb.set_column(j, &col);
+        col = a * &col;
+    }
+    let mut en = DVector::<f64>::zeros(n);
+    en[n - 1] = 1.0;
+    let row = ctrb.transpose().lu().solve(&en).expect("controllable");
+    delta.transpose() * row
+}
+
+#[test]
+fn modal_gains_equal_ackermann_on_a_small_system() {
+    // Single-input pole placement is unique on a controllable system: with the
+    // untouched eigenvalues kept, Ackermann's formula must give the same gain.
+    // At N = 2 the antisymmetric rivulet pattern (theta1 = -theta2) loads no node
+    // and is driven equally on both elements: it is uncontrollable, so Ackermann
+    // runs on the 4-state controllable part in coordinates
+    // [u1, theta_s, u1', theta_s'] with theta_{1,2} = theta_s +- theta_a.
+    for u0 in [9.0, 10.0] {
+        let m = model(2, u0);
+        let lin = linearize(&m, false).unwrap();
+        let d = decompose(lin.a.as_ref()).unwrap();
+        let modes = classify(&d, &lin, m.cable());
+        let mode1 = find_cable_mode(&modes, 1).unwrap();
+        let controlled = [mode1.index, mode1.conjugate.unwrap()];
+        let wn = mode1.natural_frequency_rad_s;
+        let up = Complex64::new(-0.05 * wn, wn * (1.0f64 - 0.0025).sqrt());
+        let targets = [up, up.conj()];
+        let ours = place_poles(&d, &lin.b, &controlled, &targets, lin.actuator.node).unwrap();
+
+        // z = T z' with z' = [u1, ts, ta, u1', ts', ta'].
+        let t = DMatrix::from_row_slice(
+            6,
+            6,
+            &[
+                1., 0., 0., 0., 0., 0., //
+                0., 1., 1., 0., 0., 0., //
+                0., 1., -1., 0., 0., 0., //
+                0., 0., 0., 1., 0., 0., //
+                0., 0., 0., 0., 1., 1., //
+                0., 0., 0., 0., 1., -1.,
+            ],
+        );
+        let t_inv = t.clone().try_inverse().unwrap();
+        let a = DMatrix::from_fn(6, 6, |i, j| lin.a[(i, j)]);
+        let a_t = &t_inv * &a * &t;
+        let b_t = &t_inv * DVector::from_vec(lin.b.clone());
+        let keep = [0usize, 1, 3, 4];
+        let drop = [2usize, 5];
+        // The antisymmetric part is decoupled and unforced.
+        for &i in &keep {
+            for &j in &drop {
+                assert!(
+                    a_t[(i, j)].abs() < 1e-9 * a_t.amax(),
+                    "A'[{i},{j}] = {}",
+                    a_t[(i, j)]
+                );
+            }
+        }
+        for &j in &drop {
+            assert!(b_t[j].abs() < 1e-12 * b_t.amax());
+        }
+        let a_sub = DMatrix::from_fn(4, 4, |i, j| a_t[(keep[i], keep[j])]);
+        let b_sub = DVector::from_fn(4, |i, _| b_t[keep[i]]);
+        // Spectrum: the targets plus the sub-system's other (rivulet) pair.
+        let sub_eigs: Vec<Complex64> = a_sub
+            .complex_eigenvalues()
+            .iter()
+            .map(|z| Complex64::new(z.re, z.im))
+            .collect();
+        let mut spectrum = targets.to_vec();
+        for z in sub_eigs {
+            if (z - d.eigenvalues[controlled[0]]).norm() > 1e-6
+                && (z - d.eigenvalues[controlled[1]]).norm() > 1e-6
+            {
+                spectrum.push(z);
+            }
+        }
+        assert_eq!(spectrum.len(), 4);
+        let k_sub = ackermann(&a_sub, &b_sub, &spectrum);
+        // Back to the original state: k z = k' z' = k' T^-1 z.
+        let mut k_t = DVector::<f64>::zeros(6);
+        for (i, &ki) in keep.iter().enumerate() {
+            k_t[ki] = k_sub[i];
+        }
+        let theirs = t_inv.transpose() * k_t;
+        let scale = theirs.amax();
+        for i in 0..6 {
+            assert!(
+                (ours.gain[i] - theirs[i]).abs() <= 1e-8 * scale,
+                "{u0} m/s, k[{i}]: modal {} vs Ackermann {}",
+                ours.gain[i],
+                theirs[i]
+            );
+        }
+    }
+}
+
+#[test]
+fn bad_designs_are_refused() {
+    let m = model(10, 9.0);
+    let lin = linearize(&m, false).unwrap();
+    let d = decompose(lin.a.as_ref()).unwrap();
+    let modes = classify(&d, &lin, m.cable());
+    let m1 = find_cable_mode(&modes, 1).unwrap();
+    let (j, jc) = (m1.index, m1.conjugate.unwrap());
+    let t = Complex64::new(-0.1, 3.0);
+    let node = lin.actuator.node;
+    // One member of a pair only.
+    let e = place_poles(&d, &lin.b, &[j], &[Complex64::new(-1.0, 0.0)], node).unwrap_err();
+    assert!(matches!(e, ControlError::NotConjugateClosed(_)), "{e}");
+    // Targets not closed under conjugation.
+    let e = place_poles(&d, &lin.b, &[j, jc], &[t, t], node).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            ControlError::TargetsNotConjugateClosed(_) | ControlError::RepeatedTarget(_)
+        ),
+        "{e}"
+    );
+    let e = place_poles(&d, &lin.b, &[j, jc], &[t, Complex64::new(-0.2, -3.0)], node).unwrap_err();
+    assert!(
+        matches!(e, ControlError::TargetsNotConjugateClosed(_)),
+        "{e}"
+    );
+    // Repeated targets (a closed set with a repeat).
+    let r = Complex64::new(-1.0, 0.0);
+    let e = place_poles(&d, &lin.b, &[j, jc], &[r, r], node).unwrap_err();
+    assert!(matches!(e, ControlError::RepeatedTarget(_)), "{e}");
+    // Wrong count.
+    let e = place_poles(&d, &lin.b, &[j, jc], &[t], node).unwrap_err();
+    assert!(matches!(e, ControlError::CountMismatch { .. }), "{e}");
+    // An actuator that cannot push: b = 0.
+    let zero = vec![0.0; lin.b.len()];
+    let e = place_poles(&d, &zero, &[j, jc], &[t, t.conj()], node).unwrap_err();
+    assert!(matches!(e, ControlError::Uncontrollable { .. }), "{e}");
+    assert!(e.to_string().contains("uncontrollable"));
+    // Through the parameters: a damping list of the wrong length.
+    let mut p = Params::default();
+    p.cable.elements = 10;
+    p.control.target_damping_ratio = rwiv::DampingTarget::PerMode(vec![0.01, 0.02]);
+    let m = CableRivuletModel::assemble(&p, &AeroData::default(), 9.0).unwrap();
+    let e = design_active(&m).unwrap_err();
+    assert!(
+        e.to_string().contains("2 values for 1 selected modes"),
+        "{e}"
+    );
+    // A mode number beyond the model.
+    p.control.modes = ModeSelection::Modes(vec![10]);
+    let e = CableRivuletModel::assemble(&p, &AeroData::default(), 9.0).unwrap_err();
+    assert!(e.to_string().contains("`control.modes` = 10"), "{e}");
+}
+
+#[test]
+fn active_beats_passive_beats_nothing_from_9_to_11_m_s() {
+    let speeds = [9.0, 9.5, 10.0, 10.5, 11.0];
+    let cases = [ControlCase::None, ControlCase::Passive, ControlCase::Active];
+    let points = sweep(
+        &Params::default(),
+        &AeroData::default(),
+        &speeds,
+        &cases,
+        &|_| {},
+    )
+    .unwrap();
+    let steady = |u: f64, c: ControlCase| {
+        points
+            .iter()
+            .find(|p| p.wind_speed == u && p.case == c)
+            .unwrap()
+            .result
+            .as_ref()
+            .unwrap()
+            .steady_midspan_m
+    };
+    for u in speeds {
+        let (none, passive, active) = (
+            steady(u, ControlCase::None),
+            steady(u, ControlCase::Passive),
+            steady(u, ControlCase::Active),
+        );
+        assert!(
+            active < passive && passive < none,
+            "{u} m/s: active {active}, passive {passive}, none {none}"
+        );
+    }
+    let ratio = steady(9.0, ControlCase::Active) / steady(9.0, ControlCase::None);
+    assert!(ratio < 0.15, "active / uncontrolled at 9 m/s = {ratio}");
+}
