@@ -4,7 +4,7 @@
 
 use faer::Mat;
 use nalgebra::{DMatrix, DVector};
-use rwiv::control::{ControlError, design_active, place_poles};
+use rwiv::control::{ControlError, Controller, design_active, place_poles};
 use rwiv::modal::{Complex64, ModeKind, classify, decompose, find_cable_mode};
 use rwiv::{
     AeroData, CableRivuletModel, ControlCase, ModeSelection, Params, RwivError, UnstableTag,
@@ -428,4 +428,31 @@ fn active_beats_passive_beats_nothing_from_9_to_11_m_s() {
     }
     let ratio = steady(9.0, ControlCase::Active) / steady(9.0, ControlCase::None);
     assert!(ratio < 0.15, "active / uncontrolled at 9 m/s = {ratio}");
+}
+
+#[test]
+fn the_controller_never_takes_damping_away() {
+    // At 7 m/s mode 1 has ~8 % damping open loop: the 0.5 % target is left alone
+    // and the controller applies no force; with only_add_damping = false it is
+    // placed at 0.5 % (lower damping) as asked.
+    let mut p = Params::default();
+    p.cable.elements = 20;
+    let m = CableRivuletModel::assemble(&p, &AeroData::default(), 7.0).unwrap();
+    let d = design_active(&m).unwrap();
+    assert!(d.controlled_modes.is_empty());
+    assert_eq!(d.already_damped.len(), 1);
+    assert!(
+        d.already_damped[0].damping_ratio > 0.05,
+        "{}",
+        d.already_damped[0].damping_ratio
+    );
+    assert!(d.placement.gain.iter().all(|&g| g == 0.0));
+    assert!(d.controller.describe().contains("no force"));
+    p.control.only_add_damping = false;
+    let m = CableRivuletModel::assemble(&p, &AeroData::default(), 7.0).unwrap();
+    let d = design_active(&m).unwrap();
+    assert_eq!(d.controlled_modes.len(), 1);
+    let t = d.placement.targets[0];
+    assert!((-t.re / t.norm() - 0.005).abs() < 1e-12);
+    assert!(match_sets(&[t], &d.closed_loop_eigenvalues) < 1e-8);
 }

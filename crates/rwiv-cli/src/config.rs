@@ -104,6 +104,15 @@ position_m = 3.0          # a [m] from the lower support; acts at the nearest fr
 coefficient = "optimal"   # c [N s/m], or "optimal" = Krenk: sqrt(T mu) L / (n pi a)
 target_mode = 1           # n [-], mode the optimal damper is tuned to; >= 1
 
+[control]
+# The active modal controller (pole placement on the linearised system, Eq. 12).
+rivulet_velocity_std = 0.01   # sigma [rad/s] of the stochastic linearisation of the rivulet damping; >= 0
+modes = [1]                   # controlled cable mode numbers, or "unstable" (every pair with Re > 0)
+target_damping_ratio = 0.005  # closed-loop zeta of each controlled mode (or a list, one per mode); (-1, 1)
+only_add_damping = true       # leave modes already damped beyond the target alone
+# target_poles = [[-0.02, 3.1], [-0.02, -3.1]]  # explicit closed-loop poles [re, im] instead of zeta
+# actuator_position_m = 3.0   # [m] from the lower support; default: damper.position_m
+
 [initial]
 perturbation_m = 0.005    # [m], midspan amplitude of the mode-shape perturbation
 perturbation_mode = 1     # n [-], perturbed cable mode, shape sin(n pi x / L); 1..N-1

@@ -404,19 +404,30 @@ fn run_sweep(a: &SweepArgs) -> Result<(), Failure> {
     }?;
     bar.finish_and_clear();
     let elapsed = started.elapsed();
-    output::write_atomic(&a.out, |w| output::write_sweep(w, &points)).map_err(|m| Failure {
-        message: m,
-        code: EXIT_FAILED,
-    })?;
+    output::write_atomic(&a.out, |w| output::write_sweep(w, &points)).map_err(Failure::failed)?;
+    if let Some(path) = &a.plot {
+        let svg = plot::sweep_svg(&points).map_err(Failure::failed)?;
+        output::write_atomic(path, |w| w.write_all(svg.as_bytes())).map_err(Failure::failed)?;
+    }
     let failed = points.iter().filter(|p| p.result.is_err()).count();
     let mut report = String::new();
-    let mut described = std::collections::BTreeSet::new();
+    // Each distinct controller once, with the wind speeds it was used at (the
+    // active one is designed per wind speed).
+    let mut described: Vec<(ControlCase, &str, Vec<f64>)> = Vec::new();
     for p in &points {
         if let Some(c) = &p.controller {
-            if described.insert(p.case) {
-                report.push_str(&format!("{}: {c}\n", p.case));
+            match described
+                .iter_mut()
+                .find(|(case, d, _)| *case == p.case && *d == c.as_str())
+            {
+                Some((_, _, speeds)) => speeds.push(p.wind_speed),
+                None => described.push((p.case, c, vec![p.wind_speed])),
             }
         }
+    }
+    for (case, d, speeds) in &described {
+        let list: Vec<String> = speeds.iter().map(|u| format!("{u}")).collect();
+        report.push_str(&format!("{case}: {d} [U0 = {} m/s]\n", list.join(", ")));
     }
     report.push_str(&output::sweep_table(&points));
     report.push_str(&format!(

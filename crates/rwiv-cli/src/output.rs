@@ -171,6 +171,8 @@ pub struct PolesReport {
     pub open_loop: Vec<rwiv_core::modal::ModeInfo>,
     /// The controlled open-loop modes.
     pub controlled: Vec<rwiv_core::modal::ModeInfo>,
+    /// Selected modes left alone: already damped beyond their target.
+    pub already_damped: Vec<rwiv_core::modal::ModeInfo>,
     /// Target poles.
     pub targets: Vec<rwiv_core::control::Pole>,
     /// The eigenvalue of A - b k nearest each target.
@@ -216,6 +218,7 @@ impl PolesReport {
             rivulet_equivalent_damping_per_s: d.state_space.rivulet_damping,
             open_loop: d.open_loop.clone(),
             controlled: d.controlled_modes.clone(),
+            already_damped: d.already_damped.clone(),
             targets: d.placement.targets.iter().map(|&z| z.into()).collect(),
             closed_loop_at_targets: at_targets,
             closed_loop: cl.iter().map(|&z| z.into()).collect(),
@@ -274,6 +277,12 @@ impl PolesReport {
             s.push_str(&format!(
                 "  open loop cable mode {}: {:.5} {:+.5}i (zeta {:+.4})\n",
                 m.cable_mode, m.re, m.im, m.damping_ratio
+            ));
+        }
+        for m in &self.already_damped {
+            s.push_str(&format!(
+                "  cable mode {} left alone: open-loop zeta {:+.4} already reaches the target (control.only_add_damping)\n",
+                m.cable_mode, m.damping_ratio
             ));
         }
         s.push_str(&format!(

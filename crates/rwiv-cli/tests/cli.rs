@@ -325,3 +325,140 @@ fn init_writes_a_config_that_runs() {
     assert!(header.ends_with("u_11_m,theta_1_rad,theta_2_rad,theta_3_rad,theta_4_rad,theta_5_rad,theta_6_rad,theta_7_rad,theta_8_rad,theta_9_rad,theta_10_rad,theta_11_rad,theta_12_rad"), "{header}");
     assert!(text(&out.stderr).contains("N = 12"));
 }
+
+#[test]
+fn poles_reports_the_design_as_json_and_svg() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = rwiv(
+        dir.path(),
+        &[
+            "poles",
+            "--wind",
+            "9",
+            "--elements",
+            "20",
+            "--json",
+            "--plot",
+            "p.svg",
+        ],
+    );
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let ctrl = &v["controlled"][0];
+    assert_eq!(ctrl["cable_mode"], 1);
+    assert!(
+        ctrl["re"].as_f64().unwrap() > 0.0,
+        "mode 1 is unstable open loop"
+    );
+    let (t, c) = (&v["targets"][0], &v["closed_loop_at_targets"][0]);
+    let dist = (t["re"].as_f64().unwrap() - c["re"].as_f64().unwrap())
+        .hypot(t["im"].as_f64().unwrap() - c["im"].as_f64().unwrap());
+    assert!(dist < 1e-8, "closed loop {c} vs target {t}");
+    assert_eq!(v["gain"].as_array().unwrap().len(), 4 * 20 - 2);
+    assert!(v["max_relative_shift_of_uncontrolled"].as_f64().unwrap() < 1e-8);
+    let svg = std::fs::read_to_string(dir.path().join("p.svg")).unwrap();
+    assert!(
+        svg.starts_with("<svg")
+            && svg.contains("real part [1/s]")
+            && svg.contains("imaginary part [rad/s]")
+    );
+
+    // The text report names the controlled mode and the target.
+    let out = rwiv(dir.path(), &["poles", "--wind", "9", "--elements", "20"]);
+    let table = text(&out.stdout);
+    assert!(
+        table.contains("controlled") && table.contains("zeta 0.0050"),
+        "{table}"
+    );
+}
+
+#[test]
+fn active_control_runs_and_plots() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = rwiv(
+        dir.path(),
+        &[
+            "simulate",
+            "--wind",
+            "9",
+            "--control",
+            "active",
+            "--duration",
+            "5",
+            "--elements",
+            "20",
+            "--plot",
+            "ts.svg",
+        ],
+    );
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(
+        text(&out.stdout).contains("active modal controller (cable mode 1"),
+        "{}",
+        text(&out.stdout)
+    );
+    let svg = std::fs::read_to_string(dir.path().join("ts.svg")).unwrap();
+    assert!(svg.contains("time [s]") && svg.contains("force [N]"));
+    let out = rwiv(
+        dir.path(),
+        &[
+            "sweep",
+            "--from",
+            "9",
+            "--to",
+            "9",
+            "--duration",
+            "5",
+            "--plot",
+            "s.svg",
+        ],
+    );
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let svg = std::fs::read_to_string(dir.path().join("s.svg")).unwrap();
+    assert!(svg.contains("mean wind speed U0 [m/s]") && svg.contains("active modal control"));
+}
+
+#[test]
+fn bad_control_input_is_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases: &[(&[&str], &str)] = &[
+        (
+            &["poles", "--wind", "7", "--modes", "unstable"],
+            "no eigenvalue with a positive real part",
+        ),
+        (
+            &["poles", "--wind", "9", "--modes", "one"],
+            "`one` is not a cable mode number",
+        ),
+        (
+            &["poles", "--wind", "9", "--modes", "0"],
+            "`control.modes` = 0",
+        ),
+        (
+            &["poles", "--wind", "9", "--target-damping", "1.5"],
+            "`control.target_damping_ratio` = 1.5",
+        ),
+        (
+            &["poles", "--wind", "9", "--rivulet-velocity-std", "-1"],
+            "`control.rivulet_velocity_std` = -1",
+        ),
+        (
+            &["poles", "--wind", "30"],
+            "outside the rivulet-equilibrium table",
+        ),
+        (
+            &["sweep", "--cases", "none,magic"],
+            "unknown control case `magic`",
+        ),
+    ];
+    for (args, needle) in cases {
+        let out = rwiv(dir.path(), args);
+        let err = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(
+            err.contains(needle),
+            "{args:?}: expected `{needle}` in: {err}"
+        );
+    }
+    assert!(files(dir.path()).is_empty());
+}

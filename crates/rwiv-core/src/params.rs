@@ -199,6 +199,14 @@ pub struct ControlParams {
     /// \[m\], actuator distance from the lower support (nearest free node).
     /// Default: none, meaning `damper.position_m` (the same point as the damper).
     pub actuator_position_m: Option<f64>,
+    /// Leave a selected mode alone when its open-loop damping ratio already reaches
+    /// its target, so the controller never takes damping away (at wind speeds
+    /// without RWIV the first mode is well damped, and placing it at 0.5 % would
+    /// lower its damping; on the nonlinear system that can even run away). With no
+    /// mode left to move, the controller applies no force. False places every
+    /// selected mode at its target regardless. Explicit `target_poles` are always
+    /// placed. Default true.
+    pub only_add_damping: bool,
 }
 
 impl Default for ControlParams {
@@ -209,6 +217,7 @@ impl Default for ControlParams {
             target_damping_ratio: DampingTarget::All(0.005),
             target_poles: None,
             actuator_position_m: None,
+            only_add_damping: true,
         }
     }
 }

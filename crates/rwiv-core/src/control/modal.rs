@@ -231,6 +231,9 @@ pub struct ActiveDesign {
     pub open_loop: Vec<ModeInfo>,
     /// The modes that were controlled (a subset of `open_loop`).
     pub controlled_modes: Vec<ModeInfo>,
+    /// Selected modes left alone because their open-loop damping already reaches
+    /// the target (`control.only_add_damping`).
+    pub already_damped: Vec<ModeInfo>,
     pub placement: PolePlacement,
     /// Eigenvalues of `A - b_c k` (recomputed, not assumed).
     pub closed_loop_eigenvalues: Vec<Complex64>,
@@ -286,15 +289,15 @@ pub fn design_active(model: &CableRivuletModel) -> Result<ActiveDesign, RwivErro
             u
         }
     };
-    let mut controlled = Vec::new();
-    for m in &controlled_modes {
-        controlled.push(m.index);
-        if let Some(c) = m.conjugate {
-            controlled.push(c);
-        }
-    }
-    let targets: Vec<Complex64> = match &cp.target_poles {
-        Some(poles) => poles.iter().map(|p| Complex64::new(p[0], p[1])).collect(),
+    let (controlled_modes, targets, already_damped) = match &cp.target_poles {
+        Some(poles) => (
+            controlled_modes,
+            poles
+                .iter()
+                .map(|p| Complex64::new(p[0], p[1]))
+                .collect::<Vec<_>>(),
+            Vec::new(),
+        ),
         None => {
             let zetas: Vec<f64> = match &cp.target_damping_ratio {
                 DampingTarget::All(z) => vec![*z; controlled_modes.len()],
@@ -309,13 +312,25 @@ pub fn design_active(model: &CableRivuletModel) -> Result<ActiveDesign, RwivErro
                     v.clone()
                 }
             };
-            controlled_modes
-                .iter()
-                .zip(&zetas)
-                .flat_map(|(m, &z)| target_for(m, z))
-                .collect()
+            let (mut keep, mut targets, mut skipped) = (Vec::new(), Vec::new(), Vec::new());
+            for (m, z) in controlled_modes.into_iter().zip(zetas) {
+                if cp.only_add_damping && m.damping_ratio >= z {
+                    skipped.push(m);
+                } else {
+                    targets.extend(target_for(&m, z));
+                    keep.push(m);
+                }
+            }
+            (keep, targets, skipped)
         }
     };
+    let mut controlled = Vec::new();
+    for m in &controlled_modes {
+        controlled.push(m.index);
+        if let Some(c) = m.conjugate {
+            controlled.push(c);
+        }
+    }
     let placement = place_poles(&dec, &lin.b, &controlled, &targets, lin.actuator.node)?;
     // Recompute the closed loop: eig(A - b k).
     let nz = lin.a.nrows();
@@ -324,16 +339,20 @@ pub fn design_active(model: &CableRivuletModel) -> Result<ActiveDesign, RwivErro
     let closed_loop_eigenvalues = closed
         .eigenvalues()
         .map_err(|_| ControlError::Modal(crate::modal::ModalError::NoConvergence { n: nz }))?;
-    let summary = controlled_modes
-        .iter()
-        .map(|m| {
-            format!(
-                "cable mode {} at {:.4} Hz",
-                m.cable_mode, m.natural_frequency_hz
-            )
-        })
-        .collect::<Vec<_>>()
-        .join(", ");
+    let summary = if controlled_modes.is_empty() {
+        "no force: every selected mode is already damped beyond its target".to_owned()
+    } else {
+        controlled_modes
+            .iter()
+            .map(|m| {
+                format!(
+                    "cable mode {} at {:.4} Hz",
+                    m.cable_mode, m.natural_frequency_hz
+                )
+            })
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
     let controller = ActiveModalController {
         gain: placement.gain.clone(),
         static_state: lin.static_state.clone(),
@@ -346,6 +365,7 @@ pub fn design_active(model: &CableRivuletModel) -> Result<ActiveDesign, RwivErro
         decomposition: dec,
         open_loop: modes,
         controlled_modes,
+        already_damped,
         placement,
         closed_loop_eigenvalues,
         controller,
