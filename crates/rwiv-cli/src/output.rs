@@ -7,7 +7,8 @@ use rwiv_core::modal::Complex64;
 use rwiv_core::{Simulation, SweepPoint};
 
 /// Writes `path` through a temporary file in the same folder, renamed into place
-/// only when `fill` succeeded: a failure leaves no partial file. `-` is stdout.
+/// only when `fill` succeeded: a failure leaves no partial file. `-` is stdout;
+/// a device or pipe is written directly.
 pub fn write_atomic(
     path: &Path,
     fill: impl FnOnce(&mut dyn Write) -> io::Result<()>,
@@ -18,6 +19,17 @@ pub fn write_atomic(
         return fill(&mut lock)
             .and_then(|_| lock.flush())
             .map_err(|e| format!("writing to stdout: {e}"));
+    }
+    // A device or pipe (`/dev/null`, `/dev/stdout`, a FIFO) is written in place:
+    // renaming a temporary over it would replace the device with a file.
+    if let Ok(meta) = std::fs::metadata(path) {
+        if !meta.is_file() && !meta.is_dir() {
+            let mut f = std::fs::OpenOptions::new()
+                .write(true)
+                .open(path)
+                .map_err(|e| format!("cannot write `{}`: {e}", path.display()))?;
+            return fill(&mut f).and_then(|_| f.flush()).map_err(|e| format!("cannot write `{}`: {e}", path.display()));
+        }
     }
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),

@@ -462,3 +462,13 @@ fn bad_control_input_is_named() {
     }
     assert!(files(dir.path()).is_empty());
 }
+
+#[test]
+fn writing_to_a_device_leaves_the_device_alone() {
+    // `--out /dev/null` must not rename a temporary file over the device.
+    let dir = tempfile::tempdir().unwrap();
+    let out = rwiv(dir.path(), &["simulate", "--wind", "9", "--duration", "1", "--out", "/dev/null"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let meta = std::fs::metadata("/dev/null").unwrap();
+    assert!(!meta.is_file(), "/dev/null became a regular file");
+}
