@@ -14,10 +14,16 @@ fn design(c: &mut Criterion) {
     let model = CableRivuletModel::assemble(&Params::default(), &AeroData::default(), 9.0).unwrap();
     let mut g = c.benchmark_group("design_N50");
     g.sample_size(20);
-    g.bench_function("linearize", |b| b.iter(|| linearize(black_box(&model), false).unwrap()));
+    g.bench_function("linearize", |b| {
+        b.iter(|| linearize(black_box(&model), false).unwrap())
+    });
     let lin = linearize(&model, false).unwrap();
-    g.bench_function("decompose", |b| b.iter(|| decompose(black_box(lin.a.as_ref())).unwrap()));
-    g.bench_function("linearize_decompose_design", |b| b.iter(|| design_active(black_box(&model)).unwrap()));
+    g.bench_function("decompose", |b| {
+        b.iter(|| decompose(black_box(lin.a.as_ref())).unwrap())
+    });
+    g.bench_function("linearize_decompose_design", |b| {
+        b.iter(|| design_active(black_box(&model)).unwrap())
+    });
     g.finish();
 }
 
@@ -25,7 +31,9 @@ fn active_simulation(c: &mut Criterion) {
     let mut g = c.benchmark_group("simulate_600s_9mps");
     g.sample_size(10).measurement_time(Duration::from_secs(25));
     let model = CableRivuletModel::assemble(&Params::default(), &AeroData::default(), 9.0).unwrap();
-    g.bench_function("active_N50", |b| b.iter(|| simulate(&model, ControlCase::Active, Record::Midspan).unwrap()));
+    g.bench_function("active_N50", |b| {
+        b.iter(|| simulate(&model, ControlCase::Active, Record::Midspan).unwrap())
+    });
     g.finish();
 }
 

@@ -262,7 +262,7 @@ fn modal_gains_equal_ackermann_on_a_small_system() {
         let m = model(2, u0);
         let lin = linearize(&m, false).unwrap();
         let d = decompose(lin.a.as_ref()).unwrap();
-        let modes = classify(&d, &lin, m.cable());
+        let modes = classify(&d, m.cable().elements);
         let mode1 = find_cable_mode(&modes, 1).unwrap();
         let controlled = [mode1.index, mode1.conjugate.unwrap()];
         let wn = mode1.natural_frequency_rad_s;
@@ -343,7 +343,7 @@ fn bad_designs_are_refused() {
     let m = model(10, 9.0);
     let lin = linearize(&m, false).unwrap();
     let d = decompose(lin.a.as_ref()).unwrap();
-    let modes = classify(&d, &lin, m.cable());
+    let modes = classify(&d, m.cable().elements);
     let m1 = find_cable_mode(&modes, 1).unwrap();
     let (j, jc) = (m1.index, m1.conjugate.unwrap());
     let t = Complex64::new(-0.1, 3.0);

@@ -28,7 +28,9 @@ pub fn write_atomic(
                 .write(true)
                 .open(path)
                 .map_err(|e| format!("cannot write `{}`: {e}", path.display()))?;
-            return fill(&mut f).and_then(|_| f.flush()).map_err(|e| format!("cannot write `{}`: {e}", path.display()));
+            return fill(&mut f)
+                .and_then(|_| f.flush())
+                .map_err(|e| format!("cannot write `{}`: {e}", path.display()));
         }
     }
     let dir = match path.parent() {

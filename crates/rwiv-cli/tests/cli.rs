@@ -467,7 +467,18 @@ fn bad_control_input_is_named() {
 fn writing_to_a_device_leaves_the_device_alone() {
     // `--out /dev/null` must not rename a temporary file over the device.
     let dir = tempfile::tempdir().unwrap();
-    let out = rwiv(dir.path(), &["simulate", "--wind", "9", "--duration", "1", "--out", "/dev/null"]);
+    let out = rwiv(
+        dir.path(),
+        &[
+            "simulate",
+            "--wind",
+            "9",
+            "--duration",
+            "1",
+            "--out",
+            "/dev/null",
+        ],
+    );
     assert!(out.status.success(), "{}", text(&out.stderr));
     let meta = std::fs::metadata("/dev/null").unwrap();
     assert!(!meta.is_file(), "/dev/null became a regular file");

@@ -33,6 +33,9 @@
 //!
 //! Exact reference solutions used by the tests and benches are in [`exact`].
 
+/// faer, re-exported: the dense matrices of [`linearize`] and [`modal`] are `faer::Mat`.
+pub use faer;
+
 pub mod aero;
 pub mod cable;
 pub mod control;

@@ -11,8 +11,10 @@ pub use num_complex::Complex64;
 use serde::Serialize;
 use thiserror::Error;
 
-use crate::cable::Cable;
-use crate::linearize::StateSpace;
+/// Number of elements `N` of a cable-rivulet state matrix of `n = 4N - 2` states.
+pub fn elements_of_state_dim(n: usize) -> Option<usize> {
+    ((n + 2) % 4 == 0 && n >= 6).then_some((n + 2) / 4)
+}
 
 /// A failure of the eigen-decomposition.
 #[derive(Debug, Clone, PartialEq, Error)]
@@ -121,12 +123,21 @@ pub struct ModeInfo {
 const REAL_TOL: f64 = 1e-9;
 
 /// Groups the eigenvalues into conjugate pairs and classifies each, sorted by
-/// natural frequency.
-pub fn classify(dec: &ModalDecomposition, lin: &StateSpace, cable: &Cable) -> Vec<ModeInfo> {
+/// natural frequency, for a state `[u (N-1), theta (N), u', theta']` of `N`
+/// elements (`4N - 2` states).
+pub fn classify(dec: &ModalDecomposition, elements: usize) -> Vec<ModeInfo> {
     let n = dec.eigenvalues.len();
-    let nu = lin.cable_dofs;
-    let nw = nu + lin.rivulet_dofs;
-    let shapes: Vec<Vec<f64>> = (1..=nu).map(|m| cable.mode_shape(m)).collect();
+    let nu = elements - 1;
+    let nw = nu + elements;
+    debug_assert_eq!(n, 2 * nw);
+    // FE mode shapes sin(m pi x_k / L) at the free nodes x_k = k L / N.
+    let shapes: Vec<Vec<f64>> = (1..=nu)
+        .map(|m| {
+            (1..=nu)
+                .map(|k| (m as f64 * std::f64::consts::PI * k as f64 / elements as f64).sin())
+                .collect()
+        })
+        .collect();
     let mut used = vec![false; n];
     let mut modes = Vec::new();
     for j in 0..n {

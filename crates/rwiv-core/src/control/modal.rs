@@ -271,7 +271,7 @@ pub fn design_active(model: &CableRivuletModel) -> Result<ActiveDesign, RwivErro
     let cp = &model.params().control;
     let lin = linearize(model, false)?;
     let dec = decompose(lin.a.as_ref()).map_err(ControlError::from)?;
-    let modes = classify(&dec, &lin, model.cable());
+    let modes = classify(&dec, model.cable().elements);
     let controlled_modes: Vec<ModeInfo> = match &cp.modes {
         ModeSelection::Modes(ns) => ns
             .iter()
