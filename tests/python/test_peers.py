@@ -96,3 +96,24 @@ def test_modal_gains_equal_full_spectrum_single_input_placement(n_el, method):
     np.testing.assert_allclose(d["gain"], theirs, rtol=0, atol=tol * np.max(np.abs(theirs)))
     # And both give the requested closed loop.
     assert _match(d["targets"], np.linalg.eigvals(A - np.outer(b, d["gain"]))) < 1e-8
+
+
+@pytest.mark.parametrize("n_el, u0, control_case", [(7, 9.0, "none"), (20, 10.0, "none"), (12, 9.0, "passive")])
+def test_rhs_equals_an_independent_numpy_implementation(n_el, u0, control_case):
+    # numpy_model.py is written from the paper, not from rwiv-core.
+    from numpy_model import NumpyCableRivulet
+
+    p = rwiv.Params(cable={"elements": n_el})
+    ours = rwiv.Model(p, u0, control=control_case)
+    c = 0.0
+    if control_case == "passive":
+        L, T, mu = p.cable.length, p.cable.tension, p.cable.mass_per_length
+        a = L / n_el  # the damper's node at 3 m rounds to node 1 here
+        c = np.sqrt(T * mu) * L / (np.pi * a)
+    ref = NumpyCableRivulet(p, u0, damper_c=c)
+    np.testing.assert_allclose(ours.static_state()[: n_el - 1], ref.u_static, rtol=1e-10)
+    rng = np.random.default_rng(7)
+    for _ in range(20):
+        z = ours.static_state() + rng.normal(scale=0.3, size=ours.state_dim)
+        f_ours, f_ref = ours.rhs(0.0, z), ref.rhs(0.0, z)
+        np.testing.assert_allclose(f_ours, f_ref, rtol=1e-9, atol=1e-9 * np.max(np.abs(f_ref)))
