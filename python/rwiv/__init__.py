@@ -307,7 +307,9 @@ def sweep(params: Params, wind_speeds: Iterable[float], cases: Sequence[str] = C
     ``peak_force_n`` [N], ``n_rhs``, ``n_accepted``, ``n_rejected`` and
     ``status`` (``"ok"`` or the error; a failed point has NaN numbers)."""
     js, aero, eq = params._call_args()
-    speeds = np.ascontiguousarray(np.asarray(list(wind_speeds) if not isinstance(wind_speeds, np.ndarray) else wind_speeds, dtype=np.float64))
+    if not isinstance(wind_speeds, np.ndarray):
+        wind_speeds = list(wind_speeds)
+    speeds = np.ascontiguousarray(wind_speeds, dtype=np.float64).ravel()
     d = _rwiv.sweep(js, speeds, list(cases), aero, eq)
     d["case"] = np.asarray(d["case"])
     d["status"] = np.asarray(d["status"])

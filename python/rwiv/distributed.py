@@ -18,20 +18,6 @@ import numpy as np
 
 import rwiv
 
-_COLUMNS = (
-    "wind_speed_mps",
-    "case",
-    "peak_midspan_m",
-    "steady_midspan_m",
-    "rms_midspan_m",
-    "peak_force_n",
-    "n_rhs",
-    "n_accepted",
-    "n_rejected",
-    "status",
-)
-
-
 def _run_chunk(params: rwiv.Params, index: int, wind_speeds: list[float], cases: list[str]) -> dict[str, Any]:
     d = rwiv.sweep(params, wind_speeds, cases)
     d["params_index"] = np.full(len(d["wind_speed_mps"]), index, dtype=np.int64)
@@ -65,5 +51,6 @@ def sweep(
             futures.append(client.submit(_run_chunk, p, i, speeds[start : start + chunk], cases, pure=False))
     parts = client.gather(futures)
     if not parts:
-        return {k: np.asarray([]) for k in (*_COLUMNS, "params_index")}
-    return {k: np.concatenate([np.asarray(part[k]) for part in parts]) for k in (*_COLUMNS, "params_index")}
+        return {}
+    # The columns are those of rwiv.sweep (and so of the CLI's CSV) plus params_index.
+    return {k: np.concatenate([np.asarray(part[k]) for part in parts]) for k in parts[0]}

@@ -16,6 +16,19 @@ fn text(b: &[u8]) -> String {
     String::from_utf8_lossy(b).into_owned()
 }
 
+/// Runs `args` in `dir` and checks the bad-input contract: exit code 2, the
+/// `needle` in the message, no panic.
+fn assert_input_error(dir: &Path, args: &[&str], needle: &str) {
+    let out = rwiv(dir, args);
+    let err = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+    assert!(
+        err.contains(needle),
+        "{args:?}: expected `{needle}` in: {err}"
+    );
+    assert!(!err.contains("panicked"), "{args:?}: {err}");
+}
+
 fn files(dir: &Path) -> Vec<String> {
     let mut v: Vec<String> = std::fs::read_dir(dir)
         .unwrap()
@@ -266,14 +279,7 @@ fn bad_input_is_named_exits_2_and_writes_nothing() {
     for (args, needle) in cases {
         let mut a = args.to_vec();
         a.extend(["--out", "out.csv"]);
-        let out = rwiv(dir.path(), &a);
-        let err = text(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
-        assert!(
-            err.contains(needle),
-            "{args:?}: expected `{needle}` in: {err}"
-        );
-        assert!(!err.contains("panicked"), "{args:?}: {err}");
+        assert_input_error(dir.path(), &a, needle);
         assert!(!dir.path().join("out.csv").exists(), "{args:?} left a file");
     }
     assert_eq!(
@@ -452,13 +458,7 @@ fn bad_control_input_is_named() {
         ),
     ];
     for (args, needle) in cases {
-        let out = rwiv(dir.path(), args);
-        let err = text(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
-        assert!(
-            err.contains(needle),
-            "{args:?}: expected `{needle}` in: {err}"
-        );
+        assert_input_error(dir.path(), args, needle);
     }
     assert!(files(dir.path()).is_empty());
 }
