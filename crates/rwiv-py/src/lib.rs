@@ -464,10 +464,13 @@ impl Model {
             )));
         }
         let zv: Vec<f64> = view.iter().copied().collect();
-        let mut dz = vec![0.0; n];
-        self.model
-            .system(self.controller.as_deref())
-            .rhs(t, &zv, &mut dz);
+        let dz = py.detach(|| {
+            let mut dz = vec![0.0; n];
+            self.model
+                .system(self.controller.as_deref())
+                .rhs(t, &zv, &mut dz);
+            dz
+        });
         Ok(PyArray1::from_vec(py, dz))
     }
 
