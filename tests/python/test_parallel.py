@@ -14,10 +14,15 @@ from conftest import ROOT
 
 
 def test_sweep_equals_the_cli_csv(tmp_path):
-    subprocess.run(["cargo", "build", "--quiet", "-p", "rwiv-cli"], cwd=ROOT, check=True)
+    # The binary `cargo test --workspace` built (./test.sh runs it first); building
+    # it here with `cargo build -p rwiv-cli` would resolve other features and
+    # compile the dependencies a second time.
+    binary = ROOT / "target/debug/rwiv"
+    if not binary.exists():
+        subprocess.run(["cargo", "test", "--workspace", "--no-run", "--quiet"], cwd=ROOT, check=True)
     out = tmp_path / "s.csv"
     subprocess.run(
-        [str(ROOT / "target/debug/rwiv"), "sweep", "--from", "9", "--to", "10", "--step", "0.5",
+        [str(binary), "sweep", "--from", "9", "--to", "10", "--step", "0.5",
          "--duration", "20", "--elements", "20", "--out", str(out)],
         check=True, capture_output=True,
     )
