@@ -2,7 +2,7 @@
 //!
 //! Rain-wind induced vibration (RWIV) of a bridge stay cable: the physics and the
 //! numerics of rwiv, without any I/O. It implements the model of *Active Modal
-//! Control of Rain-Wind Induced Vibration of Stay Cables* (Sections 2 and 4).
+//! Control of Rain-Wind Induced Vibration of Stay Cables* (Sections 2-4).
 //!
 //! ## The flow
 //!
@@ -17,7 +17,14 @@
 //!    integrator of [`integrate`], with no control, or a [`control::Controller`]
 //!    such as the [`control::PassiveDamper`] (Krenk's optimum by default), and
 //!    returns a [`Simulation`] (time series, integrator [`integrate::Stats`]).
-//! 4. [`sweep`] runs many wind speeds and cases in parallel and returns one
+//! 4. [`linearize()`] gives the equivalent linear system of Eqs. 8-11 (`M`, `C`,
+//!    `K`, the state matrix `A`, the actuator's `b_c`); [`modal::decompose`] its
+//!    eigenvalues with right and left eigenvectors (faer); [`modal::classify`]
+//!    names the modes; [`control::place_poles`] computes the gains of Eq. 12, and
+//!    [`control::design_active`] does all of it for `Params::control`, handing
+//!    back an [`control::ActiveModalController`] that [`simulate_with`] applies
+//!    to the nonlinear system ([`ControlCase::Active`] in [`simulate`]).
+//! 5. [`sweep()`] runs many wind speeds and cases in parallel and returns one
 //!    [`SweepPoint`] (peak, steady and RMS midspan response, peak force) each.
 //!
 //! ```
@@ -33,7 +40,7 @@
 //!
 //! Exact reference solutions used by the tests and benches are in [`exact`].
 
-/// faer, re-exported: the dense matrices of [`linearize`] and [`modal`] are `faer::Mat`.
+/// faer, re-exported: the dense matrices of [`linearize()`] and [`modal`] are `faer::Mat`.
 pub use faer;
 
 pub mod aero;
