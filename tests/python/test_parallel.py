@@ -47,18 +47,26 @@ def test_two_threads_take_about_the_time_of_one():
     def run():
         rwiv.simulate(p, 9.0, full=False)
 
+    def two_threads():
+        threads = [threading.Thread(target=run) for _ in range(2)]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join()
+
+    def best_of_3(f):
+        times = []
+        for _ in range(3):
+            t0 = time.perf_counter()
+            f()
+            times.append(time.perf_counter() - t0)
+        return min(times)
+
     run()  # warm up
-    t0 = time.perf_counter()
-    run()
-    one = time.perf_counter() - t0
-    threads = [threading.Thread(target=run) for _ in range(2)]
-    t0 = time.perf_counter()
-    for t in threads:
-        t.start()
-    for t in threads:
-        t.join()
-    two = time.perf_counter() - t0
-    # With the GIL held this would be ~2x; released, ~1x on 2 cores.
+    # Best of three each: the VM's timing noise is +-30 % per run.
+    one = best_of_3(run)
+    two = best_of_3(two_threads)
+    # With the GIL held this would be >= 2x; released, ~1x on 2 cores.
     assert two < 1.6 * one, f"one run {one:.2f} s, two threads {two:.2f} s"
 
 
