@@ -114,6 +114,8 @@ def _to_toml(d: Mapping[str, Mapping[str, Any]]) -> str:
     NaN and infinities, so core's validation can name the field that has one."""
     lines = []
     for section, values in d.items():
+        if not isinstance(values, Mapping):
+            raise ValueError(f"parameters: `{section}` = {values!r} is not a section (expected [{section}] with fields)")
         lines.append(f"[{section}]")
         for key, value in values.items():
             if value is not None:

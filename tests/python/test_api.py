@@ -135,3 +135,15 @@ def test_rhs_of_the_model_matches_the_static_equilibrium(small):
     assert np.max(np.abs(m.rhs(0.0, zs))) < 1e-9
     with pytest.raises(ValueError, match="length 3"):
         m.rhs(0.0, np.zeros(3))
+
+
+def test_reads_the_config_that_rwiv_init_writes(tmp_path):
+    binary = ROOT / "target/debug/rwiv"
+    assert binary.exists(), "cargo test --workspace builds the CLI first (./test.sh)"
+    import subprocess
+
+    subprocess.run([str(binary), "init", str(tmp_path / "rwiv.toml")], check=True, capture_output=True)
+    assert rwiv.Params.from_toml(tmp_path / "rwiv.toml") == rwiv.Params()
+    (tmp_path / "bad.toml").write_text("elements = 20\n")
+    with pytest.raises(ValueError, match="not a section"):
+        rwiv.Params.from_toml(tmp_path / "bad.toml")
