@@ -77,8 +77,9 @@ impl Linear {
     }
 }
 
-/// Parses `#`-commented CSV text with the given header into numeric columns.
-/// Returns the notes (the `#` lines, without the `#`) and the columns.
+/// Parses `#`-commented CSV text with the given header into numeric columns,
+/// then checks them with [`check_columns`]. Returns the notes (the `#` lines,
+/// without the `#`) and the columns.
 fn parse_table(
     name: &str,
     text: &str,
@@ -87,8 +88,8 @@ fn parse_table(
 ) -> Result<(String, Vec<Vec<f64>>), TableError> {
     let mut notes = Vec::new();
     let mut cols: Vec<Vec<f64>> = vec![Vec::new(); header.len()];
+    let mut lines = Vec::new();
     let mut seen_header = false;
-    let mut last_line = 0;
     for (k, raw) in text.lines().enumerate() {
         let line_no = k + 1;
         let line = raw.trim();
@@ -101,11 +102,10 @@ fn parse_table(
         }
         let fields: Vec<&str> = line.split(',').map(str::trim).collect();
         if !seen_header {
-            let found = fields.join(",");
             if fields != header {
                 return Err(TableError::Header {
                     table: name.to_owned(),
-                    found,
+                    found: fields.join(","),
                     expected: header.join(","),
                 });
             }
@@ -130,28 +130,10 @@ fn parse_table(
                 line: line_no,
                 message: format!("`{}` = `{f}` is not a number", header[c]),
             })?;
-            if !v.is_finite() {
-                return Err(TableError::Parse {
-                    table: name.to_owned(),
-                    line: line_no,
-                    message: format!("`{}` = {v} is not finite", header[c]),
-                });
-            }
             cols[c].push(v);
         }
-        let x = &cols[0];
-        if x.len() >= 2 && x[x.len() - 1] <= x[x.len() - 2] {
-            return Err(TableError::NotIncreasing {
-                table: name.to_owned(),
-                line: line_no,
-                column: header[0].to_owned(),
-                value: x[x.len() - 1],
-                previous: x[x.len() - 2],
-            });
-        }
-        last_line = line_no;
+        lines.push(line_no);
     }
-    let _ = last_line;
     if !seen_header {
         return Err(TableError::Header {
             table: name.to_owned(),
@@ -159,14 +141,73 @@ fn parse_table(
             expected: header.join(","),
         });
     }
-    if cols[0].len() < min_rows {
+    check_columns(name, header, &cols, &lines, min_rows)?;
+    Ok((notes.join("\n"), cols))
+}
+
+/// The checks every table passes, from a file or from arrays: columns of equal
+/// length, finite values, a strictly increasing first column, at least
+/// `min_rows` rows. `lines[i]` is the line of row `i` in the file (for arrays,
+/// the 1-based row number), for the messages.
+fn check_columns(
+    name: &str,
+    header: &[&str],
+    cols: &[Vec<f64>],
+    lines: &[usize],
+    min_rows: usize,
+) -> Result<(), TableError> {
+    let rows = cols[0].len();
+    if let Some((c, col)) = cols.iter().enumerate().find(|(_, col)| col.len() != rows) {
+        return Err(TableError::Parse {
+            table: name.to_owned(),
+            line: rows.min(col.len()) + 1,
+            message: format!(
+                "column `{}` has {} values but `{}` has {rows}",
+                header[c],
+                col.len(),
+                header[0]
+            ),
+        });
+    }
+    for i in 0..rows {
+        if let Some(c) = (0..cols.len()).find(|&c| !cols[c][i].is_finite()) {
+            return Err(TableError::Parse {
+                table: name.to_owned(),
+                line: lines[i],
+                message: format!("`{}` = {} is not finite", header[c], cols[c][i]),
+            });
+        }
+        let x = &cols[0];
+        if i > 0 && x[i] <= x[i - 1] {
+            return Err(TableError::NotIncreasing {
+                table: name.to_owned(),
+                line: lines[i],
+                column: header[0].to_owned(),
+                value: x[i],
+                previous: x[i - 1],
+            });
+        }
+    }
+    if rows < min_rows {
         return Err(TableError::TooShort {
             table: name.to_owned(),
-            rows: cols[0].len(),
+            rows,
             min: min_rows,
         });
     }
-    Ok((notes.join("\n"), cols))
+    Ok(())
+}
+
+/// Checks columns given as arrays (rows numbered from 1 in the messages).
+fn array_columns(
+    name: &str,
+    header: &[&str],
+    cols: &[&[f64]],
+) -> Result<Vec<Vec<f64>>, TableError> {
+    let cols: Vec<Vec<f64>> = cols.iter().map(|c| c.to_vec()).collect();
+    let lines: Vec<usize> = (1..=cols.iter().map(Vec::len).max().unwrap_or(0)).collect();
+    check_columns(name, header, &cols, &lines, 2)?;
+    Ok(cols)
 }
 
 /// Lift and drag coefficients against the effective angle of attack (paper Fig. 2a).
@@ -186,17 +227,22 @@ impl AeroCoefficients {
     /// Parses a table: header `phi_deg,cl,cd`, `phi` in degrees strictly increasing,
     /// at least 2 rows. `name` labels error messages (e.g. the file name).
     pub fn from_csv(name: &str, text: &str) -> Result<Self, TableError> {
-        let (notes, mut cols) = parse_table(name, text, &Self::HEADER, 2)?;
+        let (notes, cols) = parse_table(name, text, &Self::HEADER, 2)?;
+        Ok(Self::from_columns(cols, notes))
+    }
+
+    /// From checked columns `[phi, cl, cd]`.
+    fn from_columns(mut cols: Vec<Vec<f64>>, notes: String) -> Self {
         let x = cols.remove(0);
         let (cl, cd) = (&cols[0], &cols[1]);
         let segments = (0..x.len() - 1)
             .map(|i| [cl[i], cl[i + 1] - cl[i], cd[i], cd[i + 1] - cd[i]])
             .collect();
-        Ok(AeroCoefficients {
+        AeroCoefficients {
             table: Linear::new(x, cols),
             notes,
             segments,
-        })
+        }
     }
 
     /// The shipped calibrated surrogate.
@@ -207,8 +253,12 @@ impl AeroCoefficients {
 
     /// Builds a table from arrays (`phi` in degrees).
     pub fn from_arrays(phi_deg: &[f64], cl: &[f64], cd: &[f64]) -> Result<Self, TableError> {
-        let text = arrays_to_csv(&Self::HEADER, &[phi_deg, cl, cd]);
-        Self::from_csv("aero coefficients (arrays)", &text)
+        let cols = array_columns(
+            "aero coefficients (arrays)",
+            &Self::HEADER,
+            &[phi_deg, cl, cd],
+        )?;
+        Ok(Self::from_columns(cols, String::new()))
     }
 
     /// `(Cl, Cd)` at `phi` \[deg\]; linear in `phi`, end values held outside.
@@ -271,8 +321,16 @@ impl RivuletEquilibrium {
 
     /// Builds a table from arrays.
     pub fn from_arrays(u0_mps: &[f64], theta0_deg: &[f64]) -> Result<Self, TableError> {
-        let text = arrays_to_csv(&Self::HEADER, &[u0_mps, theta0_deg]);
-        Self::from_csv("rivulet equilibrium (arrays)", &text)
+        let mut cols = array_columns(
+            "rivulet equilibrium (arrays)",
+            &Self::HEADER,
+            &[u0_mps, theta0_deg],
+        )?;
+        let x = cols.remove(0);
+        Ok(RivuletEquilibrium {
+            table: Linear::new(x, cols),
+            notes: String::new(),
+        })
     }
 
     /// `[min, max]` wind speed covered \[m/s\].
@@ -297,22 +355,6 @@ impl RivuletEquilibrium {
     pub fn notes(&self) -> &str {
         &self.notes
     }
-}
-
-fn arrays_to_csv(header: &[&str], cols: &[&[f64]]) -> String {
-    let mut s = header.join(",");
-    s.push('\n');
-    let n = cols.iter().map(|c| c.len()).min().unwrap_or(0);
-    if cols.iter().any(|c| c.len() != n) {
-        // A ragged input: write a row with a missing value so the parser reports it.
-        s.push_str("ragged\n");
-    }
-    for i in 0..n {
-        let row: Vec<String> = cols.iter().map(|c| format!("{:?}", c[i])).collect();
-        s.push_str(&row.join(","));
-        s.push('\n');
-    }
-    s
 }
 
 /// Both tables the model needs.
