@@ -254,7 +254,8 @@ class Simulation:
     ``force`` [N] (the damper's or actuator's force on the cable, 0 without one);
     ``displacement`` [m] (times x free nodes, minus static); ``rivulet_angle``
     [rad] (times x elements, relative to theta0); ``final_state``; the
-    integrator's ``n_rhs``, ``n_accepted``, ``n_rejected``; ``controller``.
+    integrator's ``n_rhs``, ``n_accepted``, ``n_rejected``; ``controller``;
+    ``response`` (the figures of :meth:`summary`).
     """
 
     t: np.ndarray
@@ -268,16 +269,12 @@ class Simulation:
     n_rejected: int
     controller: str | None
 
+    response: dict[str, float]
+
     def summary(self) -> dict[str, float]:
-        """Peak, steady (last 25 %) and RMS (last 25 %) midspan response [m], peak force [N]."""
-        tail = self.t >= self.t[0] + 0.75 * (self.t[-1] - self.t[0])
-        m = self.midspan
-        return {
-            "peak_midspan_m": float(np.max(np.abs(m))),
-            "steady_midspan_m": float(np.max(np.abs(m[tail]))),
-            "rms_midspan_m": float(np.sqrt(np.mean(m[tail] ** 2))),
-            "peak_force_n": float(np.max(np.abs(self.force))),
-        }
+        """Peak, steady (last 25 %) and RMS (last 25 %) midspan response [m] and
+        peak force [N], as rwiv-core computes them for ``rwiv sweep``."""
+        return dict(self.response)
 
 
 def simulate(params: Params, wind_speed: float, control: str = "none", full: bool = True) -> Simulation:
@@ -299,6 +296,7 @@ def simulate(params: Params, wind_speed: float, control: str = "none", full: boo
         n_accepted=d["n_accepted"],
         n_rejected=d["n_rejected"],
         controller=d["controller"],
+        response=d["summary"],
     )
 
 

@@ -147,3 +147,11 @@ def test_reads_the_config_that_rwiv_init_writes(tmp_path):
     (tmp_path / "bad.toml").write_text("elements = 20\n")
     with pytest.raises(ValueError, match="not a section"):
         rwiv.Params.from_toml(tmp_path / "bad.toml")
+
+
+def test_simulation_summary_is_the_sweep_row(small):
+    s = rwiv.simulate(small, 9.0, control="passive", full=False).summary()
+    row = rwiv.sweep(small, [9.0], ["passive"])
+    for k, v in s.items():
+        assert v == row[k][0], k
+    assert s["peak_midspan_m"] >= s["steady_midspan_m"] >= s["rms_midspan_m"] > 0

@@ -187,6 +187,13 @@ fn simulate<'py>(
         })
         .map_err(to_py_err)?;
     let d = PyDict::new(py);
+    let summary = sim.summary();
+    let s = PyDict::new(py);
+    s.set_item("peak_midspan_m", summary.peak_midspan_m)?;
+    s.set_item("steady_midspan_m", summary.steady_midspan_m)?;
+    s.set_item("rms_midspan_m", summary.rms_midspan_m)?;
+    s.set_item("peak_force_n", summary.peak_force_n)?;
+    d.set_item("summary", s)?;
     let nt = sim.t.len();
     d.set_item("t", PyArray1::from_vec(py, sim.t))?;
     d.set_item("midspan", PyArray1::from_vec(py, sim.midspan))?;
