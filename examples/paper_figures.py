@@ -52,8 +52,7 @@ def main() -> None:
     d = rwiv.design_modal_controller(p, 9.0)
     mode1 = d["controlled"][0]
     open_pair = [d["open_loop"][j] for j in d["controlled_indices"]]
-    closed = d["closed_loop"]
-    closed_pair = [closed[np.argmin(np.abs(closed - t))] for t in d["targets"]]
+    closed_pair = d["closed_loop_at_targets"]
     fig, ax = plt.subplots(figsize=(6, 4.5))
     ax.plot(np.real(open_pair), np.imag(open_pair), "x", ms=11, mew=2.5, color="tab:red", label="open loop")
     ax.plot(np.real(closed_pair), np.imag(closed_pair), "o", ms=10, mfc="none", mew=2, color="tab:green", label="closed loop (eig of A - b k)")

@@ -153,6 +153,11 @@ fn the_first_mode_is_unstable_at_9_m_s_and_is_placed_at_the_target() {
         "Im k / Re k = {:e}",
         d.placement.gain_imag_ratio
     );
+    // The report helpers agree with the matching above.
+    assert!(d.max_relative_shift_of_uncontrolled() < 1e-8);
+    for (t, c) in d.placement.targets.iter().zip(d.closed_loop_at_targets()) {
+        assert!((t - c).norm() < 1e-8 * t.norm());
+    }
     assert!(d.placement.gain.iter().all(|g| g.is_finite()));
 }
 

@@ -340,7 +340,8 @@ def design_modal_controller(params: Params, wind_speed: float) -> dict[str, Any]
     """The active modal controller of ``params.control`` (paper Eq. 12) at one
     wind speed: ``gain`` (the row k, ``f_c = -k (z - z_s)`` [N]), ``targets``,
     ``open_loop`` and ``closed_loop`` eigenvalues (the latter recomputed from
-    ``A - b k``), ``modes``, ``controlled``, ``already_damped``, ``A``, ``b``."""
+    ``A - b k``), ``closed_loop_at_targets`` (the closed-loop eigenvalue nearest
+    each target), ``max_relative_shift_of_uncontrolled``, ``modes``, ``controlled``, ``already_damped``, ``A``, ``b``."""
     js, aero, eq = params._call_args()
     return _rwiv.design_modal_controller(js, float(wind_speed), aero, eq)
 

@@ -94,6 +94,8 @@ def test_modal_gains_equal_full_spectrum_single_input_placement(n_el, method):
     theirs = k_prime @ np.linalg.inv(T)
     tol = 1e-6 if n_el == 3 and method == "acker" else 1e-8
     np.testing.assert_allclose(d["gain"], theirs, rtol=0, atol=tol * np.max(np.abs(theirs)))
+    assert d["max_relative_shift_of_uncontrolled"] < 1e-8
+    np.testing.assert_allclose(d["closed_loop_at_targets"], d["targets"], rtol=1e-8)
     # And both give the requested closed loop.
     assert _match(d["targets"], np.linalg.eigvals(A - np.outer(b, d["gain"]))) < 1e-8
 

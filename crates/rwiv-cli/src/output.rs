@@ -3,7 +3,6 @@
 use std::io::{self, Write};
 use std::path::Path;
 
-use rwiv_core::modal::Complex64;
 use rwiv_core::{Simulation, SweepPoint};
 
 /// Writes `path` through a temporary file in the same folder, renamed into place
@@ -213,17 +212,6 @@ impl PolesReport {
         list_all: bool,
     ) -> Self {
         let cl = &d.closed_loop_eigenvalues;
-        let at_targets = d
-            .placement
-            .targets
-            .iter()
-            .map(|&t| nearest(cl, t).into())
-            .collect();
-        let ev = &d.decomposition.eigenvalues;
-        let shift = (0..ev.len())
-            .filter(|j| !d.placement.controlled.contains(j))
-            .map(|j| (nearest(cl, ev[j]) - ev[j]).norm() / ev[j].norm().max(1e-12))
-            .fold(0.0f64, f64::max);
         PolesReport {
             wind_speed_mps: wind,
             elements,
@@ -234,9 +222,13 @@ impl PolesReport {
             controlled: d.controlled_modes.clone(),
             already_damped: d.already_damped.clone(),
             targets: d.placement.targets.iter().map(|&z| z.into()).collect(),
-            closed_loop_at_targets: at_targets,
+            closed_loop_at_targets: d
+                .closed_loop_at_targets()
+                .into_iter()
+                .map(Into::into)
+                .collect(),
             closed_loop: cl.iter().map(|&z| z.into()).collect(),
-            max_relative_shift_of_uncontrolled: shift,
+            max_relative_shift_of_uncontrolled: d.max_relative_shift_of_uncontrolled(),
             closed_loop_unstable: cl.iter().filter(|z| z.re > 0.0).count(),
             gain: d.placement.gain.clone(),
             gain_imag_ratio: d.placement.gain_imag_ratio,
@@ -327,11 +319,4 @@ impl PolesReport {
         }
         s
     }
-}
-
-/// The member of `set` nearest to `z` (matching without relying on eigenvalue order).
-fn nearest(set: &[Complex64], z: Complex64) -> Complex64 {
-    *set.iter()
-        .min_by(|a, b| (**a - z).norm().total_cmp(&(**b - z).norm()))
-        .unwrap_or(&z)
 }

@@ -393,6 +393,14 @@ fn design_to_py<'py>(py: Python<'py>, d: &ActiveDesign) -> PyResult<Bound<'py, P
         "closed_loop",
         PyArray1::from_vec(py, d.closed_loop_eigenvalues.clone()),
     )?;
+    out.set_item(
+        "closed_loop_at_targets",
+        PyArray1::from_vec(py, d.closed_loop_at_targets()),
+    )?;
+    out.set_item(
+        "max_relative_shift_of_uncontrolled",
+        d.max_relative_shift_of_uncontrolled(),
+    )?;
     out.set_item("modes", modes_to_py(py, &d.open_loop)?)?;
     out.set_item("controlled", modes_to_py(py, &d.controlled_modes)?)?;
     out.set_item("already_damped", modes_to_py(py, &d.already_damped)?)?;

@@ -240,6 +240,38 @@ pub struct ActiveDesign {
     pub controller: ActiveModalController,
 }
 
+fn nearest(set: &[Complex64], z: Complex64) -> Complex64 {
+    *set.iter()
+        .min_by(|a, b| (**a - z).norm().total_cmp(&(**b - z).norm()))
+        .unwrap_or(&z)
+}
+
+impl ActiveDesign {
+    /// For each target, the eigenvalue of `A - b k` nearest to it (matched
+    /// without relying on eigenvalue order).
+    pub fn closed_loop_at_targets(&self) -> Vec<Complex64> {
+        self.placement
+            .targets
+            .iter()
+            .map(|&t| nearest(&self.closed_loop_eigenvalues, t))
+            .collect()
+    }
+
+    /// The largest distance from an uncontrolled open-loop eigenvalue to the
+    /// nearest eigenvalue of `A - b k`, relative to its modulus (~1e-10: modal
+    /// control leaves them in place).
+    pub fn max_relative_shift_of_uncontrolled(&self) -> f64 {
+        let ev = &self.decomposition.eigenvalues;
+        (0..ev.len())
+            .filter(|j| !self.placement.controlled.contains(j))
+            .map(|j| {
+                (nearest(&self.closed_loop_eigenvalues, ev[j]) - ev[j]).norm()
+                    / ev[j].norm().max(1e-12)
+            })
+            .fold(0.0, f64::max)
+    }
+}
+
 /// The target pole for a mode at damping ratio `zeta` and the mode's natural
 /// frequency (the upper member; a real mode goes to `-|lambda|`).
 fn target_for(mode: &ModeInfo, zeta: f64) -> Vec<Complex64> {
