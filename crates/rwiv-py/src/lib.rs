@@ -36,14 +36,17 @@ fn parse_params(text: &str) -> PyResult<Params> {
     Ok(p)
 }
 
-/// A table given as CSV text (`str`) or as a 2-D float array of its columns.
-fn table_columns(
-    name: &str,
-    obj: &Bound<'_, PyAny>,
-    ncols: usize,
-) -> PyResult<Result<String, Vec<Vec<f64>>>> {
+/// A table as the user gave it.
+enum TableInput {
+    /// CSV text (the Python layer reads paths).
+    Csv(String),
+    /// The columns of a 2-D float array (any memory layout).
+    Columns(Vec<Vec<f64>>),
+}
+
+fn table_input(name: &str, obj: &Bound<'_, PyAny>, ncols: usize) -> PyResult<TableInput> {
     if let Ok(text) = obj.extract::<String>() {
-        return Ok(Ok(text));
+        return Ok(TableInput::Csv(text));
     }
     let arr: PyReadonlyArray2<f64> = obj.extract().map_err(|_| {
         PyValueError::new_err(format!(
@@ -57,9 +60,11 @@ fn table_columns(
             view.ncols()
         )));
     }
-    Ok(Err((0..ncols)
-        .map(|c| view.column(c).iter().copied().collect())
-        .collect()))
+    Ok(TableInput::Columns(
+        (0..ncols)
+            .map(|c| view.column(c).iter().copied().collect())
+            .collect(),
+    ))
 }
 
 fn parse_data(
@@ -69,17 +74,25 @@ fn parse_data(
     let table_err = |e: rwiv_core::TableError| PyValueError::new_err(e.to_string());
     let coefficients = match aero {
         None => AeroCoefficients::default_surrogate(),
-        Some(obj) => match table_columns("aero", obj, 3)? {
-            Ok(text) => AeroCoefficients::from_csv("aero table", &text).map_err(table_err)?,
-            Err(c) => AeroCoefficients::from_arrays(&c[0], &c[1], &c[2]).map_err(table_err)?,
+        Some(obj) => match table_input("aero", obj, 3)? {
+            TableInput::Csv(text) => {
+                AeroCoefficients::from_csv("aero table", &text).map_err(table_err)?
+            }
+            TableInput::Columns(c) => {
+                AeroCoefficients::from_arrays(&c[0], &c[1], &c[2]).map_err(table_err)?
+            }
         },
     };
     let equilibrium = match equilibrium {
         None => RivuletEquilibrium::default_surrogate(),
-        Some(obj) => match table_columns("rivulet_equilibrium", obj, 2)? {
-            Ok(text) => RivuletEquilibrium::from_csv("rivulet equilibrium table", &text)
-                .map_err(table_err)?,
-            Err(c) => RivuletEquilibrium::from_arrays(&c[0], &c[1]).map_err(table_err)?,
+        Some(obj) => match table_input("rivulet_equilibrium", obj, 2)? {
+            TableInput::Csv(text) => {
+                RivuletEquilibrium::from_csv("rivulet equilibrium table", &text)
+                    .map_err(table_err)?
+            }
+            TableInput::Columns(c) => {
+                RivuletEquilibrium::from_arrays(&c[0], &c[1]).map_err(table_err)?
+            }
         },
     };
     Ok(AeroData {
