@@ -15,9 +15,9 @@ fn design(c: &mut Criterion) {
     let mut g = c.benchmark_group("design_N50");
     g.sample_size(20);
     g.bench_function("linearize", |b| {
-        b.iter(|| linearize(black_box(&model), false).unwrap())
+        b.iter(|| linearize(black_box(&model), None).unwrap())
     });
-    let lin = linearize(&model, false).unwrap();
+    let lin = linearize(&model, None).unwrap();
     g.bench_function("decompose", |b| {
         b.iter(|| decompose(black_box(lin.a.as_ref())).unwrap())
     });

@@ -34,7 +34,7 @@ fn rhs(c: &mut Criterion) {
         g.bench_function(format!("none_N{n}"), |b| {
             b.iter(|| sys.rhs(0.0, black_box(&z), &mut dz))
         });
-        let damper = model.passive_damper().unwrap();
+        let damper = rwiv::PassiveDamper::design(&model).unwrap();
         let mut sys = model.system(Some(&damper));
         g.bench_function(format!("passive_N{n}"), |b| {
             b.iter(|| sys.rhs(0.0, black_box(&z), &mut dz))

@@ -3,15 +3,23 @@
 //! assembled matrices (nalgebra).
 
 use nalgebra::DMatrix;
-use rwiv::CableParams;
 use rwiv::cable::Cable;
 use rwiv::exact::taut_string_frequency_hz;
+use rwiv::{CableParams, TautString};
 
 fn cable(n: usize) -> Cable {
     Cable::new(&CableParams {
         elements: n,
         ..CableParams::default()
     })
+}
+
+fn string(p: &CableParams) -> TautString {
+    TautString {
+        length: p.length,
+        tension: p.tension,
+        mass_per_length: p.mass_per_length,
+    }
 }
 
 fn fe_frequency_hz(c: &Cable, mode: usize) -> f64 {
@@ -23,7 +31,7 @@ fn first_five_frequencies_match_the_taut_string() {
     let p = CableParams::default();
     let c = cable(50);
     for n in 1..=5 {
-        let exact = taut_string_frequency_hz(n, p.length, p.tension, p.mass_per_length);
+        let exact = taut_string_frequency_hz(&string(&p), n);
         let fe = fe_frequency_hz(&c, n);
         // Consistent mass overestimates: relative error ~ (n pi / N)^2 / 24.
         let bound = (n as f64 * std::f64::consts::PI / 50.0).powi(2) / 24.0 * 1.05;
@@ -41,7 +49,7 @@ fn first_five_frequencies_match_the_taut_string() {
 fn frequencies_converge_as_h_squared() {
     let p = CableParams::default();
     for mode in 1..=5 {
-        let exact = taut_string_frequency_hz(mode, p.length, p.tension, p.mass_per_length);
+        let exact = taut_string_frequency_hz(&string(&p), mode);
         let err = |n: usize| (fe_frequency_hz(&cable(n), mode) / exact - 1.0).abs();
         for n in [20, 40, 80] {
             let order = (err(n) / err(2 * n)).log2();

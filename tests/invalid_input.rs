@@ -74,7 +74,7 @@ fn fewer_than_two_elements() {
     let mut p = Params::default();
     p.cable.elements = 2;
     p.initial.perturbation_mode = 1;
-    assert_eq!(assemble(&p, 9.0).unwrap().state_dim(), 6);
+    assert_eq!(assemble(&p, 9.0).unwrap().layout().dim(), 6);
 }
 
 #[test]

@@ -5,7 +5,9 @@
 use proptest::prelude::*;
 use rwiv::aero::{ElementLoad, WindGeometry};
 use rwiv::linearize::equivalent_rivulet_damping;
-use rwiv::{AeroCoefficients, AeroData, CableRivuletModel, OdeSystem, Params, linearize};
+use rwiv::{
+    AeroCoefficients, AeroData, CableRivuletModel, OdeSystem, Params, PassiveDamper, linearize,
+};
 
 /// The load at wind speed u0 with theta0 from the shipped table.
 fn load_at(u0: f64) -> ElementLoad {
@@ -77,8 +79,8 @@ fn jacobian_column(sys: &mut impl OdeSystem, z: &[f64], j: usize, h: f64) -> Vec
 
 fn check_a_against_jacobian(params: &Params, u0: f64, passive: bool) {
     let model = CableRivuletModel::assemble(params, &AeroData::default(), u0).unwrap();
-    let lin = linearize(&model, passive).unwrap();
-    let damper = model.passive_damper().unwrap();
+    let damper = PassiveDamper::design(&model).unwrap();
+    let lin = linearize(&model, passive.then_some(&damper.dashpot)).unwrap();
     let mut sys = model.system(if passive { Some(&damper) } else { None });
     let zs = model.static_state();
     let n = zs.len();
@@ -125,7 +127,7 @@ fn fluid_rivulet_damping_differs_only_by_the_equivalent_coefficient() {
     let mut p = Params::default();
     p.cable.elements = 6;
     let model = CableRivuletModel::assemble(&p, &AeroData::default(), 9.0).unwrap();
-    let lin = linearize(&model, false).unwrap();
+    let lin = linearize(&model, None).unwrap();
     let c_eq = equivalent_rivulet_damping(10.0, model.rivulet().omega, 1.0, 0.01);
     assert!((lin.rivulet_damping - c_eq).abs() < 1e-15);
     assert!(
@@ -133,10 +135,9 @@ fn fluid_rivulet_damping_differs_only_by_the_equivalent_coefficient() {
             .abs()
             < 1e-12
     );
-    let nw = model.dofs();
-    let nu = model.cable_dofs();
-    for e in 0..model.rivulet_dofs() {
-        let j = nw + nu + e;
+    let layout = model.layout();
+    let (nw, nu) = (layout.dofs(), layout.cable_dofs());
+    for j in layout.theta_dot() {
         // The rivulet rate column: the only damping term is -c_eq on the diagonal.
         assert!((lin.a[(j, j)] + c_eq).abs() < 1e-12);
     }
@@ -173,13 +174,13 @@ fn input_vector_is_a_unit_force_at_the_actuator_node() {
     p.cable.elements = 10;
     p.control.actuator_position_m = Some(31.0);
     let model = CableRivuletModel::assemble(&p, &AeroData::default(), 9.0).unwrap();
-    let lin = linearize(&model, false).unwrap();
-    assert_eq!(lin.actuator.node, 1); // nearest node to 31 m with h = 15 m is x = 30 m
+    let lin = linearize(&model, None).unwrap();
+    assert_eq!(lin.actuator.node.index(), 1); // nearest node to 31 m with h = 15 m is x = 30 m
     assert_eq!(lin.actuator.distance_m, 30.0);
     // b = d(z')/d(f) of the nonlinear system with a constant unit force there.
-    struct UnitForce(usize);
+    struct UnitForce(rwiv::FreeNode);
     impl rwiv::Controller for UnitForce {
-        fn node(&self) -> usize {
+        fn node(&self) -> rwiv::FreeNode {
             self.0
         }
         fn force(&self, _t: f64, _z: &[f64]) -> f64 {
@@ -191,7 +192,7 @@ fn input_vector_is_a_unit_force_at_the_actuator_node() {
     }
     let zs = model.static_state();
     let (mut with, mut without) = (vec![0.0; zs.len()], vec![0.0; zs.len()]);
-    let unit = UnitForce(1);
+    let unit = UnitForce(rwiv::FreeNode::from_index(1));
     model.system(Some(&unit)).rhs(0.0, &zs, &mut with);
     model.system(None).rhs(0.0, &zs, &mut without);
     for i in 0..zs.len() {

@@ -4,8 +4,10 @@
 
 use faer::Mat;
 use nalgebra::{DMatrix, DVector};
-use rwiv::control::{ControlError, Controller, design_active, place_poles};
-use rwiv::modal::{Complex64, ModeKind, classify, decompose, find_cable_mode};
+use rwiv::control::{ControlError, Controller, PassiveDamper, design_active, place_poles};
+use rwiv::modal::{
+    Complex64, ModeKind, classify, decompose, decompose_state_space, find_cable_mode,
+};
 use rwiv::{
     AeroData, CableRivuletModel, ControlCase, ModeSelection, Params, RwivError, UnstableTag,
     linearize, sweep,
@@ -49,7 +51,8 @@ fn match_sets(a: &[Complex64], b: &[Complex64]) -> f64 {
 fn decomposition_residuals_are_at_rounding_level() {
     for (n, u0) in [(10, 9.0), (50, 9.0), (50, 13.0)] {
         let m = model(n, u0);
-        let lin = linearize(&m, true).unwrap();
+        let damper = PassiveDamper::design(&m).unwrap();
+        let lin = linearize(&m, Some(&damper.dashpot)).unwrap();
         let d = decompose(lin.a.as_ref()).unwrap();
         let nz = lin.a.nrows();
         let tol = f64::EPSILON * (nz as f64).sqrt();
@@ -97,7 +100,7 @@ fn decomposition_residuals_are_at_rounding_level() {
 fn eigenvalues_match_an_independent_solver() {
     // nalgebra's real Schur form, a different code path from faer's.
     let m = model(12, 9.0);
-    let lin = linearize(&m, false).unwrap();
+    let lin = linearize(&m, None).unwrap();
     let nz = lin.a.nrows();
     let a = DMatrix::from_fn(nz, nz, |i, j| lin.a[(i, j)]);
     let theirs: Vec<Complex64> = a
@@ -113,6 +116,7 @@ fn eigenvalues_match_an_independent_solver() {
 fn the_first_mode_is_unstable_at_9_m_s_and_is_placed_at_the_target() {
     let m = model(50, 9.0);
     let d = design_active(&m).unwrap();
+    let cl = d.verify_closed_loop().unwrap();
     let mode1 = &d.controlled_modes[0];
     assert_eq!(mode1.cable_mode, 1);
     assert_eq!(mode1.kind, ModeKind::Cable);
@@ -142,8 +146,8 @@ fn the_first_mode_is_unstable_at_9_m_s_and_is_placed_at_the_target() {
         .collect();
     let mut expected = d.placement.targets.clone();
     expected.extend(&others);
-    assert_eq!(expected.len(), d.closed_loop_eigenvalues.len());
-    let worst = match_sets(&expected, &d.closed_loop_eigenvalues);
+    assert_eq!(expected.len(), cl.eigenvalues.len());
+    let worst = match_sets(&expected, &cl.eigenvalues);
     assert!(
         worst < 1e-8,
         "closed loop differs from targets + untouched eigenvalues by {worst:e}"
@@ -154,8 +158,12 @@ fn the_first_mode_is_unstable_at_9_m_s_and_is_placed_at_the_target() {
         d.placement.gain_imag_ratio
     );
     // The report helpers agree with the matching above.
-    assert!(d.max_relative_shift_of_uncontrolled() < 1e-8);
-    for (t, c) in d.placement.targets.iter().zip(d.closed_loop_at_targets()) {
+    assert!(cl.max_relative_shift_of_uncontrolled < 1e-8);
+    // Modes 2 and 3 stay unstable (only mode 1 is controlled): the check lists them.
+    let uncontrolled_unstable = others.iter().filter(|z| z.re > 0.0).count();
+    assert_eq!(cl.unstable.len(), uncontrolled_unstable);
+    assert!(uncontrolled_unstable >= 4, "{uncontrolled_unstable}");
+    for (t, c) in d.placement.targets.iter().zip(&cl.at_targets) {
         assert!((t - c).norm() < 1e-8 * t.norm());
     }
     assert!(d.placement.gain.iter().all(|g| g.is_finite()));
@@ -180,14 +188,19 @@ fn several_modes_and_explicit_poles() {
         (zetas[0] - 0.01).abs() < 1e-12 && (zetas[2] - 0.02).abs() < 1e-12,
         "{zetas:?}"
     );
+    let cl = d.verify_closed_loop().unwrap().eigenvalues;
     for t in &d.placement.targets {
-        assert!(match_sets(&[*t], &d.closed_loop_eigenvalues) < 1e-8);
+        assert!(match_sets(&[*t], &cl) < 1e-8);
     }
     p.control.target_poles = Some(vec![[-0.5, 3.0], [-0.5, -3.0], [-1.0, 4.5], [-1.0, -4.5]]);
     let m = CableRivuletModel::assemble(&p, &AeroData::default(), 9.5).unwrap();
-    let d = design_active(&m).unwrap();
+    let cl = design_active(&m)
+        .unwrap()
+        .verify_closed_loop()
+        .unwrap()
+        .eigenvalues;
     for t in [Complex64::new(-0.5, 3.0), Complex64::new(-1.0, -4.5)] {
-        assert!(match_sets(&[t], &d.closed_loop_eigenvalues) < 1e-8);
+        assert!(match_sets(&[t], &cl) < 1e-8);
     }
 }
 
@@ -205,7 +218,9 @@ fn unstable_selection_leaves_no_unstable_closed_loop_eigenvalue() {
             "{u0} m/s: unstable pairs"
         );
         let worst = d
-            .closed_loop_eigenvalues
+            .verify_closed_loop()
+            .unwrap()
+            .eigenvalues
             .iter()
             .map(|z| z.re)
             .fold(f64::MIN, f64::max);
@@ -265,9 +280,9 @@ fn modal_gains_equal_ackermann_on_a_small_system() {
     // [u1, theta_s, u1', theta_s'] with theta_{1,2} = theta_s +- theta_a.
     for u0 in [9.0, 10.0] {
         let m = model(2, u0);
-        let lin = linearize(&m, false).unwrap();
-        let d = decompose(lin.a.as_ref()).unwrap();
-        let modes = classify(&d, m.cable().elements);
+        let lin = linearize(&m, None).unwrap();
+        let d = decompose_state_space(&lin).unwrap();
+        let modes = classify(&d).unwrap();
         let mode1 = find_cable_mode(&modes, 1).unwrap();
         let controlled = [mode1.index, mode1.conjugate.unwrap()];
         let wn = mode1.natural_frequency_rad_s;
@@ -346,9 +361,9 @@ fn modal_gains_equal_ackermann_on_a_small_system() {
 #[test]
 fn bad_designs_are_refused() {
     let m = model(10, 9.0);
-    let lin = linearize(&m, false).unwrap();
-    let d = decompose(lin.a.as_ref()).unwrap();
-    let modes = classify(&d, m.cable().elements);
+    let lin = linearize(&m, None).unwrap();
+    let d = decompose_state_space(&lin).unwrap();
+    let modes = classify(&d).unwrap();
     let m1 = find_cable_mode(&modes, 1).unwrap();
     let (j, jc) = (m1.index, m1.conjugate.unwrap());
     let t = Complex64::new(-0.1, 3.0);
@@ -459,5 +474,6 @@ fn the_controller_never_takes_damping_away() {
     assert_eq!(d.controlled_modes.len(), 1);
     let t = d.placement.targets[0];
     assert!((-t.re / t.norm() - 0.005).abs() < 1e-12);
-    assert!(match_sets(&[t], &d.closed_loop_eigenvalues) < 1e-8);
+    let cl = d.verify_closed_loop().unwrap().eigenvalues;
+    assert!(match_sets(&[t], &cl) < 1e-8);
 }

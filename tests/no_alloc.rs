@@ -35,7 +35,9 @@ fn allocations() -> usize {
 #[test]
 fn rhs_and_step_loop_do_not_allocate() {
     let model = CableRivuletModel::assemble(&Params::default(), &AeroData::default(), 9.0).unwrap();
-    let damper = model.controller(ControlCase::Passive).unwrap().unwrap();
+    let damper = rwiv::control::build(&model, ControlCase::Passive)
+        .unwrap()
+        .unwrap();
     let z = model.initial_state();
     let mut dz = vec![0.0; z.len()];
     let mut system = model.system(Some(damper.as_ref()));

@@ -4,7 +4,10 @@
 //! passive damper).
 
 use rwiv::exact::{damping_from_free_decay, string_with_damper, taut_string_frequency_hz};
-use rwiv::{AeroData, CableRivuletModel, ControlCase, Params, Record, dopri5, simulate, sweep};
+use rwiv::{
+    AeroData, CableRivuletModel, ControlCase, Params, PassiveDamper, Record, dopri5, simulate,
+    sweep,
+};
 
 /// The cable in still air (rho = 0): no aerodynamic load, rivulet decoupled.
 fn in_vacuo() -> Params {
@@ -23,10 +26,10 @@ fn undamped_cable_conserves_energy_to_the_tolerance() {
         p.solver.atol = rtol * 1e-3;
         let model = CableRivuletModel::assemble(&p, &AeroData::default(), 9.0).unwrap();
         // A plucked cable (triangle, 0.3 m at L/3): every mode takes part.
-        let mut z = vec![0.0; model.state_dim()];
+        let mut z = vec![0.0; model.layout().dim()];
         let c = model.cable();
-        for (k, zk) in z.iter_mut().take(model.cable_dofs()).enumerate() {
-            let x = c.node_position(k) / c.length;
+        for (k, zk) in z.iter_mut().take(model.layout().cable_dofs()).enumerate() {
+            let x = c.node_position(rwiv::FreeNode::from_index(k)) / c.length;
             *zk = 0.3
                 * if x < 1.0 / 3.0 {
                     3.0 * x
@@ -71,7 +74,7 @@ fn free_decay_of_mode_1_gives_the_structural_damping() {
     let sim = simulate(&model, ControlCase::None, Record::Midspan).unwrap();
     let (zeta, period) = damping_from_free_decay(&sim.t, &sim.midspan).unwrap();
     assert!((zeta / 0.005 - 1.0).abs() < 0.02, "zeta = {zeta}");
-    let f1 = taut_string_frequency_hz(1, 150.0, 1.147e6, 51.0);
+    let f1 = taut_string_frequency_hz(&model.cable().string(), 1);
     assert!(
         (1.0 / period / f1 - 1.0).abs() < 1e-3,
         "f = {} Hz",
@@ -86,16 +89,17 @@ fn krenk_optimal_damper_gives_the_optimal_mode_1_damping() {
     p.simulation.duration_s = 60.0;
     p.simulation.output_interval_s = 0.01;
     let model = CableRivuletModel::assemble(&p, &AeroData::default(), 9.0).unwrap();
-    let damper = model.passive_damper().unwrap();
-    assert_eq!(damper.placement.node, 0);
-    assert!((damper.placement.distance_m - 3.0).abs() < 1e-12);
+    let damper = PassiveDamper::design(&model).unwrap();
+    assert_eq!(damper.dashpot.point.node.index(), 0);
+    assert!((damper.dashpot.point.distance_m - 3.0).abs() < 1e-12);
     let sim = simulate(&model, ControlCase::Passive, Record::Midspan).unwrap();
     // Skip the first second, where the higher modes excited by the damper die out.
     let start = sim.t.partition_point(|&t| t < 1.0);
     let (zeta, _) = damping_from_free_decay(&sim.t[start..], &sim.midspan[start..]).unwrap();
     assert!((zeta / 0.0102 - 1.0).abs() < 0.05, "zeta = {zeta}");
     // And against the exact damped taut string at the same coefficient.
-    let (exact, _) = string_with_damper(1, 150.0, 1.147e6, 51.0, 3.0, damper.coefficient).unwrap();
+    let (exact, _) =
+        string_with_damper(&model.cable().string(), 1, 3.0, damper.coefficient()).unwrap();
     assert!(
         (zeta / exact - 1.0).abs() < 0.005,
         "zeta = {zeta}, exact string {exact}"

@@ -1,56 +1,18 @@
-//! Reading the TOML config and the data tables; the commented template of `rwiv init`.
+//! Reading the config file and the data tables (parsed by rwiv-core's
+//! [`StudyConfig`]); the commented template of `rwiv init`.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-use rwiv_core::{AeroCoefficients, AeroData, Params, RivuletEquilibrium};
-use serde::Deserialize;
+use rwiv_core::{AeroCoefficients, AeroData, RivuletEquilibrium, StudyConfig};
 
-/// The `[data]` table of a config file: paths of the user's own tables, relative to
-/// the config file.
-#[derive(Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct DataPaths {
-    pub aero: Option<PathBuf>,
-    pub rivulet_equilibrium: Option<PathBuf>,
-}
-
-/// A parsed config: the core parameters plus the data paths.
-#[derive(Debug, Default)]
-pub struct Config {
-    pub params: Params,
-    pub data: DataPaths,
-}
-
-/// Parses config text; `base` resolves relative data paths.
-pub fn parse_config(text: &str, source: &str, base: &Path) -> Result<Config, String> {
-    let mut table: toml::Table = text
-        .parse()
-        .map_err(|e| format!("config `{source}`: {e}"))?;
-    let data = match table.remove("data") {
-        Some(v) => v
-            .try_into::<DataPaths>()
-            .map_err(|e| format!("config `{source}`, [data]: {e}"))?,
-        None => DataPaths::default(),
-    };
-    let params: Params = toml::Value::Table(table)
-        .try_into()
-        .map_err(|e| format!("config `{source}`: {e}"))?;
-    let resolve = |p: Option<PathBuf>| p.map(|p| if p.is_relative() { base.join(p) } else { p });
-    Ok(Config {
-        params,
-        data: DataPaths {
-            aero: resolve(data.aero),
-            rivulet_equilibrium: resolve(data.rivulet_equilibrium),
-        },
-    })
-}
-
-/// Reads a config file.
-pub fn read_config(path: &Path) -> Result<Config, String> {
+/// Reads a config file; relative `[data]` paths are resolved against its folder.
+pub fn read_config(path: &Path) -> Result<StudyConfig, String> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| format!("cannot read config `{}`: {e}", path.display()))?;
     let base = path.parent().unwrap_or(Path::new("."));
-    parse_config(&text, &path.display().to_string(), base)
+    StudyConfig::from_toml(&text, &path.display().to_string())
+        .map(|c| c.resolve_paths(base))
+        .map_err(|e| e.to_string())
 }
 
 /// The tables: the user's files where given, else the shipped surrogates.
@@ -142,27 +104,8 @@ mod tests {
 
     #[test]
     fn init_template_parses_to_the_defaults() {
-        let c = parse_config(TEMPLATE, "template", Path::new(".")).unwrap();
-        assert_eq!(c.params, Params::default());
+        let c = StudyConfig::from_toml(TEMPLATE, "template").unwrap();
+        assert_eq!(c.params, rwiv_core::Params::default());
         assert!(c.data.aero.is_none());
-    }
-
-    #[test]
-    fn unknown_keys_and_bad_types_are_named() {
-        let e = parse_config("[cable]\ntension_n = 5\n", "t", Path::new(".")).unwrap_err();
-        assert!(e.contains("tension_n"), "{e}");
-        let e = parse_config("[cable]\ntension = \"high\"\n", "t", Path::new(".")).unwrap_err();
-        assert!(e.contains("tension") || e.contains("invalid type"), "{e}");
-        let c = parse_config(
-            "[damper]\ncoefficient = 1.5e5\n[data]\naero = \"a.csv\"\n",
-            "t",
-            Path::new("/x"),
-        )
-        .unwrap();
-        assert_eq!(
-            c.params.damper.coefficient,
-            rwiv_core::DamperCoefficient::Value(1.5e5)
-        );
-        assert_eq!(c.data.aero.unwrap(), Path::new("/x/a.csv"));
     }
 }

@@ -15,7 +15,7 @@ use clap::{Args, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use rwiv_core::{
     AeroData, CableRivuletModel, ControlCase, DamperCoefficient, DampingTarget, ModeSelection,
-    Params, Record, RwivError, simulate, sweep, wind_speed_grid,
+    Params, Record, RwivError, SweepPoint, simulate, sweep, wind_speed_grid,
 };
 
 /// Exit code for bad input (as clap uses for bad arguments).
@@ -29,7 +29,9 @@ const EXIT_FAILED: u8 = 1;
     version,
     about = "Rain-wind induced vibration of bridge stay cables: nonlinear cable-rivulet simulation and vibration control",
     long_about = "Simulates a taut stay cable with an oscillating upper rivulet under quasi-steady wind \
-                  (FE cable, Dormand-Prince 5(4)), with or without a passive viscous damper.\n\
+                  (FE cable, Dormand-Prince 5(4)) in three cases: `none` (the bare cable), `passive` \
+                  (a linear viscous damper near the lower support, Krenk's optimum by default) and \
+                  `active` (modal pole placement on the linearised system, applied to the nonlinear one).\n\
                   The built-in aerodynamic and rivulet-equilibrium tables are calibrated surrogates, not measurements."
 )]
 struct Cli {
@@ -111,10 +113,10 @@ struct Common {
     #[arg(long)]
     damper_position: Option<f64>,
     /// Damper coefficient [N s/m] or `optimal` (Krenk).
-    #[arg(long, value_parser = parse_coefficient)]
+    #[arg(long)]
     damper_coefficient: Option<DamperCoefficient>,
     /// Actively controlled cable modes, comma-separated (e.g. `1,2`), or `unstable`.
-    #[arg(long, value_parser = parse_modes)]
+    #[arg(long)]
     modes: Option<ModeSelection>,
     /// Closed-loop damping ratio of the controlled modes.
     #[arg(long)]
@@ -193,30 +195,6 @@ struct PolesArgs {
     common: Common,
 }
 
-fn parse_modes(s: &str) -> Result<ModeSelection, String> {
-    if s.trim().eq_ignore_ascii_case("unstable") {
-        return Ok(ModeSelection::Named(rwiv_core::UnstableTag::Unstable));
-    }
-    s.split(',')
-        .map(|m| {
-            m.trim()
-                .parse::<usize>()
-                .map_err(|_| format!("`{m}` is not a cable mode number (or use `unstable`)"))
-        })
-        .collect::<Result<Vec<_>, _>>()
-        .map(ModeSelection::Modes)
-}
-
-fn parse_coefficient(s: &str) -> Result<DamperCoefficient, String> {
-    if s.trim().eq_ignore_ascii_case("optimal") {
-        return Ok(DamperCoefficient::Named(rwiv_core::OptimalTag::Optimal));
-    }
-    s.trim()
-        .parse::<f64>()
-        .map(DamperCoefficient::Value)
-        .map_err(|_| format!("`{s}` is neither a number [N s/m] nor `optimal`"))
-}
-
 /// An error for the user, with its exit code.
 struct Failure {
     message: String,
@@ -257,7 +235,7 @@ impl From<RwivError> for Failure {
 fn resolve(common: &Common) -> Result<(Params, AeroData), Failure> {
     let cfg = match &common.config {
         Some(p) => config::read_config(p).map_err(Failure::input)?,
-        None => config::Config::default(),
+        None => rwiv_core::StudyConfig::default(),
     };
     let mut p = cfg.params;
     let set = |dst: &mut f64, v: Option<f64>| {
@@ -359,33 +337,70 @@ fn run_simulate(a: &SimulateArgs) -> Result<(), Failure> {
     Ok(())
 }
 
+/// A progress bar on a terminal, hidden otherwise.
+fn progress_bar(total: u64) -> ProgressBar {
+    if !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let b = ProgressBar::new(total);
+    b.set_style(
+        ProgressStyle::with_template(
+            "{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} points  {msg}",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    b
+}
+
+/// Runs `f` on a pool of `threads` threads (default: rayon's global pool).
+fn in_pool<T: Send>(threads: Option<usize>, f: impl FnOnce() -> T + Send) -> Result<T, Failure> {
+    match threads {
+        Some(n) => Ok(rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .map_err(|e| Failure::input(format!("--threads = {n}: {e}")))?
+            .install(f)),
+        None => Ok(f()),
+    }
+}
+
+/// Each distinct controller once, with the wind speeds it was used at (the
+/// active one is designed per wind speed).
+fn controller_report(points: &[SweepPoint]) -> String {
+    let mut described: Vec<(ControlCase, &str, Vec<f64>)> = Vec::new();
+    for p in points {
+        let Some(c) = &p.controller else { continue };
+        match described
+            .iter_mut()
+            .find(|(case, d, _)| *case == p.case && *d == c.as_str())
+        {
+            Some((_, _, speeds)) => speeds.push(p.wind_speed),
+            None => described.push((p.case, c, vec![p.wind_speed])),
+        }
+    }
+    let mut report = String::new();
+    for (case, d, speeds) in &described {
+        let list: Vec<String> = speeds.iter().map(|u| format!("{u}")).collect();
+        report.push_str(&format!("{case}: {d} [U0 = {} m/s]\n", list.join(", ")));
+    }
+    report
+}
+
 fn run_sweep(a: &SweepArgs) -> Result<(), Failure> {
     let (params, data) = resolve(&a.common)?;
     let speeds =
         wind_speed_grid(a.from, a.to, a.step).map_err(|e| Failure::input(e.to_string()))?;
     if a.cases.is_empty() {
         return Err(Failure::input(
-            "--cases: give at least one of none, passive",
+            "--cases: give at least one of none, passive, active",
         ));
     }
     if a.threads == Some(0) {
         return Err(Failure::input("--threads = 0: must be >= 1"));
     }
-    let total = (speeds.len() * a.cases.len()) as u64;
-    let bar = if std::io::stderr().is_terminal() {
-        let b = ProgressBar::new(total);
-        b.set_style(
-            ProgressStyle::with_template(
-                "{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} points  {msg}",
-            )
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-        );
-        b
-    } else {
-        ProgressBar::hidden()
-    };
+    let bar = progress_bar((speeds.len() * a.cases.len()) as u64);
     let last = Mutex::new(String::new());
-    let on_done = |p: &rwiv_core::SweepPoint| {
+    let on_done = |p: &SweepPoint| {
         if let Ok(mut l) = last.lock() {
             *l = format!("last: {} m/s {}", p.wind_speed, p.case);
             bar.set_message(l.clone());
@@ -393,15 +408,9 @@ fn run_sweep(a: &SweepArgs) -> Result<(), Failure> {
         bar.inc(1);
     };
     let started = std::time::Instant::now();
-    let run = || sweep(&params, &data, &speeds, &a.cases, &on_done);
-    let points = match a.threads {
-        Some(n) => rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build()
-            .map_err(|e| Failure::input(format!("--threads = {n}: {e}")))?
-            .install(run),
-        None => run(),
-    }?;
+    let points = in_pool(a.threads, || {
+        sweep(&params, &data, &speeds, &a.cases, &on_done)
+    })??;
     bar.finish_and_clear();
     let elapsed = started.elapsed();
     output::write_atomic(&a.out, |w| output::write_sweep(w, &points)).map_err(Failure::failed)?;
@@ -409,46 +418,29 @@ fn run_sweep(a: &SweepArgs) -> Result<(), Failure> {
         let svg = plot::sweep_svg(&points).map_err(Failure::failed)?;
         output::write_atomic(path, |w| w.write_all(svg.as_bytes())).map_err(Failure::failed)?;
     }
-    let failed = points.iter().filter(|p| p.result.is_err()).count();
-    let mut report = String::new();
-    // Each distinct controller once, with the wind speeds it was used at (the
-    // active one is designed per wind speed).
-    let mut described: Vec<(ControlCase, &str, Vec<f64>)> = Vec::new();
-    for p in &points {
-        if let Some(c) = &p.controller {
-            match described
-                .iter_mut()
-                .find(|(case, d, _)| *case == p.case && *d == c.as_str())
-            {
-                Some((_, _, speeds)) => speeds.push(p.wind_speed),
-                None => described.push((p.case, c, vec![p.wind_speed])),
-            }
-        }
-    }
-    for (case, d, speeds) in &described {
-        let list: Vec<String> = speeds.iter().map(|u| format!("{u}")).collect();
-        report.push_str(&format!("{case}: {d} [U0 = {} m/s]\n", list.join(", ")));
-    }
-    report.push_str(&output::sweep_table(&points));
-    report.push_str(&format!(
-        "{} points ({} wind speeds x {} cases, N = {}, {} s each) in {:.1} s wall{}\n",
+    let to_stdout = a.out == Path::new("-");
+    let report = format!(
+        "{}{}{} points ({} wind speeds x {} cases, N = {}, {} s each) in {:.1} s wall{}\n",
+        controller_report(&points),
+        output::sweep_table(&points),
         points.len(),
         speeds.len(),
         a.cases.len(),
         params.cable.elements,
         params.simulation.duration_s,
         elapsed.as_secs_f64(),
-        if a.out == Path::new("-") {
+        if to_stdout {
             String::new()
         } else {
             format!("; wrote {}", a.out.display())
         }
-    ));
-    if a.out == Path::new("-") {
+    );
+    if to_stdout {
         err_out(&report);
     } else {
         out(&report);
     }
+    let failed = points.iter().filter(|p| p.result.is_err()).count();
     if failed > 0 {
         return Err(Failure {
             message: format!("{failed} of {} points failed (see `status`)", points.len()),
@@ -462,7 +454,8 @@ fn run_poles(a: &PolesArgs) -> Result<(), Failure> {
     let (params, data) = resolve(&a.common)?;
     let model = CableRivuletModel::assemble(&params, &data, a.wind)?;
     let design = rwiv_core::control::design_active(&model)?;
-    let report = output::PolesReport::new(&design, a.wind, params.cable.elements, a.all);
+    let closed_loop = design.verify_closed_loop().map_err(RwivError::from)?;
+    let report = output::PolesReport::new(&design, &closed_loop, a.wind, a.all);
     if a.json {
         let text =
             serde_json::to_string_pretty(&report).map_err(|e| Failure::failed(e.to_string()))?;
@@ -471,7 +464,7 @@ fn run_poles(a: &PolesArgs) -> Result<(), Failure> {
         out(&report.table());
     }
     if let Some(path) = &a.plot {
-        let svg = plot::poles_svg(&design, a.wind).map_err(Failure::failed)?;
+        let svg = plot::poles_svg(&design, &closed_loop, a.wind).map_err(Failure::failed)?;
         output::write_atomic(path, |w| w.write_all(svg.as_bytes())).map_err(Failure::failed)?;
         if !a.json {
             out(&format!("wrote {}\n", path.display()));

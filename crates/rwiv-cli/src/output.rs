@@ -3,7 +3,9 @@
 use std::io::{self, Write};
 use std::path::Path;
 
-use rwiv_core::{Simulation, SweepPoint};
+use rwiv_core::control::{ActiveDesign, ClosedLoop, Pole};
+use rwiv_core::modal::ModeInfo;
+use rwiv_core::{FreeNode, Simulation, SweepPoint};
 
 /// Writes `path` through a temporary file in the same folder, renamed into place
 /// only when `fill` succeeded: a failure leaves no partial file. `-` is stdout;
@@ -177,21 +179,22 @@ pub fn sweep_table(points: &[SweepPoint]) -> String {
 pub struct PolesReport {
     pub wind_speed_mps: f64,
     pub elements: usize,
-    pub actuator_node: usize,
+    /// 1-based node number.
+    pub actuator_node: FreeNode,
     pub actuator_distance_m: f64,
     pub rivulet_equivalent_damping_per_s: f64,
     /// Open-loop modes (conjugate pairs), by natural frequency.
-    pub open_loop: Vec<rwiv_core::modal::ModeInfo>,
+    pub open_loop: Vec<ModeInfo>,
     /// The controlled open-loop modes.
-    pub controlled: Vec<rwiv_core::modal::ModeInfo>,
+    pub controlled: Vec<ModeInfo>,
     /// Selected modes left alone: already damped beyond their target.
-    pub already_damped: Vec<rwiv_core::modal::ModeInfo>,
+    pub already_damped: Vec<ModeInfo>,
     /// Target poles.
-    pub targets: Vec<rwiv_core::control::Pole>,
+    pub targets: Vec<Pole>,
     /// The eigenvalue of A - b k nearest each target.
-    pub closed_loop_at_targets: Vec<rwiv_core::control::Pole>,
+    pub closed_loop_at_targets: Vec<Pole>,
     /// Every eigenvalue of A - b k.
-    pub closed_loop: Vec<rwiv_core::control::Pole>,
+    pub closed_loop: Vec<Pole>,
     /// Largest distance from an uncontrolled open-loop eigenvalue to the nearest
     /// closed-loop one, relative to its modulus.
     pub max_relative_shift_of_uncontrolled: f64,
@@ -199,44 +202,46 @@ pub struct PolesReport {
     pub closed_loop_unstable: usize,
     /// The gain row k (f_c = -k (z - z_s)), state order [u, theta, u', theta'].
     pub gain: Vec<f64>,
+    /// The label of each gain entry (`u1`, `theta1`, `u1'`, `theta1'`, 1-based).
+    pub gain_labels: Vec<String>,
     pub gain_imag_ratio: f64,
     #[serde(skip)]
     list_all: bool,
 }
 
 impl PolesReport {
-    pub fn new(
-        d: &rwiv_core::control::ActiveDesign,
-        wind: f64,
-        elements: usize,
-        list_all: bool,
-    ) -> Self {
-        let cl = &d.closed_loop_eigenvalues;
+    pub fn new(d: &ActiveDesign, cl: &ClosedLoop, wind: f64, list_all: bool) -> Self {
+        let layout = d.state_space.layout;
+        let poles = |v: &[rwiv_core::modal::Complex64]| v.iter().map(|&z| z.into()).collect();
         PolesReport {
             wind_speed_mps: wind,
-            elements,
-            actuator_node: d.state_space.actuator.node + 1,
+            elements: layout.elements(),
+            actuator_node: d.state_space.actuator.node,
             actuator_distance_m: d.state_space.actuator.distance_m,
             rivulet_equivalent_damping_per_s: d.state_space.rivulet_damping,
             open_loop: d.open_loop.clone(),
             controlled: d.controlled_modes.clone(),
             already_damped: d.already_damped.clone(),
-            targets: d.placement.targets.iter().map(|&z| z.into()).collect(),
-            closed_loop_at_targets: d
-                .closed_loop_at_targets()
-                .into_iter()
-                .map(Into::into)
-                .collect(),
-            closed_loop: cl.iter().map(|&z| z.into()).collect(),
-            max_relative_shift_of_uncontrolled: d.max_relative_shift_of_uncontrolled(),
-            closed_loop_unstable: cl.iter().filter(|z| z.re > 0.0).count(),
+            targets: poles(&d.placement.targets),
+            closed_loop_at_targets: poles(&cl.at_targets),
+            closed_loop: poles(&cl.eigenvalues),
+            max_relative_shift_of_uncontrolled: cl.max_relative_shift_of_uncontrolled,
+            closed_loop_unstable: cl.unstable.len(),
             gain: d.placement.gain.clone(),
+            gain_labels: (0..layout.dim()).map(|i| layout.label(i)).collect(),
             gain_imag_ratio: d.placement.gain_imag_ratio,
             list_all,
         }
     }
 
     pub fn table(&self) -> String {
+        let mut s = self.modes_table();
+        s.push_str(&self.controlled_table());
+        s.push_str(&self.gain_table());
+        s
+    }
+
+    fn modes_table(&self) -> String {
         let mut s = format!(
             "U0 = {} m/s, N = {}, actuator at node {} (x = {:.3} m); rivulet c_eq = {:.4} 1/s\n\nopen-loop modes{}:\n",
             self.wind_speed_mps,
@@ -271,7 +276,12 @@ impl PolesReport {
                 if controlled { "controlled" } else { "" }
             ));
         }
-        s.push_str("\ncontrolled pairs: open loop -> target | eig(A - b k) nearest the target\n");
+        s
+    }
+
+    fn controlled_table(&self) -> String {
+        let mut s = "\ncontrolled pairs: open loop -> target | eig(A - b k) nearest the target\n"
+            .to_owned();
         for (t, c) in self.targets.iter().zip(&self.closed_loop_at_targets) {
             let zeta = -t.re / t.re.hypot(t.im);
             s.push_str(&format!(
@@ -295,27 +305,22 @@ impl PolesReport {
             "uncontrolled eigenvalues moved by at most {:.2e} (relative); {} closed-loop eigenvalue(s) with Re > 0\n",
             self.max_relative_shift_of_uncontrolled, self.closed_loop_unstable
         ));
-        let nz = self.gain.len();
-        let nw = nz / 2;
-        let nu = (nw - 1) / 2;
-        let label = |i: usize| -> String {
-            let (base, dot) = if i < nw { (i, "") } else { (i - nw, "'") };
-            if base < nu {
-                format!("u{}{dot}", base + 1)
-            } else {
-                format!("theta{}{dot}", base - nu + 1)
-            }
-        };
-        s.push_str(&format!(
+        s
+    }
+
+    fn gain_table(&self) -> String {
+        let mut s = format!(
             "\ngain row k (f_c = -k (z - z_s); |Im| / |Re| = {:.1e}):\n",
             self.gain_imag_ratio
-        ));
-        for chunk in (0..nz).collect::<Vec<_>>().chunks(4) {
-            let line: Vec<String> = chunk
-                .iter()
-                .map(|&i| format!("{:>10} {:>12.4e}", label(i), self.gain[i]))
-                .collect();
-            s.push_str(&format!("  {}\n", line.join("  ")));
+        );
+        let entries: Vec<String> = self
+            .gain_labels
+            .iter()
+            .zip(&self.gain)
+            .map(|(l, g)| format!("{l:>10} {g:>12.4e}"))
+            .collect();
+        for chunk in entries.chunks(4) {
+            s.push_str(&format!("  {}\n", chunk.join("  ")));
         }
         s
     }

@@ -1,7 +1,7 @@
 //! SVG figures with plotters (SVG backend only: no system fonts needed).
 
 use plotters::prelude::*;
-use rwiv_core::control::{ActiveDesign, ControlCase};
+use rwiv_core::control::{ActiveDesign, ClosedLoop, ControlCase};
 use rwiv_core::{Simulation, SweepPoint};
 
 type PlotResult = Result<String, String>;
@@ -18,10 +18,21 @@ fn case_color(case: ControlCase) -> RGBColor {
     }
 }
 
-fn case_label(case: ControlCase) -> &'static str {
+/// The legend of a case; the passive damper is called optimal only when every
+/// point of the sweep used Krenk's optimum.
+fn case_label(case: ControlCase, points: &[SweepPoint]) -> &'static str {
+    let optimal = points
+        .iter()
+        .filter(|p| p.case == ControlCase::Passive)
+        .all(|p| {
+            p.controller
+                .as_deref()
+                .is_some_and(|c| c.contains("Krenk optimum"))
+        });
     match case {
         ControlCase::None => "no control",
-        ControlCase::Passive => "optimal viscous damper",
+        ControlCase::Passive if optimal => "optimal viscous damper (Krenk)",
+        ControlCase::Passive => "viscous damper",
         ControlCase::Active => "active modal control",
     }
 }
@@ -84,7 +95,7 @@ pub fn sweep_svg(points: &[SweepPoint]) -> PlotResult {
             chart
                 .draw_series(LineSeries::new(pts.clone(), c.stroke_width(2)))
                 .map_err(err)?
-                .label(case_label(case))
+                .label(case_label(case, points))
                 .legend(move |(x, y)| {
                     PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
                 });
@@ -107,7 +118,7 @@ pub fn sweep_svg(points: &[SweepPoint]) -> PlotResult {
 /// Open- and closed-loop poles in the complex plane (paper Fig. 3b): every
 /// eigenvalue with |lambda| within twice the highest controlled mode, the
 /// controlled ones marked.
-pub fn poles_svg(d: &ActiveDesign, wind_speed: f64) -> PlotResult {
+pub fn poles_svg(d: &ActiveDesign, closed_loop: &ClosedLoop, wind_speed: f64) -> PlotResult {
     let wmax = d
         .controlled_modes
         .iter()
@@ -121,8 +132,8 @@ pub fn poles_svg(d: &ActiveDesign, wind_speed: f64) -> PlotResult {
         .filter(|z| near(z))
         .map(|z| (z.re, z.im))
         .collect();
-    let closed: Vec<(f64, f64)> = d
-        .closed_loop_eigenvalues
+    let closed: Vec<(f64, f64)> = closed_loop
+        .eigenvalues
         .iter()
         .filter(|z| near(z))
         .map(|z| (z.re, z.im))

@@ -152,7 +152,7 @@ fn sweep_writes_every_point_and_a_table() {
     for r in &rows {
         assert_eq!(r[9], "ok");
         let peak: f64 = r[2].parse().unwrap();
-        assert!(peak >= 0.005 - 1e-9 && peak < 2.0);
+        assert!((0.005 - 1e-9..2.0).contains(&peak));
     }
     assert_eq!(files(dir.path()), vec!["s.csv"], "no temporary files left");
 }

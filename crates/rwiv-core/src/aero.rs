@@ -7,217 +7,26 @@
 //!   against the mean wind speed; linear interpolation, and a wind speed outside the
 //!   table is an error (no extrapolation).
 //!
-//! The tables are parsed from CSV text (`#` lines are notes, one header line, then
-//! numeric rows); reading files is the caller's business.
+//! * [`WindGeometry`]: the wind normal to the cable (Eq. 7) and [`ElementLoad`], the
+//!   load per unit length (Eqs. 5-6), with the inflow angle written once
+//!   ([`ElementLoad::inflow`]).
+//!
+//! The tables are parsed from CSV text by [`crate::table`] (`#` lines are notes, one
+//! header line, then numeric rows); reading files is the caller's business.
 
 use crate::error::{ModelError, TableError};
+use crate::table::{Linear, array_columns, read_csv};
 
 /// The shipped surrogate `Cl, Cd` table (see its header: calibrated, not measured).
 pub const DEFAULT_AERO_CSV: &str = include_str!("../data/aero_coefficients.csv");
 /// The shipped surrogate `theta0(U0)` table (see its header: calibrated, not measured).
 pub const DEFAULT_RIVULET_EQUILIBRIUM_CSV: &str = include_str!("../data/rivulet_equilibrium.csv");
 
-/// A piecewise-linear function of one variable, with strictly increasing abscissae.
-#[derive(Debug, Clone, PartialEq)]
-struct Linear {
-    x: Vec<f64>,
-    /// Columns of ordinates, each as long as `x`.
-    y: Vec<Vec<f64>>,
-    /// `(x0, 1/dx)` when the abscissae are equally spaced (O(1) look-up).
-    uniform: Option<(f64, f64)>,
-}
-
-impl Linear {
-    fn new(x: Vec<f64>, y: Vec<Vec<f64>>) -> Self {
-        let n = x.len();
-        let dx = (x[n - 1] - x[0]) / (n - 1) as f64;
-        let uniform = x
-            .iter()
-            .enumerate()
-            .all(|(i, &xi)| (xi - (x[0] + i as f64 * dx)).abs() <= 1e-9 * dx.abs().max(1.0))
-            .then_some((x[0], 1.0 / dx));
-        Linear { x, y, uniform }
-    }
-
-    /// Index `i` of the interval `[x_i, x_{i+1}]` holding `v` (clamped to the ends)
-    /// and the fraction within it, clamped to [0, 1] (end values held).
-    #[inline]
-    fn locate(&self, v: f64) -> (usize, f64) {
-        let n = self.x.len();
-        match self.uniform {
-            Some((x0, inv_dx)) => {
-                let s = (v - x0) * inv_dx;
-                // `as usize` saturates: negative and NaN map to 0.
-                let i = (s as usize).min(n - 2);
-                (i, (s - i as f64).clamp(0.0, 1.0))
-            }
-            None => {
-                let i = self.x.partition_point(|&xi| xi <= v).clamp(1, n - 1) - 1;
-                let (xa, xb) = (self.x[i], self.x[i + 1]);
-                (i, ((v - xa) / (xb - xa)).clamp(0.0, 1.0))
-            }
-        }
-    }
-
-    #[inline]
-    fn eval(&self, col: usize, v: f64) -> f64 {
-        let (i, f) = self.locate(v);
-        let y = &self.y[col];
-        y[i] + f * (y[i + 1] - y[i])
-    }
-
-    /// Slope of column `col` on the interval holding `v` (zero outside the table).
-    fn slope(&self, col: usize, v: f64) -> f64 {
-        let n = self.x.len();
-        if v < self.x[0] || v > self.x[n - 1] {
-            return 0.0;
-        }
-        let (i, _) = self.locate(v);
-        (self.y[col][i + 1] - self.y[col][i]) / (self.x[i + 1] - self.x[i])
-    }
-}
-
-/// Parses `#`-commented CSV text with the given header into numeric columns,
-/// then checks them with [`check_columns`]. Returns the notes (the `#` lines,
-/// without the `#`) and the columns.
-fn parse_table(
-    name: &str,
-    text: &str,
-    header: &[&str],
-    min_rows: usize,
-) -> Result<(String, Vec<Vec<f64>>), TableError> {
-    let mut notes = Vec::new();
-    let mut cols: Vec<Vec<f64>> = vec![Vec::new(); header.len()];
-    let mut lines = Vec::new();
-    let mut seen_header = false;
-    for (k, raw) in text.lines().enumerate() {
-        let line_no = k + 1;
-        let line = raw.trim();
-        if line.is_empty() {
-            continue;
-        }
-        if let Some(note) = line.strip_prefix('#') {
-            notes.push(note.trim().to_owned());
-            continue;
-        }
-        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
-        if !seen_header {
-            if fields != header {
-                return Err(TableError::Header {
-                    table: name.to_owned(),
-                    found: fields.join(","),
-                    expected: header.join(","),
-                });
-            }
-            seen_header = true;
-            continue;
-        }
-        if fields.len() != header.len() {
-            return Err(TableError::Parse {
-                table: name.to_owned(),
-                line: line_no,
-                message: format!(
-                    "expected {} comma-separated values ({}), found {}",
-                    header.len(),
-                    header.join(","),
-                    fields.len()
-                ),
-            });
-        }
-        for (c, f) in fields.iter().enumerate() {
-            let v: f64 = f.parse().map_err(|_| TableError::Parse {
-                table: name.to_owned(),
-                line: line_no,
-                message: format!("`{}` = `{f}` is not a number", header[c]),
-            })?;
-            cols[c].push(v);
-        }
-        lines.push(line_no);
-    }
-    if !seen_header {
-        return Err(TableError::Header {
-            table: name.to_owned(),
-            found: String::new(),
-            expected: header.join(","),
-        });
-    }
-    check_columns(name, header, &cols, &lines, min_rows)?;
-    Ok((notes.join("\n"), cols))
-}
-
-/// The checks every table passes, from a file or from arrays: columns of equal
-/// length, finite values, a strictly increasing first column, at least
-/// `min_rows` rows. `lines[i]` is the line of row `i` in the file (for arrays,
-/// the 1-based row number), for the messages.
-fn check_columns(
-    name: &str,
-    header: &[&str],
-    cols: &[Vec<f64>],
-    lines: &[usize],
-    min_rows: usize,
-) -> Result<(), TableError> {
-    let rows = cols[0].len();
-    if let Some((c, col)) = cols.iter().enumerate().find(|(_, col)| col.len() != rows) {
-        return Err(TableError::Parse {
-            table: name.to_owned(),
-            line: rows.min(col.len()) + 1,
-            message: format!(
-                "column `{}` has {} values but `{}` has {rows}",
-                header[c],
-                col.len(),
-                header[0]
-            ),
-        });
-    }
-    for i in 0..rows {
-        if let Some(c) = (0..cols.len()).find(|&c| !cols[c][i].is_finite()) {
-            return Err(TableError::Parse {
-                table: name.to_owned(),
-                line: lines[i],
-                message: format!("`{}` = {} is not finite", header[c], cols[c][i]),
-            });
-        }
-        let x = &cols[0];
-        if i > 0 && x[i] <= x[i - 1] {
-            return Err(TableError::NotIncreasing {
-                table: name.to_owned(),
-                line: lines[i],
-                column: header[0].to_owned(),
-                value: x[i],
-                previous: x[i - 1],
-            });
-        }
-    }
-    if rows < min_rows {
-        return Err(TableError::TooShort {
-            table: name.to_owned(),
-            rows,
-            min: min_rows,
-        });
-    }
-    Ok(())
-}
-
-/// Checks columns given as arrays (rows numbered from 1 in the messages).
-fn array_columns(
-    name: &str,
-    header: &[&str],
-    cols: &[&[f64]],
-) -> Result<Vec<Vec<f64>>, TableError> {
-    let cols: Vec<Vec<f64>> = cols.iter().map(|c| c.to_vec()).collect();
-    let lines: Vec<usize> = (1..=cols.iter().map(Vec::len).max().unwrap_or(0)).collect();
-    check_columns(name, header, &cols, &lines, 2)?;
-    Ok(cols)
-}
-
 /// Lift and drag coefficients against the effective angle of attack (paper Fig. 2a).
 #[derive(Debug, Clone, PartialEq)]
 pub struct AeroCoefficients {
     table: Linear,
     notes: String,
-    /// Per interval `[Cl_i, Cl_{i+1} - Cl_i, Cd_i, Cd_{i+1} - Cd_i]`: one cache line
-    /// per look-up in the load evaluation.
-    segments: Vec<[f64; 4]>,
 }
 
 impl AeroCoefficients {
@@ -227,21 +36,16 @@ impl AeroCoefficients {
     /// Parses a table: header `phi_deg,cl,cd`, `phi` in degrees strictly increasing,
     /// at least 2 rows. `name` labels error messages (e.g. the file name).
     pub fn from_csv(name: &str, text: &str) -> Result<Self, TableError> {
-        let (notes, cols) = parse_table(name, text, &Self::HEADER, 2)?;
-        Ok(Self::from_columns(cols, notes))
+        let t = read_csv(name, text, &Self::HEADER, 2)?;
+        Ok(Self::from_columns(t.columns, t.notes))
     }
 
     /// From checked columns `[phi, cl, cd]`.
     fn from_columns(mut cols: Vec<Vec<f64>>, notes: String) -> Self {
         let x = cols.remove(0);
-        let (cl, cd) = (&cols[0], &cols[1]);
-        let segments = (0..x.len() - 1)
-            .map(|i| [cl[i], cl[i + 1] - cl[i], cd[i], cd[i + 1] - cd[i]])
-            .collect();
         AeroCoefficients {
             table: Linear::new(x, cols),
             notes,
-            segments,
         }
     }
 
@@ -302,11 +106,11 @@ impl RivuletEquilibrium {
     /// Parses a table: header `u0_mps,theta0_deg`, `U0` strictly increasing, at
     /// least 2 rows.
     pub fn from_csv(name: &str, text: &str) -> Result<Self, TableError> {
-        let (notes, mut cols) = parse_table(name, text, &Self::HEADER, 2)?;
-        let x = cols.remove(0);
+        let mut t = read_csv(name, text, &Self::HEADER, 2)?;
+        let x = t.columns.remove(0);
         Ok(RivuletEquilibrium {
-            table: Linear::new(x, cols),
-            notes,
+            table: Linear::new(x, t.columns),
+            notes: t.notes,
         })
     }
 
@@ -335,7 +139,7 @@ impl RivuletEquilibrium {
 
     /// `[min, max]` wind speed covered \[m/s\].
     pub fn range(&self) -> (f64, f64) {
-        (self.table.x[0], self.table.x[self.table.x.len() - 1])
+        self.table.range()
     }
 
     /// `theta0` \[deg\] at mean wind speed `u0` \[m/s\]; an error outside the table.
@@ -445,22 +249,39 @@ impl ElementLoad {
         self.theta0
     }
 
-    /// `p` \[N/m\] for element velocity `v` \[m/s\] and rivulet angle `theta` \[rad\]:
-    /// `p = rho R U_rel^2 (Cl(phi) cos phi* - Cd(phi) sin phi*)`, with
-    /// `phi* = atan((U sin gamma + v)/(U cos gamma))` and `phi = phi* - theta - theta0`.
+    /// The inflow of Eq. 6 for element velocity `v` \[m/s\]: `(vy, phi*)` with
+    /// `vy = U sin(gamma) + v` \[m/s\] and `phi* = atan(vy / (U cos gamma))` \[rad\].
     ///
-    /// Written as `rho R U_rel (Cl U cos gamma - Cd (U sin gamma + v))`, which needs
-    /// no cosine or sine of `phi*`.
+    /// `U cos(gamma) > 0` whenever there is wind, and then `atan` (cheaper than
+    /// `atan2`) is used; in still air `atan2` gives the limit.
     #[inline]
-    pub fn eval(&self, v: f64, theta: f64) -> f64 {
+    pub fn inflow(&self, v: f64) -> (f64, f64) {
         let vy = self.u_sin + v;
-        let urel = (self.u_cos * self.u_cos + vy * vy).sqrt();
-        // U cos(gamma) > 0 whenever there is wind: atan is cheaper than atan2.
         let phi_star = if self.u_cos > 0.0 {
             (vy * self.inv_u_cos).atan()
         } else {
             vy.atan2(self.u_cos)
         };
+        (vy, phi_star)
+    }
+
+    /// The effective angle of attack `phi = phi* - theta - theta0` \[deg\] (Eq. 6).
+    #[inline]
+    pub fn angle_of_attack_deg(&self, v: f64, theta: f64) -> f64 {
+        let (_, phi_star) = self.inflow(v);
+        (phi_star - theta - self.theta0).to_degrees()
+    }
+
+    /// `p` \[N/m\] for element velocity `v` \[m/s\] and rivulet angle `theta` \[rad\]:
+    /// `p = rho R U_rel^2 (Cl(phi) cos phi* - Cd(phi) sin phi*)` (Eq. 5), with
+    /// `phi*` and `phi` from [`ElementLoad::inflow`].
+    ///
+    /// Written as `rho R U_rel (Cl U cos gamma - Cd (U sin gamma + v))`, which needs
+    /// no cosine or sine of `phi*`.
+    #[inline]
+    pub fn eval(&self, v: f64, theta: f64) -> f64 {
+        let (vy, phi_star) = self.inflow(v);
+        let urel = (self.u_cos * self.u_cos + vy * vy).sqrt();
         let phi_deg = (phi_star - theta - self.theta0).to_degrees();
         let (cl, cd) = self.coefficients.eval(phi_deg);
         self.rho_r * urel * (cl * self.u_cos - cd * vy)
@@ -476,10 +297,10 @@ impl ElementLoad {
     /// `dp/dv = rho R [ (vy / U_rel) g + U_rel (g'(phi) U cos(gamma) / U_rel^2 - Cd) ]`,
     /// `dp/dtheta = -rho R U_rel g'(phi)`.
     pub fn eval_with_derivatives(&self, v: f64, theta: f64) -> (f64, f64, f64) {
-        let vy = self.u_sin + v;
+        let (vy, _) = self.inflow(v);
         let urel2 = self.u_cos * self.u_cos + vy * vy;
         let urel = urel2.sqrt();
-        let phi_deg = (vy.atan2(self.u_cos) - theta - self.theta0).to_degrees();
+        let phi_deg = self.angle_of_attack_deg(v, theta);
         let (cl, cd) = self.coefficients.eval(phi_deg);
         let (dcl, dcd) = self.coefficients.slope(phi_deg);
         let per_rad = 180.0 / std::f64::consts::PI;
@@ -495,11 +316,6 @@ impl ElementLoad {
         let dp_dv = self.rho_r * (vy / urel * g + urel * (dg_dphi * dphi_dv - cd));
         let dp_dtheta = -self.rho_r * urel * dg_dphi;
         (p, dp_dv, dp_dtheta)
-    }
-
-    /// The effective angle of attack `phi` \[deg\] (Eq. 6).
-    pub fn angle_of_attack_deg(&self, v: f64, theta: f64) -> f64 {
-        ((self.u_sin + v).atan2(self.u_cos) - theta - self.theta0).to_degrees()
     }
 
     /// The coefficient table in use.

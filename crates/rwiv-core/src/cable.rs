@@ -4,7 +4,62 @@
 //! `(N-1) x (N-1)` matrices over the free nodes; they are stored as bands and `M0` is
 //! factorised once, so the time loop solves with it in O(N).
 
+use crate::error::ModelError;
+use crate::layout::FreeNode;
 use crate::params::CableParams;
+
+/// The continuous taut string a cable discretises: what the exact solutions and
+/// Krenk's formulas need, in one argument so that they cannot disagree on order.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TautString {
+    /// `L` \[m\].
+    pub length: f64,
+    /// `T` \[N\].
+    pub tension: f64,
+    /// `mu` \[kg/m\].
+    pub mass_per_length: f64,
+}
+
+impl TautString {
+    /// `sqrt(T mu)` \[N s/m\], the string's characteristic impedance.
+    pub fn impedance(&self) -> f64 {
+        (self.tension * self.mass_per_length).sqrt()
+    }
+
+    /// `c = sqrt(T / mu)` \[m/s\], the wave speed.
+    pub fn wave_speed(&self) -> f64 {
+        (self.tension / self.mass_per_length).sqrt()
+    }
+}
+
+/// Where a device (damper, actuator) acts: the free node nearest to the requested
+/// distance from the lower support.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CablePoint {
+    /// The free node.
+    pub node: FreeNode,
+    /// Distance of that node from the lower support \[m\] (the one actually used).
+    pub distance_m: f64,
+    /// The distance asked for \[m\].
+    pub requested_m: f64,
+}
+
+/// A linear viscous dashpot between a cable point and the ground, `f = -c u'`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Dashpot {
+    /// Where it acts.
+    pub point: CablePoint,
+    /// `c` \[N s/m\].
+    pub coefficient: f64,
+}
+
+/// Nodal shape of FE mode `n` of an `elements`-element cable, `sin(n pi x_j / L)` at
+/// the free nodes `x_j = j L / N` (exact for the uniform mesh).
+pub fn fe_mode_shape(elements: usize, n: usize) -> Vec<f64> {
+    (1..elements)
+        .map(|j| (n as f64 * std::f64::consts::PI * j as f64 / elements as f64).sin())
+        .collect()
+}
 
 /// A symmetric tridiagonal matrix: `diag` (n) and `off` (n - 1, sub = super diagonal).
 #[derive(Debug, Clone, PartialEq)]
@@ -199,9 +254,39 @@ impl Cable {
         self.length / self.elements as f64
     }
 
-    /// Position `x` \[m\] of free node `k` (0-based: node 1 of the paper is `k = 0`).
-    pub fn node_position(&self, k: usize) -> f64 {
-        (k + 1) as f64 * self.element_length()
+    /// Position `x` \[m\] of a free node from the lower support.
+    pub fn node_position(&self, node: FreeNode) -> f64 {
+        node.number() as f64 * self.element_length()
+    }
+
+    /// The taut string this cable discretises.
+    pub fn string(&self) -> TautString {
+        TautString {
+            length: self.length,
+            tension: self.tension,
+            mass_per_length: self.mass_per_length,
+        }
+    }
+
+    /// The free node nearest to `requested_m` \[m\] from the lower support.
+    ///
+    /// # Errors
+    /// [`ModelError::Placement`] unless `0 < requested_m < L`.
+    pub fn nearest_node(&self, requested_m: f64) -> Result<CablePoint, ModelError> {
+        if !(requested_m.is_finite() && requested_m > 0.0 && requested_m < self.length) {
+            return Err(ModelError::Placement {
+                requested_m,
+                length_m: self.length,
+            });
+        }
+        let h = self.element_length();
+        let index = ((requested_m / h).round() as usize).clamp(1, self.free_nodes()) - 1;
+        let node = FreeNode::from_index(index);
+        Ok(CablePoint {
+            node,
+            distance_m: self.node_position(node),
+            requested_m,
+        })
     }
 
     /// Circular frequency `omega_n` \[rad/s\] of FE mode `n` (1-based), exact for the
@@ -217,11 +302,7 @@ impl Cable {
 
     /// Nodal shape of FE mode `n`, `sin(n pi x_j / L)` at the free nodes.
     pub fn mode_shape(&self, n: usize) -> Vec<f64> {
-        (0..self.free_nodes())
-            .map(|k| {
-                (n as f64 * std::f64::consts::PI * (k + 1) as f64 / self.elements as f64).sin()
-            })
-            .collect()
+        fe_mode_shape(self.elements, n)
     }
 
     /// Weights `(k, w)` giving the FE displacement at midspan as
@@ -304,12 +385,16 @@ mod tests {
     #[test]
     fn midspan_weights_even_and_odd() {
         let even = Cable::new(&CableParams::default());
-        assert_eq!(even.node_position(even.midspan_weights()[0].0), 75.0);
+        let node = |k: usize| FreeNode::from_index(k);
+        assert_eq!(even.node_position(node(even.midspan_weights()[0].0)), 75.0);
         let odd = Cable::new(&CableParams {
             elements: 5,
             ..CableParams::default()
         });
         let [(a, _), (b, _)] = odd.midspan_weights();
-        assert_eq!((odd.node_position(a), odd.node_position(b)), (60.0, 90.0));
+        assert_eq!(
+            (odd.node_position(node(a)), odd.node_position(node(b))),
+            (60.0, 90.0)
+        );
     }
 }

@@ -5,11 +5,12 @@
 
 use num_complex::Complex64;
 
+pub use crate::cable::TautString;
 use crate::integrate::OdeSystem;
 
 /// Natural frequency `f_n = n / (2 L) sqrt(T / mu)` \[Hz\] of a taut string.
-pub fn taut_string_frequency_hz(n: usize, length: f64, tension: f64, mass_per_length: f64) -> f64 {
-    n as f64 / (2.0 * length) * (tension / mass_per_length).sqrt()
+pub fn taut_string_frequency_hz(string: &TautString, n: usize) -> f64 {
+    n as f64 / (2.0 * string.length) * string.wave_speed()
 }
 
 /// `y'' + omega^2 y = 0` as `[y, y']`.
@@ -72,15 +73,9 @@ impl OdeSystem for ExponentialDecay {
 /// `cot(beta a) + cot(beta (L - a)) = -i c / sqrt(T mu)` (from `u = phi(x) e^{i omega t}`,
 /// `omega = beta sqrt(T/mu)`). Returns the damping ratio `Im(beta)/|beta|` and the
 /// damped circular frequency `Re(omega)` \[rad/s\], or `None` if Newton fails.
-pub fn string_with_damper(
-    n: usize,
-    length: f64,
-    tension: f64,
-    mass_per_length: f64,
-    a: f64,
-    c: f64,
-) -> Option<(f64, f64)> {
-    let kappa = c / (tension * mass_per_length).sqrt();
+pub fn string_with_damper(string: &TautString, n: usize, a: f64, c: f64) -> Option<(f64, f64)> {
+    let length = string.length;
+    let kappa = c / string.impedance();
     let f = |b: Complex64| {
         let (sa, sb) = ((b * a).sin(), (b * (length - a)).sin());
         let val = (b * a).cos() / sa + (b * (length - a)).cos() / sb + Complex64::i() * kappa;
@@ -111,7 +106,7 @@ pub fn string_with_damper(
         return None;
     }
     let zeta = beta.im / beta.norm();
-    let omega_d = beta.re * (tension / mass_per_length).sqrt();
+    let omega_d = beta.re * string.wave_speed();
     Some((zeta, omega_d))
 }
 
@@ -163,17 +158,22 @@ mod tests {
     #[test]
     fn string_damper_limits() {
         let (l, t, mu) = (150.0, 1.147e6, 51.0);
+        let s = TautString {
+            length: l,
+            tension: t,
+            mass_per_length: mu,
+        };
         // No damper: the taut-string frequency, no damping.
-        let (z, w) = string_with_damper(1, l, t, mu, 3.0, 0.0).unwrap();
+        let (z, w) = string_with_damper(&s, 1, 3.0, 0.0).unwrap();
         assert!(z.abs() < 1e-14);
-        let f1 = taut_string_frequency_hz(1, l, t, mu);
+        let f1 = taut_string_frequency_hz(&s, 1);
         assert!((w - 2.0 * std::f64::consts::PI * f1).abs() < 1e-9 * w);
         // Krenk's optimum approaches a / (2L) as a / L -> 0.
         for a_over_l in [0.02, 0.01, 0.005] {
             let a = a_over_l * l;
-            let c = krenk_optimal_coefficient(t, mu, l, a, 1);
-            let (z, _) = string_with_damper(1, l, t, mu, a, c).unwrap();
-            let asym = krenk_optimal_damping_ratio(l, a);
+            let c = krenk_optimal_coefficient(&s, 1, a);
+            let (z, _) = string_with_damper(&s, 1, a, c).unwrap();
+            let asym = krenk_optimal_damping_ratio(&s, a);
             assert!(
                 (z / asym - 1.0).abs() < 3.0 * a_over_l,
                 "a/L = {a_over_l}: {z} vs {asym}"

@@ -4,7 +4,33 @@
 //! numerics of rwiv, without any I/O. It implements the model of *Active Modal
 //! Control of Rain-Wind Induced Vibration of Stay Cables* (Sections 2-4).
 //!
+//! ## Module map
+//!
+//! Each module uses only modules above it in this list (no import cycles):
+//!
+//! | module | holds |
+//! |---|---|
+//! | [`error`] | every error enum, joined by [`RwivError`] |
+//! | [`layout`] | [`StateLayout`] (the one owner of `z = [u, theta, u', theta']`) and [`FreeNode`] (1-based for users, 0-based inside) |
+//! | [`integrate`] | the ODE trait, Dormand-Prince 5(4), its options (the one home of the solver defaults) and statistics |
+//! | [`params`] | the serde parameter structs, their defaults and their validation, section by section |
+//! | [`config`] | the TOML config text (parameters plus `[data]` paths) |
+//! | [`table`] | the CSV reader of the data tables and piecewise-linear interpolation |
+//! | [`cable`] | FE cable `M0`, `K0`, `C0` (Eq. 1), modes, [`cable::TautString`], device points |
+//! | [`rivulet`] | the rivulet oscillator terms (Eqs. 2-4) |
+//! | [`aero`] | `Cl, Cd(phi)` and `theta0(U0)` tables, wind geometry (Eq. 7), the load kernel (Eqs. 5-6) |
+//! | [`system`] | the assembled model at one wind speed, its RHS, the [`Controller`] input |
+//! | [`simulation`] | one nonlinear run with any controller: [`simulate_with`], [`Simulation`] |
+//! | [`linearize`](mod@linearize) | the equivalent linear system and `A` (Eqs. 8-11) |
+//! | [`modal`] | the complex eigen-decomposition (faer), left/right vectors, mode classification |
+//! | [`control`] | controllers built from the model and its linearisation: passive damper (Krenk), modal pole placement (Eq. 12), the closed-loop check |
+//! | [`sweep`](mod@sweep) | a study: [`simulate`] one case, [`sweep()`] many wind speeds x cases in parallel |
+//! | [`exact`] | exact reference solutions for the tests and benches |
+//!
 //! ## The flow
+//!
+//! Data flows one way: params -> model -> (simulate | linearize -> modal ->
+//! design) -> controller -> simulate.
 //!
 //! 1. [`Params`] (serde, the paper's Table 1 by default) and [`AeroData`] (the
 //!    `Cl, Cd(phi)` and `theta0(U0)` tables; the shipped ones are calibrated
@@ -13,17 +39,19 @@
 //!    cable ([`cable::Cable`]: consistent `M0`, `K0`, Rayleigh `C0`, Eq. 1), the
 //!    rivulet oscillators ([`rivulet::Rivulet`], Eqs. 2-4), the quasi-steady load
 //!    ([`aero::ElementLoad`], Eqs. 5-7) and the static deflection.
-//! 3. [`simulate`] integrates the nonlinear system with the Dormand-Prince 5(4)
-//!    integrator of [`integrate`], with no control, or a [`control::Controller`]
-//!    such as the [`control::PassiveDamper`] (Krenk's optimum by default), and
+//! 3. [`simulate_with`] integrates the nonlinear system with the Dormand-Prince 5(4)
+//!    integrator of [`integrate`], with no control or any [`Controller`], and
 //!    returns a [`Simulation`] (time series, integrator [`integrate::Stats`]).
+//!    [`simulate`] does the same for a [`ControlCase`], building its controller
+//!    with [`control::build`].
 //! 4. [`linearize()`] gives the equivalent linear system of Eqs. 8-11 (`M`, `C`,
-//!    `K`, the state matrix `A`, the actuator's `b_c`); [`modal::decompose`] its
-//!    eigenvalues with right and left eigenvectors (faer); [`modal::classify`]
+//!    `K`, the state matrix `A`, the actuator's `b_c`); [`modal::decompose_state_space`]
+//!    its eigenvalues with right and left eigenvectors (faer); [`modal::classify`]
 //!    names the modes; [`control::place_poles`] computes the gains of Eq. 12, and
 //!    [`control::design_active`] does all of it for `Params::control`, handing
-//!    back an [`control::ActiveModalController`] that [`simulate_with`] applies
-//!    to the nonlinear system ([`ControlCase::Active`] in [`simulate`]).
+//!    back a [`control::StateFeedback`] that the simulation applies to the
+//!    nonlinear system. [`control::ActiveDesign::verify_closed_loop`] checks a
+//!    design by recomputing `eig(A - b k)`.
 //! 5. [`sweep()`] runs many wind speeds and cases in parallel and returns one
 //!    [`SweepPoint`] (peak, steady and RMS midspan response, peak force) each.
 //!
@@ -45,29 +73,37 @@ pub use faer;
 
 pub mod aero;
 pub mod cable;
+pub mod config;
 pub mod control;
 pub mod error;
 pub mod exact;
 pub mod integrate;
+pub mod layout;
 pub mod linearize;
 pub mod modal;
 pub mod params;
 pub mod rivulet;
+pub mod simulation;
 pub mod sweep;
 pub mod system;
+pub mod table;
 
 pub use aero::{AeroCoefficients, AeroData, RivuletEquilibrium, WindGeometry};
-pub use control::{ControlCase, Controller, PassiveDamper, Placement};
-pub use error::{IntegrateError, ModelError, ParamError, RwivError, TableError};
+pub use cable::{CablePoint, Dashpot, TautString};
+pub use config::{DataPaths, StudyConfig};
+pub use control::{ControlCase, PassiveDamper, StateFeedback};
+pub use error::{
+    ConfigError, ControlError, IntegrateError, ModalError, ModelError, ParamError, RwivError,
+    TableError,
+};
 pub use integrate::{OdeSystem, SolverOptions, Stats, StepControl, dopri5};
+pub use layout::{FreeNode, StateEntry, StateLayout};
 pub use linearize::{StateSpace, linearize};
 pub use params::{
     CableParams, ControlParams, DamperCoefficient, DamperParams, DampingTarget, InitialParams,
     ModeSelection, OptimalTag, Params, RivuletParams, SimulationParams, SolverParams, UnstableTag,
     WindParams,
 };
-pub use sweep::{SweepPoint, sweep, wind_speed_grid};
-pub use system::{
-    CableRivuletModel, CableRivuletSystem, Record, ResponseSummary, Simulation, output_times,
-    simulate, simulate_with,
-};
+pub use simulation::{Record, ResponseSummary, Simulation, output_times, simulate_with};
+pub use sweep::{SweepPoint, simulate, sweep, wind_speed_grid};
+pub use system::{CableRivuletModel, CableRivuletSystem, Controller};

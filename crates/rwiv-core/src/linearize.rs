@@ -8,13 +8,14 @@
 //!   is replaced by its stochastic linearisation for a Gaussian `theta'` of standard
 //!   deviation `sigma` ([`equivalent_rivulet_damping`]).
 //! * Eq. 10: `M w'' + C w' + K w = P` for `w = [u, theta]` (2N - 1 DOFs).
-//! * Eq. 11: `z' = A z + f + b_c f_c` for `z = [w, w']` (4N - 2 states), `b_c` the
-//!   input vector of a force at the actuator node.
+//! * Eq. 11: `z' = A z + f + b_c f_c` for `z = [w, w']` (4N - 2 states, laid out by
+//!   [`StateLayout`]), `b_c` the input vector of a force at the actuator node.
 
 use faer::Mat;
 
-use crate::control::Placement;
+use crate::cable::{CablePoint, Dashpot, SymTridiag, TridiagSolver};
 use crate::error::RwivError;
+use crate::layout::StateLayout;
 use crate::system::CableRivuletModel;
 
 /// `Gamma(x)` for `x > 0` (Lanczos, g = 7, 9 terms; relative error ~1e-15).
@@ -64,13 +65,11 @@ pub fn equivalent_rivulet_damping(zeta_r: f64, omega_r: f64, alpha_r: f64, sigma
 /// The linearised cable-rivulet system of one model (Eqs. 8-11).
 #[derive(Debug, Clone)]
 pub struct StateSpace {
-    /// Cable DOFs `N - 1`.
-    pub cable_dofs: usize,
-    /// Rivulet DOFs `N`.
-    pub rivulet_dofs: usize,
+    /// The layout of `z` (and, for its first half, of `w`).
+    pub layout: StateLayout,
     /// `M` (2N-1 square), Eq. 10: `[[M0, 0], [-Mr_bar, I]]`.
     pub m: Mat<f64>,
-    /// `C`, Eq. 10: `[[C0 + C_a (+ damper), 0], [0, c_eq I]]`.
+    /// `C`, Eq. 10: `[[C0 + C_a (+ dashpot), 0], [0, c_eq I]]`.
     pub c: Mat<f64>,
     /// `K`, Eq. 10: `[[K0, K_a], [0, omega_r^2 I]]`.
     pub k: Mat<f64>,
@@ -91,151 +90,199 @@ pub struct StateSpace {
     /// `b_c` (4N-2), the input vector of a unit force at the actuator node.
     pub b: Vec<f64>,
     /// Where the actuator force acts.
-    pub actuator: Placement,
+    pub actuator: CablePoint,
     /// The static state `z_s` about which the system was linearised (`A z_s + f = 0`).
     pub static_state: Vec<f64>,
-    /// Whether the passive damper's dashpot is part of `C`.
-    pub includes_passive_damper: bool,
+    /// The dashpot that is part of `C`, if any.
+    pub dashpot: Option<Dashpot>,
 }
 
-/// Linearises `model` about its static equilibrium (Eqs. 8-11). With
-/// `include_passive_damper` the passive damper of `Params::damper` enters `C`.
-/// The actuator acts at `control.actuator_position_m` (default: the damper's point).
-///
-/// # Example
-/// ```
-/// use rwiv_core::{linearize, AeroData, CableRivuletModel, Params};
-/// let model = CableRivuletModel::assemble(&Params::default(), &AeroData::default(), 9.0).unwrap();
-/// let lin = linearize(&model, false).unwrap();
-/// assert_eq!(lin.a.nrows(), 4 * 50 - 2);
-/// assert_eq!(lin.actuator.node, 0);
-/// ```
-pub fn linearize(
-    model: &CableRivuletModel,
-    include_passive_damper: bool,
-) -> Result<StateSpace, RwivError> {
-    let params = model.params();
-    let cable = model.cable();
-    let nu = model.cable_dofs();
-    let ne = model.rivulet_dofs();
-    let nw = nu + ne;
-    let nz = 2 * nw;
-    let h = cable.element_length();
-    let riv = model.rivulet();
+/// The aerodynamic and rivulet terms of Eqs. 8-9 at the static state.
+struct LinearLoads {
+    aero_damping: Mat<f64>,
+    aero_stiffness: Mat<f64>,
+    rivulet_coupling: Mat<f64>,
+    rivulet_damping: f64,
+}
 
-    // Eq. 8 at the static state: every element at v = 0, theta = 0.
-    let (p0, p_v, p_theta) = model.load().eval_with_derivatives(0.0, 0.0);
+/// Eq. 8 at the static state (every element at v = 0, theta = 0) and the
+/// rivulet's coupling and equivalent damping (Eq. 9).
+fn linear_loads(model: &CableRivuletModel) -> LinearLoads {
+    let layout = model.layout();
+    let (nu, ne) = (layout.cable_dofs(), layout.rivulet_dofs());
+    let h = model.cable().element_length();
+    let riv = model.rivulet();
+    let (_, p_v, p_theta) = model.load().eval_with_derivatives(0.0, 0.0);
     // S: element-midpoint averaging (ne x nu); G = h S^T: consistent nodal loads.
     let s = Mat::<f64>::from_fn(ne, nu, |e, k| if k + 1 == e || k == e { 0.5 } else { 0.0 });
     let g = Mat::<f64>::from_fn(nu, ne, |k, e| h * s[(e, k)]);
-    let aero_damping = (&g * &s) * (-p_v);
-    let aero_stiffness = &g * (-p_theta);
-    let rivulet_coupling = &s * (riv.theta0.sin() / riv.radius);
-    let rivulet_damping = equivalent_rivulet_damping(
-        riv.damping_ratio,
-        riv.omega,
-        riv.damping_exponent,
-        params.control.rivulet_velocity_std,
-    );
+    LinearLoads {
+        aero_damping: (&g * &s) * (-p_v),
+        aero_stiffness: &g * (-p_theta),
+        rivulet_coupling: &s * (riv.theta0.sin() / riv.radius),
+        rivulet_damping: equivalent_rivulet_damping(
+            riv.damping_ratio,
+            riv.omega,
+            riv.damping_exponent,
+            model.params().control.rivulet_velocity_std,
+        ),
+    }
+}
 
-    let dense = |t: &crate::cable::SymTridiag| {
-        let d = t.to_dense();
-        Mat::<f64>::from_fn(nu, nu, |i, j| d[i][j])
-    };
+fn dense(t: &SymTridiag) -> Mat<f64> {
+    let d = t.to_dense();
+    let n = t.dim();
+    Mat::<f64>::from_fn(n, n, |i, j| d[i][j])
+}
+
+/// `M`, `C`, `K` of Eq. 10 for `w = [u, theta]`.
+fn second_order_blocks(
+    model: &CableRivuletModel,
+    loads: &LinearLoads,
+    dashpot: Option<&Dashpot>,
+) -> (Mat<f64>, Mat<f64>, Mat<f64>) {
+    let layout = model.layout();
+    let (nu, ne, nw) = (layout.cable_dofs(), layout.rivulet_dofs(), layout.dofs());
+    let cable = model.cable();
+    let riv = model.rivulet();
     let m0 = dense(&cable.mass);
     let mut c0 = dense(&cable.damping);
     let k0 = dense(&cable.stiffness);
-    if include_passive_damper {
-        let d = model.passive_damper()?;
-        c0[(d.placement.node, d.placement.node)] += d.coefficient;
+    if let Some(d) = dashpot {
+        let k = d.point.node.index();
+        c0[(k, k)] += d.coefficient;
     }
-
     let mut m = Mat::<f64>::zeros(nw, nw);
     let mut c = Mat::<f64>::zeros(nw, nw);
     let mut k = Mat::<f64>::zeros(nw, nw);
     for i in 0..nu {
         for j in 0..nu {
             m[(i, j)] = m0[(i, j)];
-            c[(i, j)] = c0[(i, j)] + aero_damping[(i, j)];
+            c[(i, j)] = c0[(i, j)] + loads.aero_damping[(i, j)];
             k[(i, j)] = k0[(i, j)];
         }
         for e in 0..ne {
-            k[(i, nu + e)] = aero_stiffness[(i, e)];
+            k[(i, nu + e)] = loads.aero_stiffness[(i, e)];
         }
     }
     for e in 0..ne {
         for j in 0..nu {
-            m[(nu + e, j)] = -rivulet_coupling[(e, j)];
+            m[(nu + e, j)] = -loads.rivulet_coupling[(e, j)];
         }
         m[(nu + e, nu + e)] = 1.0;
-        c[(nu + e, nu + e)] = rivulet_damping;
+        c[(nu + e, nu + e)] = loads.rivulet_damping;
         k[(nu + e, nu + e)] = riv.omega * riv.omega;
     }
-    let mut mean_load = vec![0.0; nw];
-    for (k_node, pk) in mean_load.iter_mut().take(nu).enumerate() {
-        *pk = (0..ne).map(|e| g[(k_node, e)] * p0).sum();
-    }
+    (m, c, k)
+}
 
-    // M^-1 is block lower triangular: [[M0^-1, 0], [Mr_bar M0^-1, I]].
-    let m0_solver = cable.mass.factor();
-    let m_inv_apply = |x: &[f64]| -> Vec<f64> {
+/// `x -> M^-1 x` for Eq. 10's `M`, which is block lower triangular:
+/// `M^-1 = [[M0^-1, 0], [Mr_bar M0^-1, I]]` (one banded solve).
+struct MassInverse<'a> {
+    m0: TridiagSolver,
+    coupling: &'a Mat<f64>,
+    layout: StateLayout,
+}
+
+impl MassInverse<'_> {
+    fn apply(&self, x: &[f64]) -> Vec<f64> {
+        let (nu, ne, nw) = (
+            self.layout.cable_dofs(),
+            self.layout.rivulet_dofs(),
+            self.layout.dofs(),
+        );
         let mut top = x[..nu].to_vec();
-        m0_solver.solve_in_place(&mut top);
+        self.m0.solve_in_place(&mut top);
         let mut out = vec![0.0; nw];
         out[..nu].copy_from_slice(&top);
         for e in 0..ne {
             let mut acc = x[nu + e];
             for (j, tj) in top.iter().enumerate() {
-                acc += rivulet_coupling[(e, j)] * tj;
+                acc += self.coupling[(e, j)] * tj;
             }
             out[nu + e] = acc;
         }
         out
-    };
-    let mut a = Mat::<f64>::zeros(nz, nz);
+    }
+}
+
+/// Eq. 11: `A = [[0, I], [-M^-1 K, -M^-1 C]]`.
+fn state_matrix(minv: &MassInverse<'_>, k: &Mat<f64>, c: &Mat<f64>) -> Mat<f64> {
+    let nw = minv.layout.dofs();
+    let mut a = Mat::<f64>::zeros(2 * nw, 2 * nw);
     for i in 0..nw {
         a[(i, nw + i)] = 1.0;
     }
     for j in 0..nw {
         let kcol: Vec<f64> = (0..nw).map(|i| k[(i, j)]).collect();
         let ccol: Vec<f64> = (0..nw).map(|i| c[(i, j)]).collect();
-        let mk = m_inv_apply(&kcol);
-        let mc = m_inv_apply(&ccol);
+        let mk = minv.apply(&kcol);
+        let mc = minv.apply(&ccol);
         for i in 0..nw {
             a[(nw + i, j)] = -mk[i];
             a[(nw + i, nw + j)] = -mc[i];
         }
     }
-    let mut f = vec![0.0; nz];
-    f[nw..].copy_from_slice(&m_inv_apply(&mean_load));
+    a
+}
 
-    let position = params
-        .control
-        .actuator_position_m
-        .unwrap_or(params.damper.position_m);
-    let actuator = Placement::nearest(cable, position)?;
+/// `[0, M^-1 x]`: a load `x` on `w` as a term of `z'`.
+fn as_state_input(minv: &MassInverse<'_>, x: &[f64]) -> Vec<f64> {
+    let nw = minv.layout.dofs();
+    let mut out = vec![0.0; 2 * nw];
+    out[nw..].copy_from_slice(&minv.apply(x));
+    out
+}
+
+/// Linearises `model` about its static equilibrium (Eqs. 8-11). A `dashpot` (for
+/// example the passive damper's, [`crate::control::PassiveDamper::dashpot`])
+/// enters `C`. The actuator acts at [`CableRivuletModel::actuator_point`].
+///
+/// # Example
+/// ```
+/// use rwiv_core::{linearize, AeroData, CableRivuletModel, Params};
+/// let model = CableRivuletModel::assemble(&Params::default(), &AeroData::default(), 9.0).unwrap();
+/// let lin = linearize(&model, None).unwrap();
+/// assert_eq!(lin.a.nrows(), 4 * 50 - 2);
+/// assert_eq!(lin.actuator.node.number(), 1);
+/// ```
+pub fn linearize(
+    model: &CableRivuletModel,
+    dashpot: Option<&Dashpot>,
+) -> Result<StateSpace, RwivError> {
+    let layout = model.layout();
+    let (nu, nw) = (layout.cable_dofs(), layout.dofs());
+    let loads = linear_loads(model);
+    let (m, c, k) = second_order_blocks(model, &loads, dashpot);
+    let minv = MassInverse {
+        m0: model.cable().mass.factor(),
+        coupling: &loads.rivulet_coupling,
+        layout,
+    };
+    let a = state_matrix(&minv, &k, &c);
+    let mut mean_load = vec![0.0; nw];
+    mean_load[..nu].copy_from_slice(&model.mean_nodal_load());
+    let f = as_state_input(&minv, &mean_load);
+    let actuator = model.actuator_point()?;
     let mut unit = vec![0.0; nw];
-    unit[actuator.node] = 1.0;
-    let mut b = vec![0.0; nz];
-    b[nw..].copy_from_slice(&m_inv_apply(&unit));
-
+    unit[actuator.node.index()] = 1.0;
+    let b = as_state_input(&minv, &unit);
     Ok(StateSpace {
-        cable_dofs: nu,
-        rivulet_dofs: ne,
+        layout,
         m,
         c,
         k,
-        aero_damping,
-        aero_stiffness,
-        rivulet_coupling,
-        rivulet_damping,
+        aero_damping: loads.aero_damping,
+        aero_stiffness: loads.aero_stiffness,
+        rivulet_coupling: loads.rivulet_coupling,
+        rivulet_damping: loads.rivulet_damping,
         mean_load,
         a,
         f,
         b,
         actuator,
         static_state: model.static_state(),
-        includes_passive_damper: include_passive_damper,
+        dashpot: dashpot.copied(),
     })
 }
 

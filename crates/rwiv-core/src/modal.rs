@@ -9,28 +9,11 @@ use faer::linalg::solvers::{DenseSolveCore, Eigen};
 use faer::{Mat, MatRef};
 pub use num_complex::Complex64;
 use serde::Serialize;
-use thiserror::Error;
 
-/// Number of elements `N` of a cable-rivulet state matrix of `n = 4N - 2` states.
-pub fn elements_of_state_dim(n: usize) -> Option<usize> {
-    ((n + 2) % 4 == 0 && n >= 6).then_some((n + 2) / 4)
-}
-
-/// A failure of the eigen-decomposition.
-#[derive(Debug, Clone, PartialEq, Error)]
-pub enum ModalError {
-    /// faer's QR iteration did not converge.
-    #[error("the eigen-decomposition of A ({n} x {n}) did not converge")]
-    NoConvergence { n: usize },
-    /// The matrix has non-finite entries.
-    #[error("the state matrix has a non-finite entry at ({row}, {col})")]
-    NonFinite { row: usize, col: usize },
-    /// The eigenvectors are (numerically) dependent: A is defective.
-    #[error(
-        "the right eigenvectors of A are numerically dependent (A is defective); modal control needs a diagonalisable A"
-    )]
-    Defective,
-}
+use crate::cable::fe_mode_shape;
+pub use crate::error::ModalError;
+use crate::layout::StateLayout;
+use crate::linearize::StateSpace;
 
 /// `A = Phi Lambda Psi^T` with `Psi^T Phi = I`.
 #[derive(Debug, Clone)]
@@ -41,9 +24,21 @@ pub struct ModalDecomposition {
     pub right: Mat<Complex64>,
     /// `Psi`: column j is the left eigenvector of `lambda_j`, scaled so `Psi^T Phi = I`.
     pub left: Mat<Complex64>,
+    /// The state layout when the matrix is a linearised model's `A` (needed to
+    /// classify the modes); `None` for any other matrix.
+    pub layout: Option<StateLayout>,
 }
 
-/// Decomposes a real square matrix.
+/// Decomposes the state matrix of a linearised model, keeping its layout so that
+/// the modes can be classified.
+pub fn decompose_state_space(ss: &StateSpace) -> Result<ModalDecomposition, ModalError> {
+    let mut d = decompose(ss.a.as_ref())?;
+    d.layout = Some(ss.layout);
+    Ok(d)
+}
+
+/// Decomposes a real square matrix (no layout: its modes cannot be classified;
+/// see [`decompose_state_space`]).
 ///
 /// # Example
 /// ```
@@ -77,6 +72,7 @@ pub fn decompose(a: MatRef<'_, f64>) -> Result<ModalDecomposition, ModalError> {
         eigenvalues,
         right,
         left,
+        layout: None,
     })
 }
 
@@ -122,31 +118,19 @@ pub struct ModeInfo {
 /// Relative tolerance below which an imaginary part counts as zero.
 const REAL_TOL: f64 = 1e-9;
 
-/// Groups the eigenvalues into conjugate pairs and classifies each, sorted by
-/// natural frequency, for a state `[u (N-1), theta (N), u', theta']` of `N`
-/// elements (`4N - 2` states).
-pub fn classify(dec: &ModalDecomposition, elements: usize) -> Vec<ModeInfo> {
-    let n = dec.eigenvalues.len();
-    let nu = elements - 1;
-    let nw = nu + elements;
-    debug_assert_eq!(n, 2 * nw);
-    // FE mode shapes sin(m pi x_k / L) at the free nodes x_k = k L / N.
-    let shapes: Vec<Vec<f64>> = (1..=nu)
-        .map(|m| {
-            (1..=nu)
-                .map(|k| (m as f64 * std::f64::consts::PI * k as f64 / elements as f64).sin())
-                .collect()
-        })
-        .collect();
+/// Groups the eigenvalues into conjugate pairs (or single real eigenvalues):
+/// `(index of the member with Im >= 0, index of its conjugate)`.
+fn conjugate_pairs(eigenvalues: &[Complex64]) -> Vec<(usize, Option<usize>)> {
+    let n = eigenvalues.len();
     let mut used = vec![false; n];
-    let mut modes = Vec::new();
+    let mut pairs = Vec::new();
     for j in 0..n {
         if used[j] {
             continue;
         }
-        let lam = dec.eigenvalues[j];
+        let lam = eigenvalues[j];
         let is_real = lam.im.abs() <= REAL_TOL * lam.norm().max(1e-300);
-        let (index, conjugate) = if is_real {
+        let pair = if is_real {
             (j, None)
         } else {
             // The partner: the unused eigenvalue nearest to conj(lambda).
@@ -154,9 +138,9 @@ pub fn classify(dec: &ModalDecomposition, elements: usize) -> Vec<ModeInfo> {
             let partner = (0..n)
                 .filter(|&k| k != j && !used[k])
                 .min_by(|&a, &b| {
-                    (dec.eigenvalues[a] - target)
+                    (eigenvalues[a] - target)
                         .norm()
-                        .total_cmp(&(dec.eigenvalues[b] - target).norm())
+                        .total_cmp(&(eigenvalues[b] - target).norm())
                 })
                 .unwrap_or(j);
             if lam.im >= 0.0 {
@@ -165,60 +149,102 @@ pub fn classify(dec: &ModalDecomposition, elements: usize) -> Vec<ModeInfo> {
                 (partner, Some(j))
             }
         };
-        used[index] = true;
-        if let Some(c) = conjugate {
+        used[pair.0] = true;
+        if let Some(c) = pair.1 {
             used[c] = true;
         }
-        let lam = dec.eigenvalues[index];
-        let (mut p_cable, mut p_all) = (0.0, 0.0);
-        for i in 0..n {
-            let p = (dec.left[(i, index)] * dec.right[(i, index)]).norm();
-            p_all += p;
-            if i < nu || (nw..nw + nu).contains(&i) {
-                p_cable += p;
-            }
+        pairs.push(pair);
+    }
+    pairs
+}
+
+/// Share of the cable states in the participation factors `|Psi_ij Phi_ij|` of
+/// mode `j`.
+fn cable_share(dec: &ModalDecomposition, layout: &StateLayout, j: usize) -> f64 {
+    let (mut p_cable, mut p_all) = (0.0, 0.0);
+    for i in 0..layout.dim() {
+        let p = (dec.left[(i, j)] * dec.right[(i, j)]).norm();
+        p_all += p;
+        if layout.is_cable(i) {
+            p_cable += p;
         }
-        let share = if p_all > 0.0 { p_cable / p_all } else { 0.0 };
-        let phi_u: Vec<Complex64> = (0..nu).map(|i| dec.right[(i, index)]).collect();
-        let norm_u: f64 = phi_u.iter().map(|v| v.norm_sqr()).sum();
-        let (mut best, mut best_mac) = (1, 0.0);
-        for (m, s) in shapes.iter().enumerate() {
-            let dot: Complex64 = phi_u.iter().zip(s).map(|(a, &b)| a * b).sum();
-            let ss: f64 = s.iter().map(|v| v * v).sum();
-            let mac = if norm_u > 0.0 {
-                dot.norm_sqr() / (norm_u * ss)
-            } else {
-                0.0
-            };
-            if mac > best_mac {
-                best_mac = mac;
-                best = m + 1;
-            }
+    }
+    if p_all > 0.0 { p_cable / p_all } else { 0.0 }
+}
+
+/// The FE cable mode (1-based) whose shape best matches the displacement part of
+/// eigenvector `j`, and that MAC.
+fn best_cable_mode(dec: &ModalDecomposition, shapes: &[Vec<f64>], j: usize) -> (usize, f64) {
+    let nu = shapes.len();
+    let phi_u: Vec<Complex64> = (0..nu).map(|i| dec.right[(i, j)]).collect();
+    let norm_u: f64 = phi_u.iter().map(|v| v.norm_sqr()).sum();
+    let (mut best, mut best_mac) = (1, 0.0);
+    for (m, s) in shapes.iter().enumerate() {
+        let dot: Complex64 = phi_u.iter().zip(s).map(|(a, &b)| a * b).sum();
+        let ss: f64 = s.iter().map(|v| v * v).sum();
+        let mac = if norm_u > 0.0 {
+            dot.norm_sqr() / (norm_u * ss)
+        } else {
+            0.0
+        };
+        if mac > best_mac {
+            best_mac = mac;
+            best = m + 1;
         }
-        let wn = lam.norm();
-        modes.push(ModeInfo {
-            index,
-            conjugate,
-            re: lam.re,
-            im: lam.im.abs(),
-            natural_frequency_rad_s: wn,
-            natural_frequency_hz: wn / (2.0 * std::f64::consts::PI),
-            damping_ratio: if wn > 0.0 { -lam.re / wn } else { 0.0 },
-            cable_participation: share,
-            kind: if share >= 0.5 {
-                ModeKind::Cable
-            } else {
-                ModeKind::Rivulet
-            },
-            cable_mode: best,
-            mac: best_mac,
+    }
+    (best, best_mac)
+}
+
+/// Groups the eigenvalues into conjugate pairs and classifies each, sorted by
+/// natural frequency. Needs the layout of a linearised model
+/// ([`decompose_state_space`]).
+///
+/// # Errors
+/// [`ModalError::NoStateLayout`] for a decomposition of a bare matrix,
+/// [`ModalError::LayoutMismatch`] if the layout does not fit it.
+pub fn classify(dec: &ModalDecomposition) -> Result<Vec<ModeInfo>, ModalError> {
+    let n = dec.eigenvalues.len();
+    let layout = dec.layout.ok_or(ModalError::NoStateLayout { dim: n })?;
+    if layout.dim() != n {
+        return Err(ModalError::LayoutMismatch {
+            layout: layout.dim(),
+            dim: n,
         });
     }
+    let shapes: Vec<Vec<f64>> = (1..=layout.cable_dofs())
+        .map(|m| fe_mode_shape(layout.elements(), m))
+        .collect();
+    let mut modes: Vec<ModeInfo> = conjugate_pairs(&dec.eigenvalues)
+        .into_iter()
+        .map(|(index, conjugate)| {
+            let lam = dec.eigenvalues[index];
+            let share = cable_share(dec, &layout, index);
+            let (cable_mode, mac) = best_cable_mode(dec, &shapes, index);
+            let wn = lam.norm();
+            ModeInfo {
+                index,
+                conjugate,
+                re: lam.re,
+                im: lam.im.abs(),
+                natural_frequency_rad_s: wn,
+                natural_frequency_hz: wn / (2.0 * std::f64::consts::PI),
+                damping_ratio: if wn > 0.0 { -lam.re / wn } else { 0.0 },
+                cable_participation: share,
+                kind: if share >= 0.5 {
+                    ModeKind::Cable
+                } else {
+                    ModeKind::Rivulet
+                },
+                cable_mode,
+                mac,
+            }
+        })
+        .collect();
     modes.sort_by(|a, b| {
         a.natural_frequency_rad_s
             .total_cmp(&b.natural_frequency_rad_s)
     });
-    modes
+    Ok(modes)
 }
 
 /// The cable-dominated mode that best represents cable mode `n` (highest cable

@@ -1,12 +1,13 @@
 //! Model parameters: plain serde structs with the paper's Table 1 as defaults.
 //!
 //! Every field states its symbol, SI unit, default and valid range. [`Params::validate`]
-//! checks them all once; [`crate::CableRivuletModel::assemble`] calls it, so a model
+//! checks them all once, section by section; [`crate::CableRivuletModel::assemble`] calls it, so a model
 //! never exists with invalid parameters.
 
 use serde::{Deserialize, Serialize};
 
 use crate::error::ParamError;
+use crate::integrate::SolverOptions;
 
 /// Everything that defines one cable-rivulet study (except the data tables and the
 /// wind speed, which are passed separately so that a sweep can share one `Params`).
@@ -268,12 +269,28 @@ pub struct SolverParams {
 }
 
 impl Default for SolverParams {
+    /// The integrator's own defaults ([`SolverOptions::default`]).
     fn default() -> Self {
+        let o = SolverOptions::default();
         SolverParams {
-            rtol: 1e-6,
-            atol: 1e-9,
-            max_steps: 20_000_000,
-            max_step_s: None,
+            rtol: o.rtol,
+            atol: o.atol,
+            max_steps: o.max_steps,
+            max_step_s: o.max_step,
+        }
+    }
+}
+
+impl SolverParams {
+    /// The integrator options these settings give (the controller constants at
+    /// their defaults).
+    pub fn options(&self) -> SolverOptions {
+        SolverOptions {
+            rtol: self.rtol,
+            atol: self.atol,
+            max_steps: self.max_steps,
+            max_step: self.max_step_s,
+            ..SolverOptions::default()
         }
     }
 }
@@ -326,82 +343,111 @@ fn within(field: &str, v: f64, lo: f64, hi: f64) -> Result<(), ParamError> {
     }
 }
 
+fn finite(field: &str, v: f64) -> Result<(), ParamError> {
+    if v.is_finite() {
+        Ok(())
+    } else {
+        Err(ParamError::new(field, v, "must be finite"))
+    }
+}
+
+/// A distance from the lower support strictly inside the cable.
+fn inside_cable(field: &str, v: f64, length: f64) -> Result<(), ParamError> {
+    if v.is_finite() && v > 0.0 && v < length {
+        Ok(())
+    } else {
+        Err(ParamError::new(
+            field,
+            v,
+            &format!("must lie strictly between 0 and cable.length = {length}"),
+        ))
+    }
+}
+
 impl Params {
-    /// Checks every field against its documented range; the first violation is returned.
+    /// Checks every field against its documented range, section by section; the
+    /// first violation is returned.
     pub fn validate(&self) -> Result<(), ParamError> {
         let c = &self.cable;
-        positive("cable.length", c.length)?;
-        positive("cable.diameter", c.diameter)?;
-        positive("cable.tension", c.tension)?;
-        positive("cable.mass_per_length", c.mass_per_length)?;
-        if !(c.damping_ratio.is_finite() && (0.0..1.0).contains(&c.damping_ratio)) {
+        c.validate()?;
+        self.wind.validate()?;
+        self.rivulet.validate()?;
+        self.damper.validate(c.length)?;
+        self.control.validate(c)?;
+        self.initial.validate(c.elements)?;
+        self.solver.validate()?;
+        self.simulation.validate()
+    }
+}
+
+impl CableParams {
+    fn validate(&self) -> Result<(), ParamError> {
+        positive("cable.length", self.length)?;
+        positive("cable.diameter", self.diameter)?;
+        positive("cable.tension", self.tension)?;
+        positive("cable.mass_per_length", self.mass_per_length)?;
+        if !(self.damping_ratio.is_finite() && (0.0..1.0).contains(&self.damping_ratio)) {
             return Err(ParamError::new(
                 "cable.damping_ratio",
-                c.damping_ratio,
+                self.damping_ratio,
                 "must lie in [0, 1)",
             ));
         }
-        if !(2..=2000).contains(&c.elements) {
+        if !(2..=2000).contains(&self.elements) {
             return Err(ParamError::new(
                 "cable.elements",
-                c.elements,
+                self.elements,
                 "must lie in [2, 2000]",
             ));
         }
-        let w = &self.wind;
-        within("wind.inclination_deg", w.inclination_deg, 0.0, 90.0)?;
-        within("wind.yaw_deg", w.yaw_deg, -90.0, 90.0)?;
-        within("wind.influence_factor", w.influence_factor, 0.0, 1.0)?;
-        non_negative("wind.air_density", w.air_density)?;
-        let r = &self.rivulet;
-        non_negative("rivulet.damping_ratio", r.damping_ratio)?;
-        within("rivulet.damping_exponent", r.damping_exponent, 0.0, 4.0)?;
-        if let Some(wr) = r.frequency_rad_s {
+        Ok(())
+    }
+}
+
+impl WindParams {
+    fn validate(&self) -> Result<(), ParamError> {
+        within("wind.inclination_deg", self.inclination_deg, 0.0, 90.0)?;
+        within("wind.yaw_deg", self.yaw_deg, -90.0, 90.0)?;
+        within("wind.influence_factor", self.influence_factor, 0.0, 1.0)?;
+        non_negative("wind.air_density", self.air_density)
+    }
+}
+
+impl RivuletParams {
+    fn validate(&self) -> Result<(), ParamError> {
+        non_negative("rivulet.damping_ratio", self.damping_ratio)?;
+        within("rivulet.damping_exponent", self.damping_exponent, 0.0, 4.0)?;
+        if let Some(wr) = self.frequency_rad_s {
             positive("rivulet.frequency_rad_s", wr)?;
         }
-        let d = &self.damper;
-        if !(d.position_m.is_finite() && d.position_m > 0.0 && d.position_m < c.length) {
-            return Err(ParamError::new(
-                "damper.position_m",
-                d.position_m,
-                &format!(
-                    "must lie strictly between 0 and cable.length = {}",
-                    c.length
-                ),
-            ));
-        }
-        if let DamperCoefficient::Value(cv) = d.coefficient {
+        Ok(())
+    }
+}
+
+impl DamperParams {
+    fn validate(&self, length: f64) -> Result<(), ParamError> {
+        inside_cable("damper.position_m", self.position_m, length)?;
+        if let DamperCoefficient::Value(cv) = self.coefficient {
             non_negative("damper.coefficient", cv)?;
         }
-        if d.target_mode < 1 {
+        if self.target_mode < 1 {
             return Err(ParamError::new(
                 "damper.target_mode",
-                d.target_mode,
+                self.target_mode,
                 "must be >= 1",
             ));
         }
-        let k = &self.control;
-        non_negative("control.rivulet_velocity_std", k.rivulet_velocity_std)?;
-        if let ModeSelection::Modes(m) = &k.modes {
-            if m.is_empty() {
-                return Err(ParamError::new(
-                    "control.modes",
-                    "[]",
-                    "must name at least one cable mode",
-                ));
-            }
-            if let Some(&bad) = m.iter().find(|&&n| n < 1 || n >= c.elements) {
-                return Err(ParamError::new(
-                    "control.modes",
-                    bad,
-                    &format!(
-                        "cable modes must lie in [1, cable.elements - 1 = {}]",
-                        c.elements - 1
-                    ),
-                ));
-            }
+        Ok(())
+    }
+}
+
+impl ControlParams {
+    fn validate(&self, cable: &CableParams) -> Result<(), ParamError> {
+        non_negative("control.rivulet_velocity_std", self.rivulet_velocity_std)?;
+        if let ModeSelection::Modes(m) = &self.modes {
+            validate_mode_list(m, cable.elements)?;
         }
-        let ratios: &[f64] = match &k.target_damping_ratio {
+        let ratios: &[f64] = match &self.target_damping_ratio {
             DampingTarget::All(z) => std::slice::from_ref(z),
             DampingTarget::PerMode(v) => v,
         };
@@ -412,7 +458,7 @@ impl Params {
                 "must lie in (-1, 1)",
             ));
         }
-        if let Some(poles) = &k.target_poles {
+        if let Some(poles) = &self.target_poles {
             if let Some(bad) = poles
                 .iter()
                 .find(|p| !(p[0].is_finite() && p[1].is_finite()))
@@ -424,76 +470,150 @@ impl Params {
                 ));
             }
         }
-        if let Some(a) = k.actuator_position_m {
-            if !(a.is_finite() && a > 0.0 && a < c.length) {
-                return Err(ParamError::new(
-                    "control.actuator_position_m",
-                    a,
-                    &format!(
-                        "must lie strictly between 0 and cable.length = {}",
-                        c.length
-                    ),
-                ));
-            }
+        if let Some(a) = self.actuator_position_m {
+            inside_cable("control.actuator_position_m", a, cable.length)?;
         }
-        let i = &self.initial;
-        if !i.perturbation_m.is_finite() {
-            return Err(ParamError::new(
-                "initial.perturbation_m",
-                i.perturbation_m,
-                "must be finite",
-            ));
-        }
-        if !(1..c.elements).contains(&i.perturbation_mode) {
+        Ok(())
+    }
+}
+
+fn validate_mode_list(modes: &[usize], elements: usize) -> Result<(), ParamError> {
+    if modes.is_empty() {
+        return Err(ParamError::new(
+            "control.modes",
+            "[]",
+            "must name at least one cable mode",
+        ));
+    }
+    if let Some(&bad) = modes.iter().find(|&&n| n < 1 || n >= elements) {
+        return Err(ParamError::new(
+            "control.modes",
+            bad,
+            &format!(
+                "cable modes must lie in [1, cable.elements - 1 = {}]",
+                elements - 1
+            ),
+        ));
+    }
+    Ok(())
+}
+
+impl InitialParams {
+    fn validate(&self, elements: usize) -> Result<(), ParamError> {
+        finite("initial.perturbation_m", self.perturbation_m)?;
+        if !(1..elements).contains(&self.perturbation_mode) {
             return Err(ParamError::new(
                 "initial.perturbation_mode",
-                i.perturbation_mode,
-                &format!("must lie in [1, cable.elements - 1 = {}]", c.elements - 1),
+                self.perturbation_mode,
+                &format!("must lie in [1, cable.elements - 1 = {}]", elements - 1),
             ));
         }
-        if !i.rivulet_angle_rad.is_finite() {
-            return Err(ParamError::new(
-                "initial.rivulet_angle_rad",
-                i.rivulet_angle_rad,
-                "must be finite",
-            ));
-        }
-        let s = &self.solver;
-        if !(s.rtol.is_finite() && (1e-13..1.0).contains(&s.rtol)) {
+        finite("initial.rivulet_angle_rad", self.rivulet_angle_rad)
+    }
+}
+
+impl SolverParams {
+    fn validate(&self) -> Result<(), ParamError> {
+        if !(self.rtol.is_finite() && (1e-13..1.0).contains(&self.rtol)) {
             return Err(ParamError::new(
                 "solver.rtol",
-                s.rtol,
+                self.rtol,
                 "must lie in [1e-13, 1)",
             ));
         }
-        positive("solver.atol", s.atol)?;
-        if s.max_steps < 1 {
+        positive("solver.atol", self.atol)?;
+        if self.max_steps < 1 {
             return Err(ParamError::new(
                 "solver.max_steps",
-                s.max_steps,
+                self.max_steps,
                 "must be >= 1",
             ));
         }
-        if let Some(hm) = s.max_step_s {
+        if let Some(hm) = self.max_step_s {
             positive("solver.max_step_s", hm)?;
         }
-        let m = &self.simulation;
-        positive("simulation.duration_s", m.duration_s)?;
-        positive("simulation.output_interval_s", m.output_interval_s)?;
-        if m.output_interval_s > m.duration_s {
+        Ok(())
+    }
+}
+
+impl SimulationParams {
+    fn validate(&self) -> Result<(), ParamError> {
+        positive("simulation.duration_s", self.duration_s)?;
+        positive("simulation.output_interval_s", self.output_interval_s)?;
+        if self.output_interval_s > self.duration_s {
             return Err(ParamError::new(
                 "simulation.output_interval_s",
-                m.output_interval_s,
-                &format!("must not exceed simulation.duration_s = {}", m.duration_s),
+                self.output_interval_s,
+                &format!(
+                    "must not exceed simulation.duration_s = {}",
+                    self.duration_s
+                ),
             ));
         }
         Ok(())
     }
 }
 
+/// Reads a command-line word the way the same value in a config file is read:
+/// numbers become TOML numbers, a comma-separated list of whole numbers a TOML
+/// array, anything else a TOML string, and serde decides (so the CLI, the config
+/// file and Python accept the same words, e.g. `optimal`, `unstable`).
+fn from_config_word<T: serde::de::DeserializeOwned>(s: &str, as_list: bool) -> Option<T> {
+    let s = s.trim();
+    let ints: Option<Vec<toml::Value>> = s
+        .split(',')
+        .map(|x| x.trim().parse::<i64>().ok().map(toml::Value::Integer))
+        .collect();
+    let value = match (as_list, ints, s.parse::<f64>()) {
+        (true, Some(items), _) => toml::Value::Array(items),
+        (false, _, Ok(v)) => toml::Value::Float(v),
+        _ => toml::Value::String(s.to_owned()),
+    };
+    T::deserialize(value).ok()
+}
+
+impl std::str::FromStr for DamperCoefficient {
+    type Err = String;
+    /// A coefficient \[N s/m\] or `optimal`.
+    fn from_str(s: &str) -> Result<Self, String> {
+        from_config_word(s, false)
+            .ok_or_else(|| format!("`{s}` is neither a number [N s/m] nor `optimal`"))
+    }
+}
+
+impl std::str::FromStr for ModeSelection {
+    type Err = String;
+    /// Cable mode numbers separated by commas (`1,2`) or `unstable`.
+    fn from_str(s: &str) -> Result<Self, String> {
+        from_config_word(s, true).ok_or_else(|| {
+            format!(
+                "`{s}` is not a cable mode number, a comma-separated list of them (e.g. `1,2`) or `unstable`"
+            )
+        })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn words_read_as_in_a_config_file() {
+        assert_eq!(
+            "optimal".parse(),
+            Ok(DamperCoefficient::Named(OptimalTag::Optimal))
+        );
+        assert_eq!("1.5e5".parse(), Ok(DamperCoefficient::Value(1.5e5)));
+        assert!("best".parse::<DamperCoefficient>().is_err());
+        assert_eq!("1, 2".parse(), Ok(ModeSelection::Modes(vec![1, 2])));
+        assert_eq!("3".parse(), Ok(ModeSelection::Modes(vec![3])));
+        assert_eq!(
+            "unstable".parse(),
+            Ok(ModeSelection::Named(UnstableTag::Unstable))
+        );
+        let e = "one".parse::<ModeSelection>().unwrap_err();
+        assert!(e.contains("`one` is not a cable mode number"), "{e}");
+    }
 
     #[test]
     fn defaults_are_table_1_and_valid() {

@@ -1,14 +1,38 @@
-//! A sweep over mean wind speeds and control cases, in parallel (rayon), pure: the
-//! caller gets one [`SweepPoint`] per (speed, case) and an optional callback per
-//! finished point (for a progress bar).
+//! A study: one (wind speed, case) point with [`simulate`], many with [`sweep`]
+//! (in parallel, rayon), pure: the caller gets one [`SweepPoint`] per (speed,
+//! case) and an optional callback per finished point (for a progress bar).
 
 use rayon::prelude::*;
 
 use crate::aero::AeroData;
-use crate::control::{ControlCase, Controller};
+use crate::control::{self, ControlCase, Controller};
 use crate::error::{ParamError, RwivError};
 use crate::params::Params;
-use crate::system::{CableRivuletModel, Record, ResponseSummary, simulate_with};
+use crate::simulation::{Record, ResponseSummary, Simulation, simulate_with};
+use crate::system::CableRivuletModel;
+
+/// Simulates the nonlinear model from its initial state for
+/// `Params::simulation.duration_s` with the controller of `case`, built by
+/// [`control::build`].
+///
+/// # Example
+/// ```
+/// use rwiv_core::{simulate, AeroData, CableRivuletModel, ControlCase, Params, Record};
+/// let mut p = Params::default();
+/// p.simulation.duration_s = 2.0;
+/// let model = CableRivuletModel::assemble(&p, &AeroData::default(), 9.0).unwrap();
+/// let sim = simulate(&model, ControlCase::Passive, Record::Midspan).unwrap();
+/// assert_eq!(sim.t.len(), 101);
+/// assert!((sim.midspan[0] - 0.005).abs() < 1e-12);
+/// ```
+pub fn simulate(
+    model: &CableRivuletModel,
+    case: ControlCase,
+    record: Record,
+) -> Result<Simulation, RwivError> {
+    let controller = control::build(model, case)?;
+    simulate_with(model, controller.as_deref(), record)
+}
 
 /// One finished point of a sweep.
 #[derive(Debug, Clone, PartialEq)]
@@ -93,7 +117,7 @@ pub fn sweep(
         .map(|m| {
             cases
                 .iter()
-                .map(|&c| m.controller(c))
+                .map(|&c| control::build(m, c))
                 .collect::<Result<_, _>>()
         })
         .collect::<Result<_, _>>()?;

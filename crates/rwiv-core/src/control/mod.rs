@@ -1,9 +1,11 @@
-//! Forces applied to the cable at one node by a damper or an actuator.
+//! Controllers, built from the model and its linearisation: the passive viscous
+//! damper ([`PassiveDamper`], Krenk's optimum by default) and the active modal
+//! state feedback ([`StateFeedback`], designed by [`design_active`] with the pole
+//! placement of Eq. 12). Each implements [`Controller`], the force law the
+//! nonlinear system takes (`b_c f_c` of Eq. 11).
 //!
-//! A [`Controller`] sees the full state `z = [u, theta, u', theta']` and returns the
-//! force on the cable at its node; the simulation adds it to the nodal load vector
-//! (`b_c f_c` of Eq. 11). The passive viscous damper is one; the active modal
-//! controller plugs into the same loop.
+//! Designing computes only what the controller needs; checking a design (the
+//! eigenvalues of `A - b k`) is a separate call, [`ActiveDesign::verify_closed_loop`].
 
 mod modal;
 mod passive;
@@ -11,23 +13,16 @@ mod passive;
 use serde::{Deserialize, Serialize};
 
 pub use modal::{
-    ActiveDesign, ActiveModalController, ControlError, Pole, PolePlacement, design_active,
+    ActiveDesign, ClosedLoop, ControlledMode, Pole, PolePlacement, StateFeedback, design_active,
     place_poles,
 };
 pub use passive::{PassiveDamper, krenk_optimal_coefficient, krenk_optimal_damping_ratio};
 
-use crate::cable::Cable;
-use crate::error::ModelError;
+pub use crate::error::ControlError;
+pub use crate::system::Controller;
 
-/// A force law at one free node of the cable.
-pub trait Controller: Send + Sync {
-    /// The free node (0-based: node 1 of the paper is 0) where the force acts.
-    fn node(&self) -> usize;
-    /// Force on the cable \[N\] (positive in +y) at time `t` and state `z`.
-    fn force(&self, t: f64, z: &[f64]) -> f64;
-    /// A one-line description for reports (law, node, distance, coefficient).
-    fn describe(&self) -> String;
-}
+use crate::error::RwivError;
+use crate::system::CableRivuletModel;
 
 /// Which control a simulation or sweep point runs with.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, PartialOrd, Ord)]
@@ -77,33 +72,16 @@ impl std::str::FromStr for ControlCase {
     }
 }
 
-/// Where a device near the lower support acts: the free node nearest to the
-/// requested distance.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Placement {
-    /// Free node index (0-based).
-    pub node: usize,
-    /// Distance of that node from the lower support \[m\] (the one actually used).
-    pub distance_m: f64,
-    /// The distance asked for \[m\].
-    pub requested_m: f64,
-}
-
-impl Placement {
-    /// The free node nearest to `requested_m` from the lower support.
-    pub fn nearest(cable: &Cable, requested_m: f64) -> Result<Placement, ModelError> {
-        if !(requested_m.is_finite() && requested_m > 0.0 && requested_m < cable.length) {
-            return Err(ModelError::Placement(format!(
-                "device position {requested_m} m must lie strictly inside the cable (0, {}) m",
-                cable.length
-            )));
-        }
-        let h = cable.element_length();
-        let node = ((requested_m / h).round() as usize).clamp(1, cable.free_nodes()) - 1;
-        Ok(Placement {
-            node,
-            distance_m: cable.node_position(node),
-            requested_m,
-        })
-    }
+/// The controller of a case for `model` (`None` for the bare cable): the passive
+/// damper of `Params::damper`, or the active modal controller designed from the
+/// model's linearisation for `Params::control`.
+pub fn build(
+    model: &CableRivuletModel,
+    case: ControlCase,
+) -> Result<Option<Box<dyn Controller>>, RwivError> {
+    Ok(match case {
+        ControlCase::None => None,
+        ControlCase::Passive => Some(Box::new(PassiveDamper::design(model)?)),
+        ControlCase::Active => Some(Box::new(design_active(model)?.controller)),
+    })
 }

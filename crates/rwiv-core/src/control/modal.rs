@@ -9,60 +9,17 @@
 
 use num_complex::Complex64;
 use serde::Serialize;
-use thiserror::Error;
 
 use super::Controller;
-use crate::error::RwivError;
+use crate::cable::CablePoint;
+use crate::error::{ControlError, ModalError, RwivError};
+use crate::layout::{FreeNode, StateLayout};
 use crate::linearize::{StateSpace, linearize};
-use crate::modal::{ModalDecomposition, ModeInfo, classify, decompose, find_cable_mode};
-use crate::params::{DampingTarget, ModeSelection};
+use crate::modal::{
+    ModalDecomposition, ModeInfo, classify, decompose_state_space, find_cable_mode,
+};
+use crate::params::{ControlParams, DampingTarget, ModeSelection};
 use crate::system::CableRivuletModel;
-
-/// Why a modal controller cannot be designed.
-#[derive(Debug, Clone, PartialEq, Error)]
-pub enum ControlError {
-    /// The controlled eigenvalues are not closed under conjugation.
-    #[error(
-        "the controlled eigenvalues are not closed under conjugation: {0} has no conjugate in the set (the gain would be complex)"
-    )]
-    NotConjugateClosed(String),
-    /// The targets are not closed under conjugation.
-    #[error("the target poles are not closed under conjugation: {0} has no conjugate in the set")]
-    TargetsNotConjugateClosed(String),
-    /// Two targets coincide.
-    #[error("target poles must be distinct: {0} is repeated")]
-    RepeatedTarget(String),
-    /// Two controlled eigenvalues coincide.
-    #[error("controlled eigenvalues must be distinct: {0} is repeated")]
-    RepeatedEigenvalue(String),
-    /// As many targets as controlled eigenvalues are needed.
-    #[error("{targets} target poles for {controlled} controlled eigenvalues")]
-    CountMismatch { targets: usize, controlled: usize },
-    /// The actuator cannot move this mode (`|p_j|` ~ 0).
-    #[error(
-        "mode at {eigenvalue} is uncontrollable from the actuator node {node}: |p_j| = {p:.3e} (relative {relative:.3e})"
-    )]
-    Uncontrollable {
-        eigenvalue: String,
-        node: usize,
-        p: f64,
-        relative: f64,
-    },
-    /// No cable-dominated pair corresponds to the requested cable mode.
-    #[error("no cable-dominated mode of the linearised system matches cable mode {0}")]
-    NoSuchMode(usize),
-    /// `unstable` was asked for but the open loop is stable.
-    #[error(
-        "`control.modes = \"unstable\"`: the open-loop system has no eigenvalue with a positive real part"
-    )]
-    NothingUnstable,
-    /// A damping-ratio list of the wrong length.
-    #[error("control.target_damping_ratio has {given} values for {modes} selected modes")]
-    DampingCount { given: usize, modes: usize },
-    /// The decomposition failed.
-    #[error(transparent)]
-    Modal(#[from] crate::modal::ModalError),
-}
 
 fn fmt_c(z: Complex64) -> String {
     format!("{:.6}{:+.6}i", z.re, z.im)
@@ -111,7 +68,7 @@ pub fn place_poles(
     b: &[f64],
     controlled: &[usize],
     targets: &[Complex64],
-    actuator_node: usize,
+    actuator_node: FreeNode,
 ) -> Result<PolePlacement, ControlError> {
     let n = dec.eigenvalues.len();
     if targets.len() != controlled.len() {
@@ -145,7 +102,7 @@ pub fn place_poles(
         if relative < 1e-10 {
             return Err(ControlError::Uncontrollable {
                 eigenvalue: fmt_c(dec.eigenvalues[j]),
-                node: actuator_node + 1,
+                node: actuator_node.number(),
                 p: pj.norm(),
                 relative,
             });
@@ -181,25 +138,34 @@ pub fn place_poles(
     })
 }
 
-/// Full-state feedback `f_c = -k (z - z_s)` at one node: the active modal controller
-/// applied to the nonlinear system.
+/// A cable mode that a modal design moves, for reports.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ControlledMode {
+    /// Cable mode number `n`.
+    pub cable_mode: usize,
+    /// Open-loop natural frequency \[Hz\].
+    pub frequency_hz: f64,
+}
+
+/// Full-state feedback `f_c = -k (z - z_s)` at one node: the active modal
+/// controller applied to the nonlinear system.
 #[derive(Debug, Clone, PartialEq)]
-pub struct ActiveModalController {
-    /// The gain row `k` (4N - 2).
+pub struct StateFeedback {
+    /// The gain row `k` (one entry per state of `layout`).
     pub gain: Vec<f64>,
     /// The static state `z_s` the design linearised about.
     pub static_state: Vec<f64>,
-    /// The actuator's free node (0-based).
-    pub node: usize,
-    /// The actuator's distance from the lower support \[m\].
-    pub distance_m: f64,
-    /// What it controls, for reports.
-    pub summary: String,
+    /// Where the actuator acts.
+    pub actuator: CablePoint,
+    /// The layout of `gain` and `static_state`.
+    pub layout: StateLayout,
+    /// The modes the design moved (empty: no force).
+    pub controlled: Vec<ControlledMode>,
 }
 
-impl Controller for ActiveModalController {
-    fn node(&self) -> usize {
-        self.node
+impl Controller for StateFeedback {
+    fn node(&self) -> FreeNode {
+        self.actuator.node
     }
 
     #[inline]
@@ -212,17 +178,24 @@ impl Controller for ActiveModalController {
     }
 
     fn describe(&self) -> String {
+        let what = if self.controlled.is_empty() {
+            "no force: every selected mode is already damped beyond its target".to_owned()
+        } else {
+            self.controlled
+                .iter()
+                .map(|m| format!("cable mode {} at {:.4} Hz", m.cable_mode, m.frequency_hz))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
         format!(
-            "active modal controller ({}) at node {} (x = {:.3} m from the lower support)",
-            self.summary,
-            self.node + 1,
-            self.distance_m
+            "active modal controller ({what}) at node {} (x = {:.3} m from the lower support)",
+            self.actuator.node, self.actuator.distance_m
         )
     }
 }
 
-/// Everything `rwiv poles` reports: the linear system, its modes, the design and
-/// the closed-loop eigenvalues recomputed from `A - b_c k`.
+/// A design and what it was made from: the linear system, its modes, the
+/// selection and the gains.
 #[derive(Debug, Clone)]
 pub struct ActiveDesign {
     pub state_space: StateSpace,
@@ -235,9 +208,23 @@ pub struct ActiveDesign {
     /// the target (`control.only_add_damping`).
     pub already_damped: Vec<ModeInfo>,
     pub placement: PolePlacement,
-    /// Eigenvalues of `A - b_c k` (recomputed, not assumed).
-    pub closed_loop_eigenvalues: Vec<Complex64>,
-    pub controller: ActiveModalController,
+    pub controller: StateFeedback,
+}
+
+/// The check of a design: the eigenvalues of `A - b_c k`, recomputed.
+#[derive(Debug, Clone)]
+pub struct ClosedLoop {
+    /// Every eigenvalue of `A - b_c k`.
+    pub eigenvalues: Vec<Complex64>,
+    /// For each target, the closed-loop eigenvalue nearest to it (matched
+    /// without relying on eigenvalue order).
+    pub at_targets: Vec<Complex64>,
+    /// The largest distance from an uncontrolled open-loop eigenvalue to the
+    /// nearest closed-loop one, relative to its modulus (~1e-10: modal control
+    /// leaves them in place).
+    pub max_relative_shift_of_uncontrolled: f64,
+    /// The closed-loop eigenvalues with a positive real part.
+    pub unstable: Vec<Complex64>,
 }
 
 fn nearest(set: &[Complex64], z: Complex64) -> Complex64 {
@@ -247,28 +234,38 @@ fn nearest(set: &[Complex64], z: Complex64) -> Complex64 {
 }
 
 impl ActiveDesign {
-    /// For each target, the eigenvalue of `A - b k` nearest to it (matched
-    /// without relying on eigenvalue order).
-    pub fn closed_loop_at_targets(&self) -> Vec<Complex64> {
-        self.placement
+    /// Recomputes the closed loop `eig(A - b_c k)` and matches it against the
+    /// targets and the untouched open-loop eigenvalues. For reports and tests
+    /// (`rwiv poles`, Python); the simulation does not need it.
+    pub fn verify_closed_loop(&self) -> Result<ClosedLoop, ModalError> {
+        let (a, b, k) = (
+            &self.state_space.a,
+            &self.state_space.b,
+            &self.placement.gain,
+        );
+        let nz = a.nrows();
+        let closed = faer::Mat::<f64>::from_fn(nz, nz, |i, j| a[(i, j)] - b[i] * k[j]);
+        let eigenvalues = closed
+            .eigenvalues()
+            .map_err(|_| ModalError::NoConvergence { n: nz })?;
+        let at_targets = self
+            .placement
             .targets
             .iter()
-            .map(|&t| nearest(&self.closed_loop_eigenvalues, t))
-            .collect()
-    }
-
-    /// The largest distance from an uncontrolled open-loop eigenvalue to the
-    /// nearest eigenvalue of `A - b k`, relative to its modulus (~1e-10: modal
-    /// control leaves them in place).
-    pub fn max_relative_shift_of_uncontrolled(&self) -> f64 {
+            .map(|&t| nearest(&eigenvalues, t))
+            .collect();
         let ev = &self.decomposition.eigenvalues;
-        (0..ev.len())
+        let max_relative_shift_of_uncontrolled = (0..ev.len())
             .filter(|j| !self.placement.controlled.contains(j))
-            .map(|j| {
-                (nearest(&self.closed_loop_eigenvalues, ev[j]) - ev[j]).norm()
-                    / ev[j].norm().max(1e-12)
-            })
-            .fold(0.0, f64::max)
+            .map(|j| (nearest(&eigenvalues, ev[j]) - ev[j]).norm() / ev[j].norm().max(1e-12))
+            .fold(0.0, f64::max);
+        let unstable = eigenvalues.iter().copied().filter(|z| z.re > 0.0).collect();
+        Ok(ClosedLoop {
+            eigenvalues,
+            at_targets,
+            max_relative_shift_of_uncontrolled,
+            unstable,
+        })
     }
 }
 
@@ -283,8 +280,83 @@ fn target_for(mode: &ModeInfo, zeta: f64) -> Vec<Complex64> {
     vec![up, up.conj()]
 }
 
+/// Step 1, select: the modes `control.modes` names.
+fn select_modes(cp: &ControlParams, modes: &[ModeInfo]) -> Result<Vec<ModeInfo>, ControlError> {
+    match &cp.modes {
+        ModeSelection::Modes(ns) => ns
+            .iter()
+            .map(|&n| {
+                find_cable_mode(modes, n)
+                    .cloned()
+                    .ok_or(ControlError::NoSuchMode(n))
+            })
+            .collect(),
+        ModeSelection::Named(_) => {
+            let u: Vec<ModeInfo> = modes.iter().filter(|m| m.re > 0.0).cloned().collect();
+            if u.is_empty() {
+                return Err(ControlError::NothingUnstable);
+            }
+            Ok(u)
+        }
+    }
+}
+
+/// The selection split into the modes to move, their targets and the modes left
+/// alone.
+struct Targets {
+    moved: Vec<ModeInfo>,
+    poles: Vec<Complex64>,
+    left_alone: Vec<ModeInfo>,
+}
+
+/// Step 2, targets: explicit poles, or the damping ratio of each selected mode
+/// at its natural frequency (skipping modes already damped beyond it when
+/// `control.only_add_damping`).
+fn targets(cp: &ControlParams, selected: Vec<ModeInfo>) -> Result<Targets, ControlError> {
+    if let Some(poles) = &cp.target_poles {
+        return Ok(Targets {
+            moved: selected,
+            poles: poles.iter().map(|p| Complex64::new(p[0], p[1])).collect(),
+            left_alone: Vec::new(),
+        });
+    }
+    let zetas: Vec<f64> = match &cp.target_damping_ratio {
+        DampingTarget::All(z) => vec![*z; selected.len()],
+        DampingTarget::PerMode(v) if v.len() == selected.len() => v.clone(),
+        DampingTarget::PerMode(v) => {
+            return Err(ControlError::DampingCount {
+                given: v.len(),
+                modes: selected.len(),
+            });
+        }
+    };
+    let mut t = Targets {
+        moved: Vec::new(),
+        poles: Vec::new(),
+        left_alone: Vec::new(),
+    };
+    for (m, z) in selected.into_iter().zip(zetas) {
+        if cp.only_add_damping && m.damping_ratio >= z {
+            t.left_alone.push(m);
+        } else {
+            t.poles.extend(target_for(&m, z));
+            t.moved.push(m);
+        }
+    }
+    Ok(t)
+}
+
+/// The eigenvalue indices of the moved modes (each with its conjugate).
+fn eigen_indices(modes: &[ModeInfo]) -> Vec<usize> {
+    modes
+        .iter()
+        .flat_map(|m| std::iter::once(m.index).chain(m.conjugate))
+        .collect()
+}
+
 /// Designs the active modal controller of `Params::control` for `model`:
-/// linearise (without the passive damper) -> decompose -> select -> place.
+/// linearise (without the passive damper) -> decompose -> select -> targets ->
+/// place (Eq. 12). Check it with [`ActiveDesign::verify_closed_loop`].
 ///
 /// # Example
 /// ```
@@ -297,109 +369,38 @@ fn target_for(mode: &ModeInfo, zeta: f64) -> Vec<Complex64> {
 /// // The first-mode pair is unstable open loop and placed at 0.5 % damping.
 /// assert!(d.controlled_modes[0].re > 0.0);
 /// let target = d.placement.targets[0];
-/// assert!(d.closed_loop_eigenvalues.iter().any(|l| (l - target).norm() < 1e-6 * target.norm()));
+/// let cl = d.verify_closed_loop().unwrap();
+/// assert!(cl.eigenvalues.iter().any(|l| (l - target).norm() < 1e-6 * target.norm()));
 /// ```
 pub fn design_active(model: &CableRivuletModel) -> Result<ActiveDesign, RwivError> {
     let cp = &model.params().control;
-    let lin = linearize(model, false)?;
-    let dec = decompose(lin.a.as_ref()).map_err(ControlError::from)?;
-    let modes = classify(&dec, model.cable().elements);
-    let controlled_modes: Vec<ModeInfo> = match &cp.modes {
-        ModeSelection::Modes(ns) => ns
-            .iter()
-            .map(|&n| {
-                find_cable_mode(&modes, n)
-                    .cloned()
-                    .ok_or(ControlError::NoSuchMode(n))
-            })
-            .collect::<Result<_, _>>()?,
-        ModeSelection::Named(_) => {
-            let u: Vec<ModeInfo> = modes.iter().filter(|m| m.re > 0.0).cloned().collect();
-            if u.is_empty() {
-                return Err(ControlError::NothingUnstable.into());
-            }
-            u
-        }
-    };
-    let (controlled_modes, targets, already_damped) = match &cp.target_poles {
-        Some(poles) => (
-            controlled_modes,
-            poles
-                .iter()
-                .map(|p| Complex64::new(p[0], p[1]))
-                .collect::<Vec<_>>(),
-            Vec::new(),
-        ),
-        None => {
-            let zetas: Vec<f64> = match &cp.target_damping_ratio {
-                DampingTarget::All(z) => vec![*z; controlled_modes.len()],
-                DampingTarget::PerMode(v) => {
-                    if v.len() != controlled_modes.len() {
-                        return Err(ControlError::DampingCount {
-                            given: v.len(),
-                            modes: controlled_modes.len(),
-                        }
-                        .into());
-                    }
-                    v.clone()
-                }
-            };
-            let (mut keep, mut targets, mut skipped) = (Vec::new(), Vec::new(), Vec::new());
-            for (m, z) in controlled_modes.into_iter().zip(zetas) {
-                if cp.only_add_damping && m.damping_ratio >= z {
-                    skipped.push(m);
-                } else {
-                    targets.extend(target_for(&m, z));
-                    keep.push(m);
-                }
-            }
-            (keep, targets, skipped)
-        }
-    };
-    let mut controlled = Vec::new();
-    for m in &controlled_modes {
-        controlled.push(m.index);
-        if let Some(c) = m.conjugate {
-            controlled.push(c);
-        }
-    }
-    let placement = place_poles(&dec, &lin.b, &controlled, &targets, lin.actuator.node)?;
-    // Recompute the closed loop: eig(A - b k).
-    let nz = lin.a.nrows();
-    let closed =
-        faer::Mat::<f64>::from_fn(nz, nz, |i, j| lin.a[(i, j)] - lin.b[i] * placement.gain[j]);
-    let closed_loop_eigenvalues = closed
-        .eigenvalues()
-        .map_err(|_| ControlError::Modal(crate::modal::ModalError::NoConvergence { n: nz }))?;
-    let summary = if controlled_modes.is_empty() {
-        "no force: every selected mode is already damped beyond its target".to_owned()
-    } else {
-        controlled_modes
-            .iter()
-            .map(|m| {
-                format!(
-                    "cable mode {} at {:.4} Hz",
-                    m.cable_mode, m.natural_frequency_hz
-                )
-            })
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
-    let controller = ActiveModalController {
+    let lin = linearize(model, None)?;
+    let dec = decompose_state_space(&lin).map_err(ControlError::from)?;
+    let modes = classify(&dec).map_err(ControlError::from)?;
+    let t = targets(cp, select_modes(cp, &modes)?)?;
+    let controlled = eigen_indices(&t.moved);
+    let placement = place_poles(&dec, &lin.b, &controlled, &t.poles, lin.actuator.node)?;
+    let controller = StateFeedback {
         gain: placement.gain.clone(),
         static_state: lin.static_state.clone(),
-        node: lin.actuator.node,
-        distance_m: lin.actuator.distance_m,
-        summary,
+        actuator: lin.actuator,
+        layout: lin.layout,
+        controlled: t
+            .moved
+            .iter()
+            .map(|m| ControlledMode {
+                cable_mode: m.cable_mode,
+                frequency_hz: m.natural_frequency_hz,
+            })
+            .collect(),
     };
     Ok(ActiveDesign {
         state_space: lin,
         decomposition: dec,
         open_loop: modes,
-        controlled_modes,
-        already_damped,
+        controlled_modes: t.moved,
+        already_damped: t.left_alone,
         placement,
-        closed_loop_eigenvalues,
         controller,
     })
 }

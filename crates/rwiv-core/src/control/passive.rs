@@ -1,66 +1,81 @@
 //! The passive linear viscous (oil) damper and Krenk's optimum.
 
-use super::{Controller, Placement};
+use super::Controller;
+use crate::cable::{Dashpot, TautString};
+use crate::error::RwivError;
+use crate::layout::FreeNode;
+use crate::params::DamperCoefficient;
+use crate::system::CableRivuletModel;
 
 /// Krenk's optimal coefficient \[N s/m\] of a viscous damper at distance `a` \[m\]
-/// from a support of a taut cable, tuned to mode `n`:
+/// from a support of a taut string, tuned to mode `n`:
 /// `c_opt = sqrt(T mu) L / (n pi a)` (S. Krenk, *Vibrations of a taut cable with an
 /// external damper*, J. Appl. Mech. 67, 2000, Eq. 27; asymptotic for small a/L).
-pub fn krenk_optimal_coefficient(
-    tension: f64,
-    mass_per_length: f64,
-    length: f64,
-    a: f64,
-    n: usize,
-) -> f64 {
-    (tension * mass_per_length).sqrt() * length / (n as f64 * std::f64::consts::PI * a)
+pub fn krenk_optimal_coefficient(string: &TautString, n: usize, a: f64) -> f64 {
+    string.impedance() * string.length / (n as f64 * std::f64::consts::PI * a)
 }
 
 /// Krenk's asymptotic maximum damping ratio `zeta_max = a / (2 L)` reached with
 /// [`krenk_optimal_coefficient`].
-pub fn krenk_optimal_damping_ratio(length: f64, a: f64) -> f64 {
-    0.5 * a / length
+pub fn krenk_optimal_damping_ratio(string: &TautString, a: f64) -> f64 {
+    0.5 * a / string.length
 }
 
 /// A dashpot between the cable and the ground: `f = -c u'(x_a)`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PassiveDamper {
-    /// Where it acts.
-    pub placement: Placement,
-    /// `c` \[N s/m\].
-    pub coefficient: f64,
+    /// Where it acts and its coefficient.
+    pub dashpot: Dashpot,
+    /// Whether the coefficient is Krenk's optimum, and for which mode.
+    pub optimal_for_mode: Option<usize>,
     /// Index of the node's velocity in the state vector.
     velocity_index: usize,
-    /// Whether `coefficient` was Krenk's optimum, and for which mode.
-    pub optimal_for_mode: Option<usize>,
 }
 
 impl PassiveDamper {
-    /// A damper of coefficient `c` at `placement`; `velocity_offset` is the index of
-    /// the first nodal velocity in the state vector.
-    pub fn new(
-        placement: Placement,
-        coefficient: f64,
-        velocity_offset: usize,
-        optimal_for_mode: Option<usize>,
-    ) -> Self {
-        PassiveDamper {
-            placement,
-            coefficient,
-            velocity_index: velocity_offset + placement.node,
+    /// The damper of `Params::damper` for `model`: at the free node nearest to
+    /// `damper.position_m`; `"optimal"` resolves to Krenk's optimum at the
+    /// distance actually used.
+    ///
+    /// ```
+    /// use rwiv_core::{AeroData, CableRivuletModel, Params};
+    /// use rwiv_core::control::PassiveDamper;
+    /// let m = CableRivuletModel::assemble(&Params::default(), &AeroData::default(), 9.0).unwrap();
+    /// let d = PassiveDamper::design(&m).unwrap();
+    /// assert_eq!(d.optimal_for_mode, Some(1));
+    /// assert!((d.dashpot.coefficient - 1.21727e5).abs() < 1.0);
+    /// ```
+    pub fn design(model: &CableRivuletModel) -> Result<Self, RwivError> {
+        let point = model.damper_point()?;
+        let d = &model.params().damper;
+        let (coefficient, optimal_for_mode) = match d.coefficient {
+            DamperCoefficient::Value(c) => (c, None),
+            DamperCoefficient::Named(_) => (
+                krenk_optimal_coefficient(&model.cable().string(), d.target_mode, point.distance_m),
+                Some(d.target_mode),
+            ),
+        };
+        Ok(PassiveDamper {
+            dashpot: Dashpot { point, coefficient },
             optimal_for_mode,
-        }
+            velocity_index: model.layout().velocity_index(point.node),
+        })
+    }
+
+    /// `c` \[N s/m\].
+    pub fn coefficient(&self) -> f64 {
+        self.dashpot.coefficient
     }
 }
 
 impl Controller for PassiveDamper {
-    fn node(&self) -> usize {
-        self.placement.node
+    fn node(&self) -> FreeNode {
+        self.dashpot.point.node
     }
 
     #[inline]
     fn force(&self, _t: f64, z: &[f64]) -> f64 {
-        -self.coefficient * z[self.velocity_index]
+        -self.dashpot.coefficient * z[self.velocity_index]
     }
 
     fn describe(&self) -> String {
@@ -68,12 +83,10 @@ impl Controller for PassiveDamper {
             Some(n) => format!(" (Krenk optimum for mode {n})"),
             None => String::new(),
         };
+        let p = &self.dashpot.point;
         format!(
             "passive viscous damper c = {:.4e} N s/m{how} at node {} (x = {:.3} m from the lower support; requested {:.3} m)",
-            self.coefficient,
-            self.placement.node + 1,
-            self.placement.distance_m,
-            self.placement.requested_m
+            self.dashpot.coefficient, p.node, p.distance_m, p.requested_m
         )
     }
 }

@@ -109,6 +109,162 @@ fn all_finite(v: &[f64]) -> bool {
     v.iter().all(|x| x.is_finite())
 }
 
+/// The buffers of one integration, allocated once.
+struct Work {
+    n: usize,
+    /// The seven stages contiguously: stage j is `k[j*n..(j+1)*n]`.
+    k: Vec<f64>,
+    /// The 5th-order solution at the end of the step.
+    y1: Vec<f64>,
+    /// A stage state, then the dense output.
+    ytmp: Vec<f64>,
+}
+
+impl Work {
+    fn new(n: usize) -> Self {
+        Work {
+            n,
+            k: vec![0.0; 7 * n],
+            y1: vec![0.0; n],
+            ytmp: vec![0.0; n],
+        }
+    }
+
+    /// Stages 2..7 of a step of size `h` from `(x, y)`; stage 7 is evaluated at
+    /// the 5th-order solution `y1` (FSAL). Each stage is `y + sum_j (h k_j) a_sj`,
+    /// one vectorisable pass per term.
+    fn stages<S: OdeSystem + ?Sized>(&mut self, sys: &mut S, x: f64, h: f64, y: &[f64]) {
+        let n = self.n;
+        for s in 1..7 {
+            let (done, rest) = self.k.split_at_mut(s * n);
+            let dst = if s == 6 { &mut self.y1 } else { &mut self.ytmp };
+            dst.copy_from_slice(y);
+            for (kj, &a) in done.chunks_exact(n).zip(&TABLEAU.a[s]) {
+                if a != 0.0 {
+                    for (d, &kv) in dst.iter_mut().zip(kj) {
+                        *d += kv * h * a;
+                    }
+                }
+            }
+            sys.rhs(x + TABLEAU.c[s] * h, dst, &mut rest[..n]);
+        }
+    }
+
+    /// Scaled RMS norm of the embedded error estimate `h sum_j e_j k_j`.
+    fn error_norm(&self, h: f64, y: &[f64], opts: &SolverOptions) -> f64 {
+        let e = &TABLEAU.e;
+        let (k1, _, k3, k4, k5, k6, k7) = stages(&self.k, self.n);
+        let mut acc = 0.0;
+        for i in 0..self.n {
+            let ei = k1[i] * e[0]
+                + k3[i] * e[2]
+                + k4[i] * e[3]
+                + k5[i] * e[4]
+                + k6[i] * e[5]
+                + k7[i] * e[6];
+            let sk = opts.atol + opts.rtol * y[i].abs().max(self.y1[i].abs());
+            let r = ei * h / sk;
+            acc += r * r;
+        }
+        (acc / self.n as f64).sqrt()
+    }
+
+    /// Hairer's 4th-order continuous extension at `x + theta h` into `ytmp`.
+    fn dense_output(&mut self, h: f64, theta: f64, y: &[f64]) {
+        let theta1 = 1.0 - theta;
+        let (k1, _, k3, k4, k5, k6, k7) = stages(&self.k, self.n);
+        let d = &TABLEAU.d;
+        for i in 0..self.n {
+            let ydiff = self.y1[i] - y[i];
+            let bspl = h * k1[i] - ydiff;
+            let r4 = ydiff - h * k7[i] - bspl;
+            let r5 = h
+                * (d[0] * k1[i]
+                    + d[2] * k3[i]
+                    + d[3] * k4[i]
+                    + d[4] * k5[i]
+                    + d[5] * k6[i]
+                    + d[6] * k7[i]);
+            self.ytmp[i] = y[i] + theta * (ydiff + theta1 * (bspl + theta * (r4 + theta1 * r5)));
+        }
+    }
+
+    /// Accepts the step: FSAL (stage 7 becomes stage 1) and `y = y1`.
+    fn advance(&mut self, y: &mut [f64]) {
+        let n = self.n;
+        self.k.copy_within(6 * n..7 * n, 0);
+        y.copy_from_slice(&self.y1);
+    }
+}
+
+/// Hairer's PI step-size controller (DOPRI5 with the `BETA` stabilisation).
+struct Controller {
+    expo1: f64,
+    /// `1 / fac_min`.
+    facc1: f64,
+    /// `1 / fac_max`.
+    facc2: f64,
+    fac_old: f64,
+    safety: f64,
+    beta: f64,
+}
+
+impl Controller {
+    fn new(opts: &SolverOptions) -> Self {
+        Controller {
+            expo1: 1.0 / ORDER - opts.beta * 0.75,
+            facc1: 1.0 / opts.fac_min,
+            facc2: 1.0 / opts.fac_max,
+            fac_old: 1e-4,
+            safety: opts.safety,
+            beta: opts.beta,
+        }
+    }
+
+    /// `(err^expo1, the step proposed after an accepted step)`.
+    fn propose(&self, err: f64, h: f64) -> (f64, f64) {
+        let fac11 = err.powf(self.expo1);
+        // fac11 * fac_old^-beta (Hairer's Fortran divides by fac_old^beta; the
+        // product is what the ode_solvers port computes, which lets the tests pin
+        // step counts against it exactly).
+        let fac =
+            (fac11 * self.fac_old.powf(-self.beta) / self.safety).clamp(self.facc2, self.facc1);
+        (fac11, h / fac)
+    }
+
+    /// The step after a rejection.
+    fn after_reject(&self, fac11: f64, h: f64) -> f64 {
+        h / self.facc1.min(fac11 / self.safety)
+    }
+
+    fn accepted(&mut self, err: f64) {
+        self.fac_old = err.max(1e-4);
+    }
+}
+
+/// The first step: fixed, given, or Hairer's estimate (one extra evaluation).
+fn first_step<S: OdeSystem + ?Sized>(
+    sys: &mut S,
+    t0: f64,
+    y: &[f64],
+    work: &mut Work,
+    opts: &SolverOptions,
+    h_max: f64,
+    stats: &mut Stats,
+) -> f64 {
+    match (opts.step_control, opts.initial_step) {
+        (StepControl::Fixed(hf), _) => hf,
+        (StepControl::Adaptive, Some(h0)) => h0.min(h_max),
+        (StepControl::Adaptive, None) => {
+            let n = work.n;
+            let (f0, rest) = work.k.split_at_mut(n);
+            let h0 = initial_step(sys, t0, y, f0, &mut rest[..n], &mut work.ytmp, opts, h_max);
+            stats.n_rhs += 1;
+            h0
+        }
+    }
+}
+
 /// Integrates `sys` from `t0` to `t_end`, starting from `y` and leaving the final
 /// state in `y`.
 ///
@@ -147,48 +303,28 @@ pub fn dopri5<S: OdeSystem + ?Sized>(
 ) -> Result<Stats, IntegrateError> {
     let n = sys.dim();
     check_request(n, t0, y, t_end, t_out, opts)?;
-    let tb = &TABLEAU;
     let h_max = opts.max_step.unwrap_or(t_end - t0).min(t_end - t0);
-    let uround = f64::EPSILON;
-    let expo1 = 1.0 / ORDER - opts.beta * 0.75;
-    let (facc1, facc2) = (1.0 / opts.fac_min, 1.0 / opts.fac_max);
-
-    // k holds the seven stages contiguously: stage j is k[j*n..(j+1)*n].
-    let mut k = vec![0.0; 7 * n];
-    let mut y1 = vec![0.0; n];
-    let mut ytmp = vec![0.0; n];
+    let fixed = matches!(opts.step_control, StepControl::Fixed(_));
+    let mut work = Work::new(n);
     let mut stats = Stats::default();
+    let mut ctrl = Controller::new(opts);
 
     let mut out_idx = 0;
     while out_idx < t_out.len() && t_out[out_idx] <= t0 {
         observe(t_out[out_idx], y);
         out_idx += 1;
     }
-
-    sys.rhs(t0, y, &mut k[..n]);
+    sys.rhs(t0, y, &mut work.k[..n]);
     stats.n_rhs += 1;
-    if !all_finite(&k[..n]) || !all_finite(y) {
+    if !all_finite(&work.k[..n]) || !all_finite(y) {
         return Err(IntegrateError::NonFiniteState { time: t0 });
     }
-
-    let mut h = match (opts.step_control, opts.initial_step) {
-        (StepControl::Fixed(hf), _) => hf,
-        (StepControl::Adaptive, Some(h0)) => h0.min(h_max),
-        (StepControl::Adaptive, None) => {
-            let (f0, rest) = k.split_at_mut(n);
-            let h0 = initial_step(sys, t0, y, f0, &mut rest[..n], &mut ytmp, opts, h_max);
-            stats.n_rhs += 1;
-            h0
-        }
-    };
+    let mut h = first_step(sys, t0, y, &mut work, opts, h_max, &mut stats);
 
     let mut x = t0;
-    let mut fac_old: f64 = 1e-4;
-    let mut reject = false;
-    let mut last = false;
+    let (mut reject, mut last) = (false, false);
     let mut n_step: u64 = 0;
     let mut non_finite_trials = 0;
-
     loop {
         if n_step >= opts.max_steps {
             return Err(IntegrateError::MaxStepsExceeded {
@@ -196,7 +332,7 @@ pub fn dopri5<S: OdeSystem + ?Sized>(
                 max_steps: opts.max_steps,
             });
         }
-        if 0.1 * h.abs() <= x.abs() * uround || h <= 0.0 {
+        if 0.1 * h.abs() <= x.abs() * f64::EPSILON || h <= 0.0 {
             // Shrinking because the trial states overflowed is a blow-up, not stiffness.
             if non_finite_trials > 0 {
                 return Err(IntegrateError::NonFiniteState { time: x });
@@ -208,44 +344,12 @@ pub fn dopri5<S: OdeSystem + ?Sized>(
             last = true;
         }
         n_step += 1;
-
-        // Stages 2..7; stage 7 is evaluated at the 5th-order solution y1 (FSAL).
-        // Each stage is y + sum_j (h k_j) a_sj, one vectorisable pass per term.
-        for s in 1..7 {
-            let (done, rest) = k.split_at_mut(s * n);
-            let dst = if s == 6 { &mut y1 } else { &mut ytmp };
-            dst.copy_from_slice(y);
-            for (kj, &a) in done.chunks_exact(n).zip(&tb.a[s]) {
-                if a != 0.0 {
-                    for (d, &kv) in dst.iter_mut().zip(kj) {
-                        *d += kv * h * a;
-                    }
-                }
-            }
-            sys.rhs(x + tb.c[s] * h, dst, &mut rest[..n]);
-        }
+        work.stages(sys, x, h, y);
         stats.n_rhs += 6;
+        let err = work.error_norm(h, y, opts);
 
-        // Scaled RMS norm of the embedded error estimate h sum_j e_j k_j.
-        let err = {
-            let mut acc = 0.0;
-            let (k1, _, k3, k4, k5, k6, k7) = stages(&k, n);
-            for i in 0..n {
-                let e = k1[i] * tb.e[0]
-                    + k3[i] * tb.e[2]
-                    + k4[i] * tb.e[3]
-                    + k5[i] * tb.e[4]
-                    + k6[i] * tb.e[5]
-                    + k7[i] * tb.e[6];
-                let sk = opts.atol + opts.rtol * y[i].abs().max(y1[i].abs());
-                let r = e * h / sk;
-                acc += r * r;
-            }
-            (acc / n as f64).sqrt()
-        };
-
-        if let StepControl::Fixed(_) = opts.step_control {
-            if !err.is_finite() || !all_finite(&y1) {
+        if fixed {
+            if !err.is_finite() || !all_finite(&work.y1) {
                 return Err(IntegrateError::NonFiniteState { time: x + h });
             }
         } else if !err.is_finite() {
@@ -265,59 +369,30 @@ pub fn dopri5<S: OdeSystem + ?Sized>(
         }
         non_finite_trials = 0;
 
-        let fac11 = err.powf(expo1);
-        // fac11 * fac_old^-beta (Hairer's Fortran divides by fac_old^beta; the
-        // product is what the ode_solvers port computes, which lets the tests pin
-        // step counts against it exactly).
-        let fac = (fac11 * fac_old.powf(-opts.beta) / opts.safety).clamp(facc2, facc1);
-        let mut h_new = h / fac;
-
-        let accepted = matches!(opts.step_control, StepControl::Fixed(_)) || err <= 1.0;
-        if accepted {
-            fac_old = err.max(1e-4);
+        let (fac11, mut h_new) = ctrl.propose(err, h);
+        if fixed || err <= 1.0 {
+            ctrl.accepted(err);
             stats.n_accepted += 1;
             let x_new = x + h;
             // Dense output for every requested time in (x, x + h].
             while out_idx < t_out.len() && (t_out[out_idx] <= x_new || last) {
-                let theta = (t_out[out_idx] - x) / h;
-                let theta1 = 1.0 - theta;
-                let (k1, _, k3, k4, k5, k6, k7) = stages(&k, n);
-                let d = &tb.d;
-                for i in 0..n {
-                    let ydiff = y1[i] - y[i];
-                    let bspl = h * k1[i] - ydiff;
-                    let r4 = ydiff - h * k7[i] - bspl;
-                    let r5 = h
-                        * (d[0] * k1[i]
-                            + d[2] * k3[i]
-                            + d[3] * k4[i]
-                            + d[4] * k5[i]
-                            + d[5] * k6[i]
-                            + d[6] * k7[i]);
-                    ytmp[i] = y[i] + theta * (ydiff + theta1 * (bspl + theta * (r4 + theta1 * r5)));
-                }
-                observe(t_out[out_idx], &ytmp);
+                work.dense_output(h, (t_out[out_idx] - x) / h, y);
+                observe(t_out[out_idx], &work.ytmp);
                 out_idx += 1;
             }
-            k.copy_within(6 * n..7 * n, 0);
-            y.copy_from_slice(&y1);
+            work.advance(y);
             x = if last { t_end } else { x_new };
             if last {
                 return Ok(stats);
             }
-            if let StepControl::Fixed(hf) = opts.step_control {
-                h_new = hf;
-            } else {
-                if h_new.abs() > h_max {
-                    h_new = h_max;
-                }
-                if reject {
-                    h_new = h_new.min(h);
-                }
-            }
+            h_new = match opts.step_control {
+                StepControl::Fixed(hf) => hf,
+                StepControl::Adaptive if reject => h_new.min(h_max).min(h),
+                StepControl::Adaptive => h_new.min(h_max),
+            };
             reject = false;
         } else {
-            h_new = h / facc1.min(fac11 / opts.safety);
+            h_new = ctrl.after_reject(fac11, h);
             reject = true;
             last = false;
             if stats.n_accepted >= 1 {

@@ -1,0 +1,164 @@
+//! The TOML config of `rwiv --config` and `Params.from_toml`: the parameter
+//! sections of [`Params`] plus a `[data]` table naming the user's own tables.
+//!
+//! Parsing is pure (text in, values out); reading the file and the tables is the
+//! caller's. Errors carry the line and column of the user's text. A UTF-8
+//! byte-order mark is accepted.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{ConfigError, RwivError};
+use crate::params::{
+    CableParams, ControlParams, DamperParams, InitialParams, Params, RivuletParams,
+    SimulationParams, SolverParams, WindParams,
+};
+
+/// The `[data]` table of a config file: paths of the user's own tables (relative
+/// paths are relative to the config file; see [`StudyConfig::resolve_paths`]).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DataPaths {
+    /// The `Cl, Cd(phi)` table (header `phi_deg,cl,cd`).
+    pub aero: Option<PathBuf>,
+    /// The `theta0(U0)` table (header `u0_mps,theta0_deg`).
+    pub rivulet_equilibrium: Option<PathBuf>,
+}
+
+/// A parsed config: the parameters (not yet validated) and the data paths.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct StudyConfig {
+    pub params: Params,
+    pub data: DataPaths,
+}
+
+/// The file's shape: every section of [`Params`] plus `[data]`. Built into a
+/// `Params` with a full struct literal, so a new section cannot be forgotten here.
+#[derive(Deserialize)]
+#[serde(default, deny_unknown_fields)]
+#[derive(Default)]
+struct ConfigFile {
+    cable: CableParams,
+    wind: WindParams,
+    rivulet: RivuletParams,
+    damper: DamperParams,
+    control: ControlParams,
+    initial: InitialParams,
+    solver: SolverParams,
+    simulation: SimulationParams,
+    data: DataPaths,
+}
+
+impl StudyConfig {
+    /// Parses config text; `source_name` labels the errors (e.g. the file name).
+    /// Unknown keys and wrong types are errors naming the key, with its line.
+    ///
+    /// ```
+    /// use rwiv_core::StudyConfig;
+    /// let c = StudyConfig::from_toml("[cable]\ntension = 1.2e6\n", "x.toml").unwrap();
+    /// assert_eq!(c.params.cable.tension, 1.2e6);
+    /// let e = StudyConfig::from_toml("[cable]\ntension = \"big\"\n", "x.toml").unwrap_err();
+    /// assert!(e.to_string().contains("line 2"), "{e}");
+    /// ```
+    pub fn from_toml(text: &str, source_name: &str) -> Result<Self, ConfigError> {
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+        let f: ConfigFile = toml::from_str(text).map_err(|e| ConfigError {
+            source_name: source_name.to_owned(),
+            message: e.to_string().trim_end().to_owned(),
+        })?;
+        let params = Params {
+            cable: f.cable,
+            wind: f.wind,
+            rivulet: f.rivulet,
+            damper: f.damper,
+            control: f.control,
+            initial: f.initial,
+            solver: f.solver,
+            simulation: f.simulation,
+        };
+        Ok(StudyConfig {
+            params,
+            data: f.data,
+        })
+    }
+
+    /// Makes relative data paths relative to `base` (the config file's folder).
+    pub fn resolve_paths(mut self, base: &Path) -> Self {
+        let resolve =
+            |p: Option<PathBuf>| p.map(|p| if p.is_relative() { base.join(p) } else { p });
+        self.data.aero = resolve(self.data.aero.take());
+        self.data.rivulet_equilibrium = resolve(self.data.rivulet_equilibrium.take());
+        self
+    }
+}
+
+impl Params {
+    /// Parses the parameter sections of a config text (a `[data]` table is
+    /// refused here: use [`StudyConfig::from_toml`] for a whole config) and
+    /// validates them.
+    ///
+    /// ```
+    /// use rwiv_core::Params;
+    /// let e = Params::from_toml("[cable]\ntension = nan\n", "x.toml").unwrap_err();
+    /// assert!(e.to_string().contains("cable.tension"), "{e}");
+    /// ```
+    pub fn from_toml(text: &str, source_name: &str) -> Result<Params, RwivError> {
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+        let p: Params = toml::from_str(text).map_err(|e| ConfigError {
+            source_name: source_name.to_owned(),
+            message: e.to_string().trim_end().to_owned(),
+        })?;
+        p.validate()?;
+        Ok(p)
+    }
+
+    /// The parameters as TOML (every field; NaN and infinities kept as `nan`,
+    /// `inf`), readable by [`Params::from_toml`] and `rwiv --config`.
+    pub fn to_toml(&self) -> String {
+        // Plain structs of numbers, strings and lists: serialisation cannot fail.
+        toml::to_string(self).unwrap_or_default()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn round_trip_and_data_paths() {
+        let mut p = Params::default();
+        p.cable.tension = 1.5e6;
+        p.rivulet.frequency_rad_s = Some(3.0);
+        let back = StudyConfig::from_toml(&p.to_toml(), "t").unwrap();
+        assert_eq!(back.params, p);
+        let c = StudyConfig::from_toml(
+            "\u{feff}[damper]\ncoefficient = 1.5e5\n[data]\naero = \"a.csv\"\n",
+            "t",
+        )
+        .unwrap()
+        .resolve_paths(Path::new("/x"));
+        assert_eq!(
+            c.params.damper.coefficient,
+            crate::DamperCoefficient::Value(1.5e5)
+        );
+        assert_eq!(c.data.aero.unwrap(), Path::new("/x/a.csv"));
+    }
+
+    #[test]
+    fn unknown_keys_and_bad_types_are_named_with_their_line() {
+        let e = StudyConfig::from_toml("[cable]\ntension_n = 5\n", "t").unwrap_err();
+        assert!(
+            e.message.contains("tension_n") && e.message.contains("line 2"),
+            "{e}"
+        );
+        let e = StudyConfig::from_toml("\n\n[cable]\ntension = \"high\"\n", "t").unwrap_err();
+        assert!(e.message.contains("line 4"), "{e}");
+        let e = Params::from_toml("[data]\naero = \"a.csv\"\n", "t").unwrap_err();
+        assert!(e.to_string().contains("data"), "{e}");
+        let nan = f64::NAN;
+        let mut p = Params::default();
+        p.cable.tension = nan;
+        assert!(p.to_toml().contains("tension = nan"));
+    }
+}

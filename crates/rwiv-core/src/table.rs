@@ -1,0 +1,295 @@
+//! Numeric tables: the CSV reader (the `csv` crate) and piecewise-linear
+//! interpolation, shared by the aerodynamic and rivulet-equilibrium tables.
+//!
+//! A table file has `#` note lines (kept as the table's notes), one header line,
+//! then numeric rows. Blank lines are skipped, CRLF line ends and a UTF-8
+//! byte-order mark (Excel's "CSV UTF-8") are accepted, fields may be quoted and
+//! padded. Every refusal names the table and the line of the user's file.
+
+use crate::error::TableError;
+
+/// A piecewise-linear function of one variable, with strictly increasing abscissae.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Linear {
+    pub(crate) x: Vec<f64>,
+    /// Columns of ordinates, each as long as `x`.
+    pub(crate) y: Vec<Vec<f64>>,
+    /// `(x0, 1/dx)` when the abscissae are equally spaced (O(1) look-up).
+    pub(crate) uniform: Option<(f64, f64)>,
+}
+
+impl Linear {
+    /// From checked columns (`x` strictly increasing, at least two rows).
+    pub(crate) fn new(x: Vec<f64>, y: Vec<Vec<f64>>) -> Self {
+        let n = x.len();
+        let dx = (x[n - 1] - x[0]) / (n - 1) as f64;
+        let uniform = x
+            .iter()
+            .enumerate()
+            .all(|(i, &xi)| (xi - (x[0] + i as f64 * dx)).abs() <= 1e-9 * dx.abs().max(1.0))
+            .then_some((x[0], 1.0 / dx));
+        Linear { x, y, uniform }
+    }
+
+    /// Index `i` of the interval `[x_i, x_{i+1}]` holding `v` (clamped to the ends)
+    /// and the fraction within it, clamped to [0, 1] (end values held).
+    #[inline]
+    pub(crate) fn locate(&self, v: f64) -> (usize, f64) {
+        let n = self.x.len();
+        match self.uniform {
+            Some((x0, inv_dx)) => {
+                let s = (v - x0) * inv_dx;
+                // `as usize` saturates: negative and NaN map to 0.
+                let i = (s as usize).min(n - 2);
+                (i, (s - i as f64).clamp(0.0, 1.0))
+            }
+            None => {
+                let i = self.x.partition_point(|&xi| xi <= v).clamp(1, n - 1) - 1;
+                let (xa, xb) = (self.x[i], self.x[i + 1]);
+                (i, ((v - xa) / (xb - xa)).clamp(0.0, 1.0))
+            }
+        }
+    }
+
+    /// Column `col` at `v`, end values held outside.
+    #[inline]
+    pub(crate) fn eval(&self, col: usize, v: f64) -> f64 {
+        let (i, f) = self.locate(v);
+        let y = &self.y[col];
+        y[i] + f * (y[i + 1] - y[i])
+    }
+
+    /// Slope of column `col` on the interval holding `v` (zero outside the table).
+    pub(crate) fn slope(&self, col: usize, v: f64) -> f64 {
+        let n = self.x.len();
+        if v < self.x[0] || v > self.x[n - 1] {
+            return 0.0;
+        }
+        let (i, _) = self.locate(v);
+        (self.y[col][i + 1] - self.y[col][i]) / (self.x[i + 1] - self.x[i])
+    }
+
+    /// `[x_first, x_last]`.
+    pub(crate) fn range(&self) -> (f64, f64) {
+        (self.x[0], self.x[self.x.len() - 1])
+    }
+}
+
+/// A parsed table: its `#` notes and its numeric columns (checked).
+pub(crate) struct ParsedTable {
+    pub(crate) notes: String,
+    pub(crate) columns: Vec<Vec<f64>>,
+}
+
+/// The `#` note lines of a table, without the `#`, joined by newlines.
+fn notes_of(text: &str) -> String {
+    text.lines()
+        .filter_map(|l| l.trim().strip_prefix('#'))
+        .map(|n| n.trim().to_owned())
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+fn parse_error(table: &str, line: usize, message: String) -> TableError {
+    TableError::Parse {
+        table: table.to_owned(),
+        line,
+        message,
+    }
+}
+
+/// Reads `#`-commented CSV text with the given header into numeric columns, then
+/// checks them with [`check_columns`].
+pub(crate) fn read_csv(
+    name: &str,
+    text: &str,
+    header: &[&str],
+    min_rows: usize,
+) -> Result<ParsedTable, TableError> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    // The csv crate counts a CRLF line end as no line break of its own (its line
+    // numbers then drift): read LF only, so every message names the file's line.
+    let text = text.replace("\r\n", "\n");
+    let text = text.as_str();
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .flexible(true)
+        .trim(csv::Trim::All)
+        .from_reader(text.as_bytes());
+    let mut cols: Vec<Vec<f64>> = vec![Vec::new(); header.len()];
+    let mut lines = Vec::new();
+    let mut seen_header = false;
+    for record in reader.records() {
+        let record = record.map_err(|e| {
+            let line = e.position().map_or(0, |p| p.line() as usize);
+            parse_error(name, line, format!("not valid CSV: {e}"))
+        })?;
+        let line_no = record.position().map_or(0, |p| p.line() as usize);
+        let first = record.get(0).unwrap_or("");
+        if first.starts_with('#') || record.iter().all(str::is_empty) {
+            continue;
+        }
+        if !seen_header {
+            check_header(name, &record, header)?;
+            seen_header = true;
+            continue;
+        }
+        read_row(name, line_no, &record, header, &mut cols)?;
+        lines.push(line_no);
+    }
+    if !seen_header {
+        return Err(TableError::Header {
+            table: name.to_owned(),
+            found: String::new(),
+            expected: header.join(","),
+        });
+    }
+    check_columns(name, header, &cols, &lines, min_rows)?;
+    Ok(ParsedTable {
+        notes: notes_of(text),
+        columns: cols,
+    })
+}
+
+fn check_header(name: &str, record: &csv::StringRecord, header: &[&str]) -> Result<(), TableError> {
+    if record.iter().eq(header.iter().copied()) {
+        return Ok(());
+    }
+    Err(TableError::Header {
+        table: name.to_owned(),
+        found: record.iter().collect::<Vec<_>>().join(","),
+        expected: header.join(","),
+    })
+}
+
+fn read_row(
+    name: &str,
+    line: usize,
+    record: &csv::StringRecord,
+    header: &[&str],
+    cols: &mut [Vec<f64>],
+) -> Result<(), TableError> {
+    if record.len() != header.len() {
+        return Err(parse_error(
+            name,
+            line,
+            format!(
+                "expected {} comma-separated values ({}), found {}",
+                header.len(),
+                header.join(","),
+                record.len()
+            ),
+        ));
+    }
+    for (c, f) in record.iter().enumerate() {
+        let v: f64 = f.parse().map_err(|_| {
+            parse_error(
+                name,
+                line,
+                format!("`{}` = `{f}` is not a number", header[c]),
+            )
+        })?;
+        cols[c].push(v);
+    }
+    Ok(())
+}
+
+/// The checks every table passes, from a file or from arrays: columns of equal
+/// length, finite values, a strictly increasing first column, at least
+/// `min_rows` rows. `lines[i]` is the line of row `i` in the file (for arrays,
+/// the 1-based row number), for the messages.
+pub(crate) fn check_columns(
+    name: &str,
+    header: &[&str],
+    cols: &[Vec<f64>],
+    lines: &[usize],
+    min_rows: usize,
+) -> Result<(), TableError> {
+    let rows = cols[0].len();
+    if let Some((c, col)) = cols.iter().enumerate().find(|(_, col)| col.len() != rows) {
+        return Err(parse_error(
+            name,
+            rows.min(col.len()) + 1,
+            format!(
+                "column `{}` has {} values but `{}` has {rows}",
+                header[c],
+                col.len(),
+                header[0]
+            ),
+        ));
+    }
+    let x = &cols[0];
+    for i in 0..rows {
+        if let Some(c) = (0..cols.len()).find(|&c| !cols[c][i].is_finite()) {
+            return Err(parse_error(
+                name,
+                lines[i],
+                format!("`{}` = {} is not finite", header[c], cols[c][i]),
+            ));
+        }
+        if i > 0 && x[i] <= x[i - 1] {
+            return Err(TableError::NotIncreasing {
+                table: name.to_owned(),
+                line: lines[i],
+                column: header[0].to_owned(),
+                value: x[i],
+                previous: x[i - 1],
+            });
+        }
+    }
+    if rows < min_rows {
+        return Err(TableError::TooShort {
+            table: name.to_owned(),
+            rows,
+            min: min_rows,
+        });
+    }
+    Ok(())
+}
+
+/// Checks columns given as arrays (rows numbered from 1 in the messages).
+pub(crate) fn array_columns(
+    name: &str,
+    header: &[&str],
+    cols: &[&[f64]],
+) -> Result<Vec<Vec<f64>>, TableError> {
+    let cols: Vec<Vec<f64>> = cols.iter().map(|c| c.to_vec()).collect();
+    let lines: Vec<usize> = (1..=cols.iter().map(Vec::len).max().unwrap_or(0)).collect();
+    check_columns(name, header, &cols, &lines, 2)?;
+    Ok(cols)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const H: [&str; 3] = ["phi_deg", "cl", "cd"];
+
+    #[test]
+    fn bom_crlf_quotes_comments_and_padding_are_read() {
+        let text =
+            "\u{feff}# note one\r\n  # note two\r\nphi_deg, cl ,cd\r\n\r\n0,1,2\r\n\"1\", 3 ,2\r\n";
+        let t = read_csv("t", text, &H, 2).unwrap();
+        assert_eq!(t.notes, "note one\nnote two");
+        assert_eq!(
+            t.columns,
+            vec![vec![0.0, 1.0], vec![1.0, 3.0], vec![2.0, 2.0]]
+        );
+    }
+
+    #[test]
+    fn line_numbers_are_those_of_the_file() {
+        let text = "# a\n\nphi_deg,cl,cd\n0,1,2\n# b\n1,x,2\n";
+        let e = read_csv("t", text, &H, 2).err().unwrap();
+        assert_eq!(
+            e.to_string(),
+            "table `t`, line 6: `cl` = `x` is not a number"
+        );
+        let e = read_csv("t", "phi_deg,cl,cd\r\n0,1,2\r\n1,2\r\n", &H, 2)
+            .err()
+            .unwrap();
+        assert!(matches!(e, TableError::Parse { line: 3, .. }), "{e}");
+        let e = read_csv("t", "phi_deg,cl\n", &H, 2).err().unwrap();
+        assert!(matches!(e, TableError::Header { .. }), "{e}");
+    }
+}
