@@ -24,6 +24,10 @@ fn design(c: &mut Criterion) {
     g.bench_function("linearize_decompose_design", |b| {
         b.iter(|| design_active(black_box(&model)).unwrap())
     });
+    let d = design_active(&model).unwrap();
+    g.bench_function("verify_closed_loop", |b| {
+        b.iter(|| black_box(&d).verify_closed_loop().unwrap())
+    });
     g.finish();
 }
 

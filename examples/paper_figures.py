@@ -50,16 +50,16 @@ def main() -> None:
 
     # Fig. 3b
     d = rwiv.design_modal_controller(p, 9.0)
-    mode1 = d["controlled"][0]
-    open_pair = [d["open_loop"][j] for j in d["controlled_indices"]]
-    closed_pair = d["closed_loop_at_targets"]
+    mode1 = d.controlled[0]
+    open_pair = [d.open_loop[j] for j in d.controlled_indices]
+    closed_pair = d.closed_loop_at_targets
     fig, ax = plt.subplots(figsize=(6, 4.5))
     ax.plot(np.real(open_pair), np.imag(open_pair), "x", ms=11, mew=2.5, color="tab:red", label="open loop")
     ax.plot(np.real(closed_pair), np.imag(closed_pair), "o", ms=10, mfc="none", mew=2, color="tab:green", label="closed loop (eig of A - b k)")
     ax.axvline(0.0, color="k", lw=0.8)
     ax.set_xlabel("real part [1/s]")
     ax.set_ylabel("imaginary part [rad/s]")
-    ax.set_title(f"Fig. 3b: poles of cable mode 1 at 9 m/s (zeta {mode1['damping_ratio']:+.3f} -> 0.005)")
+    ax.set_title(f"Fig. 3b: poles of cable mode 1 at 9 m/s (zeta {mode1.damping_ratio:+.3f} -> 0.005)")
     ax.grid(alpha=0.3)
     ax.legend(loc="center left")
     fig.tight_layout()

@@ -19,8 +19,9 @@ import numpy as np
 import rwiv
 
 def _run_chunk(params: rwiv.Params, index: int, wind_speeds: list[float], cases: list[str]) -> dict[str, Any]:
-    d = rwiv.sweep(params, wind_speeds, cases)
-    d["params_index"] = np.full(len(d["wind_speed_mps"]), index, dtype=np.int64)
+    r = rwiv.sweep(params, wind_speeds, cases)
+    d = {k: r[k] for k in r.keys()}
+    d["params_index"] = np.full(len(r), index, dtype=np.int64)
     return d
 
 

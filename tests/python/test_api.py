@@ -120,12 +120,12 @@ def test_tables_from_paths_text_and_any_array_layout(small):
 
 
 def test_modal_accepts_fortran_and_strided_arrays(small):
-    A = rwiv.linearize(small, 9.0)["A"]
-    ref = np.sort_complex(rwiv.modal(A)["eigenvalues"])
+    A = rwiv.linearize(small, 9.0).A
+    ref = np.sort_complex(rwiv.modal(A).eigenvalues)
     big = np.zeros((2 * A.shape[0], 2 * A.shape[1]))
     big[::2, ::2] = A
     for layout in (np.asfortranarray(A), big[::2, ::2]):
-        np.testing.assert_allclose(np.sort_complex(rwiv.modal(layout)["eigenvalues"]), ref, rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(np.sort_complex(rwiv.modal(layout).eigenvalues), ref, rtol=1e-12, atol=1e-12)
 
 
 def test_rhs_of_the_model_matches_the_static_equilibrium(small):

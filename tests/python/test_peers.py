@@ -43,15 +43,18 @@ def _match(a, b):
 def test_scipy_eig_reproduces_the_eigenvalues():
     p = rwiv.Params()
     p.cable.elements = 20
-    A = rwiv.linearize(p, 9.0, include_passive_damper=True)["A"]
-    ours = rwiv.modal(A)
+    lin = rwiv.linearize(p, 9.0, include_passive_damper=True)
+    A = lin.A
+    ours = rwiv.modal(lin)
     theirs = scipy.linalg.eigvals(A)
-    assert _match(ours["eigenvalues"], theirs) < 1e-9
+    assert _match(ours.eigenvalues, theirs) < 1e-9
     # The decomposition's own residuals and bi-orthonormality.
-    lam, R, L = ours["eigenvalues"], ours["right"], ours["left"]
+    lam, R, L = ours.eigenvalues, ours.right, ours.left
     assert np.max(np.abs(A @ R - R * lam)) < 1e-9 * np.max(np.abs(A))
     assert np.max(np.abs(L.T @ R - np.eye(len(lam)))) < 1e-8
-    assert ours["modes"][0]["kind"] in ("cable", "rivulet")
+    assert ours.modes[0].kind in ("cable", "rivulet")
+    # A bare matrix of the same size is not classified: its states have no names.
+    assert rwiv.modal(A).modes is None
 
 
 def _reduced(A, b, n_el):
@@ -79,11 +82,11 @@ def test_modal_gains_equal_full_spectrum_single_input_placement(n_el, method):
     p.cable.elements = n_el
     p.control.target_damping_ratio = 0.05
     d = rwiv.design_modal_controller(p, 9.0)
-    A, b = d["A"], d["b"]
+    A, b = d.A, d.b
     Aw, bw, T, keep = _reduced(A, b, n_el)
-    controlled = [d["open_loop"][j] for j in d["controlled_indices"]]
+    controlled = [d.open_loop[j] for j in d.controlled_indices]
     others = [z for z in np.linalg.eigvals(Aw) if min(abs(z - c) for c in controlled) > 1e-6 * abs(z)]
-    spectrum = np.concatenate([d["targets"], others])
+    spectrum = np.concatenate([d.targets, others])
     assert len(spectrum) == len(keep)
     if method == "acker":
         kw = np.asarray(control.acker(Aw, bw.reshape(-1, 1), spectrum)).ravel()
@@ -93,11 +96,11 @@ def test_modal_gains_equal_full_spectrum_single_input_placement(n_el, method):
     k_prime[keep] = kw
     theirs = k_prime @ np.linalg.inv(T)
     tol = 1e-6 if n_el == 3 and method == "acker" else 1e-8
-    np.testing.assert_allclose(d["gain"], theirs, rtol=0, atol=tol * np.max(np.abs(theirs)))
-    assert d["max_relative_shift_of_uncontrolled"] < 1e-8
-    np.testing.assert_allclose(d["closed_loop_at_targets"], d["targets"], rtol=1e-8)
+    np.testing.assert_allclose(d.gain, theirs, rtol=0, atol=tol * np.max(np.abs(theirs)))
+    assert d.max_relative_shift_of_uncontrolled < 1e-8
+    np.testing.assert_allclose(d.closed_loop_at_targets, d.targets, rtol=1e-8)
     # And both give the requested closed loop.
-    assert _match(d["targets"], np.linalg.eigvals(A - np.outer(b, d["gain"]))) < 1e-8
+    assert _match(d.targets, np.linalg.eigvals(A - np.outer(b, d.gain))) < 1e-8
 
 
 @pytest.mark.parametrize("n_el, u0, control_case", [(7, 9.0, "none"), (20, 10.0, "none"), (12, 9.0, "passive")])

@@ -63,10 +63,13 @@ impl StudyConfig {
     /// ```
     pub fn from_toml(text: &str, source_name: &str) -> Result<Self, ConfigError> {
         let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-        let f: ConfigFile = toml::from_str(text).map_err(|e| ConfigError {
+        let err = |message: String| ConfigError {
             source_name: source_name.to_owned(),
-            message: e.to_string().trim_end().to_owned(),
-        })?;
+            message,
+        };
+        check_sections(text).map_err(err)?;
+        let f: ConfigFile =
+            toml::from_str(text).map_err(|e| err(e.to_string().trim_end().to_owned()))?;
         let params = Params {
             cable: f.cable,
             wind: f.wind,
@@ -93,6 +96,21 @@ impl StudyConfig {
     }
 }
 
+/// Every top-level key must be a section (`[cable]`, ...): a bare
+/// `elements = 20` is a misplaced field, named as such.
+fn check_sections(text: &str) -> Result<(), String> {
+    // A text that does not parse is reported by the typed parse, with its line.
+    let Ok(table) = text.parse::<toml::Table>() else {
+        return Ok(());
+    };
+    match table.iter().find(|(_, v)| !v.is_table()) {
+        Some((key, value)) => Err(format!(
+            "top-level key `{key}` = {value} is not a section: fields go under their section, e.g. [cable] elements = 20"
+        )),
+        None => Ok(()),
+    }
+}
+
 impl Params {
     /// Parses the parameter sections of a config text (a `[data]` table is
     /// refused here: use [`StudyConfig::from_toml`] for a whole config) and
@@ -105,10 +123,13 @@ impl Params {
     /// ```
     pub fn from_toml(text: &str, source_name: &str) -> Result<Params, RwivError> {
         let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-        let p: Params = toml::from_str(text).map_err(|e| ConfigError {
+        let err = |message: String| ConfigError {
             source_name: source_name.to_owned(),
-            message: e.to_string().trim_end().to_owned(),
-        })?;
+            message,
+        };
+        check_sections(text).map_err(err)?;
+        let p: Params =
+            toml::from_str(text).map_err(|e| err(e.to_string().trim_end().to_owned()))?;
         p.validate()?;
         Ok(p)
     }
@@ -154,6 +175,11 @@ mod tests {
         );
         let e = StudyConfig::from_toml("\n\n[cable]\ntension = \"high\"\n", "t").unwrap_err();
         assert!(e.message.contains("line 4"), "{e}");
+        let e = StudyConfig::from_toml("elements = 20\n", "t").unwrap_err();
+        assert!(
+            e.message.contains("`elements` = 20 is not a section"),
+            "{e}"
+        );
         let e = Params::from_toml("[data]\naero = \"a.csv\"\n", "t").unwrap_err();
         assert!(e.to_string().contains("data"), "{e}");
         let nan = f64::NAN;

@@ -1,22 +1,27 @@
 //! `rwiv._rwiv`: the pyo3 binding of rwiv-core.
 //!
 //! Thin by design: convert Python/numpy input to core types, call core with the
-//! GIL released (`py.detach`), wrap the result in numpy arrays and dicts. Core
-//! errors become `ValueError` (bad input) or `RuntimeError` (integrator failure)
-//! with the core's message. The Python package `rwiv` (python/rwiv) wraps these
-//! functions in a documented API.
+//! GIL released (`py.detach`), wrap the result in classes, numpy arrays and dicts.
+//! Core errors become `ValueError` (bad input) or `RuntimeError` (integrator
+//! failure) with the core's message. The Python package `rwiv` (python/rwiv)
+//! re-exports the classes and wraps the results in documented dataclasses.
+
+mod params;
 
 use numpy::ndarray::Array2;
 use numpy::{Complex64, IntoPyArray, PyArray1, PyReadonlyArray1, PyReadonlyArray2};
-use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::exceptions::{PyAttributeError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
-use rwiv_core::control::{ActiveDesign, design_active};
-use rwiv_core::modal::{ModeInfo, classify, decompose, elements_of_state_dim};
+use pyo3::types::{PyDict, PyList, PyString};
+use rwiv_core::control::{self, ActiveDesign, PassiveDamper, design_active};
+use rwiv_core::modal::{ModeInfo, classify, decompose, decompose_state_space};
 use rwiv_core::{
     AeroCoefficients, AeroData, CableRivuletModel, ControlCase, Controller, OdeSystem, Params,
-    Record, RivuletEquilibrium, RwivError, simulate_with, sweep as core_sweep,
+    Record, RivuletEquilibrium, RwivError, StateLayout, StateSpace, StudyConfig, simulate_with,
+    sweep as core_sweep,
 };
+
+use params::*;
 
 fn to_py_err(e: RwivError) -> PyErr {
     if e.is_input_error() {
@@ -26,31 +31,357 @@ fn to_py_err(e: RwivError) -> PyErr {
     }
 }
 
-/// Parameters arrive as TOML text (it keeps NaN and infinities, which core's
-/// validation then names).
-fn parse_params(text: &str) -> PyResult<Params> {
-    let p: Params =
-        toml::from_str(text).map_err(|e| PyValueError::new_err(format!("parameters: {e}")))?;
-    p.validate()
-        .map_err(|e| PyValueError::new_err(e.to_string()))?;
-    Ok(p)
+/// Every parameter of a study (the paper's Table 1 by default) and the data
+/// tables: sections of typed fields, checked by type on assignment and by range
+/// (rwiv-core's validation) when used or on `validate()`.
+#[pyclass(module = "rwiv._rwiv", name = "Params")]
+struct PyParams {
+    #[pyo3(get)]
+    cable: Py<CableSection>,
+    #[pyo3(get)]
+    wind: Py<WindSection>,
+    #[pyo3(get)]
+    rivulet: Py<RivuletSection>,
+    #[pyo3(get)]
+    damper: Py<DamperSection>,
+    #[pyo3(get)]
+    control: Py<ControlSection>,
+    #[pyo3(get)]
+    initial: Py<InitialSection>,
+    #[pyo3(get)]
+    solver: Py<SolverSection>,
+    #[pyo3(get)]
+    simulation: Py<SimulationSection>,
+    /// The `Cl, Cd` table: None (the shipped surrogate), a path, CSV text or a
+    /// 2-D float array with columns `phi_deg, cl, cd`.
+    #[pyo3(get)]
+    aero: Option<Py<PyAny>>,
+    /// The `theta0(U0)` table: None, a path, CSV text or columns `u0_mps, theta0_deg`.
+    #[pyo3(get)]
+    rivulet_equilibrium: Option<Py<PyAny>>,
+}
+
+/// What `Params` pickles to: its TOML and its two tables.
+type PickleState = (String, Option<Py<PyAny>>, Option<Py<PyAny>>);
+
+const SECTIONS: [&str; 8] = [
+    "cable",
+    "wind",
+    "rivulet",
+    "damper",
+    "control",
+    "initial",
+    "solver",
+    "simulation",
+];
+
+impl PyParams {
+    fn from_core(py: Python<'_>, p: Params) -> PyResult<Self> {
+        Ok(PyParams {
+            cable: Py::new(py, CableSection { inner: p.cable })?,
+            wind: Py::new(py, WindSection { inner: p.wind })?,
+            rivulet: Py::new(py, RivuletSection { inner: p.rivulet })?,
+            damper: Py::new(py, DamperSection { inner: p.damper })?,
+            control: Py::new(py, ControlSection { inner: p.control })?,
+            initial: Py::new(py, InitialSection { inner: p.initial })?,
+            solver: Py::new(py, SolverSection { inner: p.solver })?,
+            simulation: Py::new(
+                py,
+                SimulationSection {
+                    inner: p.simulation,
+                },
+            )?,
+            aero: None,
+            rivulet_equilibrium: None,
+        })
+    }
+
+    /// The core parameters (not validated).
+    fn core(&self, py: Python<'_>) -> Params {
+        Params {
+            cable: self.cable.borrow(py).inner.clone(),
+            wind: self.wind.borrow(py).inner.clone(),
+            rivulet: self.rivulet.borrow(py).inner.clone(),
+            damper: self.damper.borrow(py).inner.clone(),
+            control: self.control.borrow(py).inner.clone(),
+            initial: self.initial.borrow(py).inner.clone(),
+            solver: self.solver.borrow(py).inner.clone(),
+            simulation: self.simulation.borrow(py).inner.clone(),
+        }
+    }
+
+    /// The validated parameters and the tables.
+    fn study(&self, py: Python<'_>) -> PyResult<(Params, AeroData)> {
+        let p = self.core(py);
+        p.validate().map_err(value_error)?;
+        let data = parse_data(
+            self.aero.as_ref().map(|a| a.bind(py)),
+            self.rivulet_equilibrium.as_ref().map(|a| a.bind(py)),
+        )?;
+        Ok((p, data))
+    }
+
+    fn section_dict<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyDict>> {
+        let s = self.core_section(py, name)?;
+        s.call_method0("to_dict")?
+            .cast_into::<PyDict>()
+            .map_err(Into::into)
+    }
+
+    fn core_section<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyAny>> {
+        Ok(match name {
+            "cable" => self.cable.bind(py).clone().into_any(),
+            "wind" => self.wind.bind(py).clone().into_any(),
+            "rivulet" => self.rivulet.bind(py).clone().into_any(),
+            "damper" => self.damper.bind(py).clone().into_any(),
+            "control" => self.control.bind(py).clone().into_any(),
+            "initial" => self.initial.bind(py).clone().into_any(),
+            "solver" => self.solver.bind(py).clone().into_any(),
+            "simulation" => self.simulation.bind(py).clone().into_any(),
+            other => {
+                return Err(PyAttributeError::new_err(format!(
+                    "Params has no section {other:?}; sections: {}",
+                    SECTIONS.join(", ")
+                )));
+            }
+        })
+    }
+}
+
+#[pymethods]
+impl PyParams {
+    #[new]
+    #[pyo3(signature = (*, aero=None, rivulet_equilibrium=None, **sections))]
+    fn new(
+        py: Python<'_>,
+        aero: Option<Py<PyAny>>,
+        rivulet_equilibrium: Option<Py<PyAny>>,
+        sections: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Self> {
+        let mut p = PyParams::from_core(py, Params::default())?;
+        p.aero = aero;
+        p.rivulet_equilibrium = rivulet_equilibrium;
+        if let Some(s) = sections {
+            for (name, fields) in s.iter() {
+                let name: String = name.extract()?;
+                let fields = fields.cast_into::<PyDict>().map_err(|_| {
+                    PyTypeError::new_err(format!("`{name}`: expected a dict of fields"))
+                })?;
+                p.core_section(py, &name)?
+                    .call_method1("update", (fields,))?;
+            }
+        }
+        Ok(p)
+    }
+
+    /// Reads parameters from TOML text (the format of `rwiv --config`) and
+    /// validates them; `source_name` labels errors, `base_dir` resolves relative
+    /// `[data]` paths, which set the tables.
+    #[staticmethod]
+    #[pyo3(signature = (text, source_name="<string>", base_dir=None))]
+    fn from_toml_text(
+        py: Python<'_>,
+        text: &str,
+        source_name: &str,
+        base_dir: Option<std::path::PathBuf>,
+    ) -> PyResult<Self> {
+        let cfg = StudyConfig::from_toml(text, source_name).map_err(value_error)?;
+        let cfg = match base_dir {
+            Some(b) => cfg.resolve_paths(&b),
+            None => cfg,
+        };
+        cfg.params.validate().map_err(value_error)?;
+        let mut p = PyParams::from_core(py, cfg.params)?;
+        let path = |x: Option<std::path::PathBuf>| -> PyResult<Option<Py<PyAny>>> {
+            x.map(|x| Ok(PyString::new(py, &x.to_string_lossy()).into_any().unbind()))
+                .transpose()
+        };
+        p.aero = path(cfg.data.aero)?;
+        p.rivulet_equilibrium = path(cfg.data.rivulet_equilibrium)?;
+        Ok(p)
+    }
+
+    /// Reads a TOML config file (as `rwiv init` writes it) and validates it; a
+    /// `[data]` table sets the tables (paths relative to the file).
+    #[staticmethod]
+    fn from_toml(py: Python<'_>, path: std::path::PathBuf) -> PyResult<Self> {
+        let text = std::fs::read_to_string(&path).map_err(|e| {
+            pyo3::exceptions::PyFileNotFoundError::new_err(format!(
+                "cannot read config `{}`: {e}",
+                path.display()
+            ))
+        })?;
+        let base = path.parent().map(|b| b.to_path_buf());
+        Self::from_toml_text(py, &text, &path.display().to_string(), base)
+    }
+
+    /// The parameters (not the tables) as TOML, readable by `from_toml` and
+    /// `rwiv --config`; NaN and infinities are kept.
+    fn to_toml(&self, py: Python<'_>) -> String {
+        self.core(py).to_toml()
+    }
+
+    /// The parameters (not the tables) as nested dicts.
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for name in SECTIONS {
+            d.set_item(name, self.section_dict(py, name)?)?;
+        }
+        Ok(d)
+    }
+
+    /// Raises `ValueError` naming the first invalid field or table line.
+    fn validate(&self, py: Python<'_>) -> PyResult<()> {
+        self.study(py).map(|_| ())
+    }
+
+    /// A deep copy (sections and tables).
+    fn copy(&self, py: Python<'_>) -> PyResult<Self> {
+        let mut p = PyParams::from_core(py, self.core(py))?;
+        p.aero = self.aero.as_ref().map(|a| a.clone_ref(py));
+        p.rivulet_equilibrium = self.rivulet_equilibrium.as_ref().map(|a| a.clone_ref(py));
+        Ok(p)
+    }
+
+    fn __copy__(&self, py: Python<'_>) -> PyResult<Self> {
+        self.copy(py)
+    }
+
+    fn __deepcopy__(&self, py: Python<'_>, _memo: &Bound<'_, PyAny>) -> PyResult<Self> {
+        self.copy(py)
+    }
+
+    fn __setattr__(&mut self, name: &str, value: Bound<'_, PyAny>) -> PyResult<()> {
+        let table = (!value.is_none()).then(|| value.unbind());
+        match name {
+            "aero" => {
+                self.aero = table;
+                return Ok(());
+            }
+            "rivulet_equilibrium" => {
+                self.rivulet_equilibrium = table;
+                return Ok(());
+            }
+            _ => {}
+        }
+        Err(PyAttributeError::new_err(if SECTIONS.contains(&name) {
+            format!("set fields of {name:?} one by one, e.g. params.{name}.<field> = value")
+        } else {
+            format!(
+                "Params has no attribute {name:?}; sections: {}, tables: aero, rivulet_equilibrium",
+                SECTIONS.join(", ")
+            )
+        }))
+    }
+
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, PickleState)> {
+        let ctor = py.get_type::<PyParams>().getattr("_from_state")?;
+        Ok((
+            ctor,
+            (
+                self.to_toml(py),
+                self.aero.as_ref().map(|a| a.clone_ref(py)),
+                self.rivulet_equilibrium.as_ref().map(|a| a.clone_ref(py)),
+            ),
+        ))
+    }
+
+    #[staticmethod]
+    fn _from_state(
+        py: Python<'_>,
+        toml_text: &str,
+        aero: Option<Py<PyAny>>,
+        rivulet_equilibrium: Option<Py<PyAny>>,
+    ) -> PyResult<Self> {
+        let cfg = StudyConfig::from_toml(toml_text, "pickle").map_err(value_error)?;
+        let mut p = PyParams::from_core(py, cfg.params)?;
+        p.aero = aero;
+        p.rivulet_equilibrium = rivulet_equilibrium;
+        Ok(p)
+    }
+
+    fn __eq__(&self, py: Python<'_>, other: &Self) -> PyResult<bool> {
+        if self.core(py) != other.core(py) {
+            return Ok(false);
+        }
+        let same = |a: &Option<Py<PyAny>>, b: &Option<Py<PyAny>>| -> PyResult<bool> {
+            match (a, b) {
+                (None, None) => Ok(true),
+                (Some(a), Some(b)) => {
+                    let np = py.import("numpy")?;
+                    np.call_method1("array_equal", (a.bind(py), b.bind(py)))?
+                        .extract::<bool>()
+                }
+                _ => Ok(false),
+            }
+        };
+        Ok(same(&self.aero, &other.aero)?
+            && same(&self.rivulet_equilibrium, &other.rivulet_equilibrium)?)
+    }
+
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        let p = self.core(py);
+        let d = Params::default();
+        let changed: Vec<&str> = [
+            (p.cable != d.cable, "cable"),
+            (p.wind != d.wind, "wind"),
+            (p.rivulet != d.rivulet, "rivulet"),
+            (p.damper != d.damper, "damper"),
+            (p.control != d.control, "control"),
+            (p.initial != d.initial, "initial"),
+            (p.solver != d.solver, "solver"),
+            (p.simulation != d.simulation, "simulation"),
+        ]
+        .into_iter()
+        .filter_map(|(c, n)| c.then_some(n))
+        .collect();
+        if changed.is_empty() {
+            return Ok("Params(defaults)".to_owned());
+        }
+        let parts: PyResult<Vec<String>> = changed
+            .iter()
+            .map(|n| Ok(format!("{n}={}", self.core_section(py, n)?.repr()?)))
+            .collect();
+        Ok(format!("Params({})", parts?.join(", ")))
+    }
 }
 
 /// A table as the user gave it.
 enum TableInput {
-    /// CSV text (the Python layer reads paths).
-    Csv(String),
+    /// CSV text (a path is read here), with the name for messages.
+    Csv(String, String),
     /// The columns of a 2-D float array (any memory layout).
     Columns(Vec<Vec<f64>>),
 }
 
+/// A table argument: `os.PathLike` is a path; a `str` with a line break is CSV
+/// text (a table needs a header and two rows), any other `str` a path; else a
+/// 2-D float array.
 fn table_input(name: &str, obj: &Bound<'_, PyAny>, ncols: usize) -> PyResult<TableInput> {
-    if let Ok(text) = obj.extract::<String>() {
-        return Ok(TableInput::Csv(text));
+    let py = obj.py();
+    let pathlike = py.import("os")?.getattr("PathLike")?;
+    let path: Option<std::path::PathBuf> = if obj.is_instance(&pathlike)? {
+        Some(obj.extract()?)
+    } else if let Ok(text) = obj.extract::<String>() {
+        if text.contains('\n') {
+            return Ok(TableInput::Csv(text, format!("{name} (CSV text)")));
+        }
+        Some(text.into())
+    } else {
+        None
+    };
+    if let Some(p) = path {
+        let text = std::fs::read_to_string(&p).map_err(|e| {
+            pyo3::exceptions::PyFileNotFoundError::new_err(format!(
+                "{name}: cannot read table `{}`: {e}",
+                p.display()
+            ))
+        })?;
+        return Ok(TableInput::Csv(text, p.display().to_string()));
     }
     let arr: PyReadonlyArray2<f64> = obj.extract().map_err(|_| {
         PyValueError::new_err(format!(
-            "{name}: expected CSV text or a 2-D float array with {ncols} columns"
+            "{name}: expected a path, CSV text or a 2-D float array with {ncols} columns"
         ))
     })?;
     let view = arr.as_array();
@@ -71,27 +402,25 @@ fn parse_data(
     aero: Option<&Bound<'_, PyAny>>,
     equilibrium: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<AeroData> {
-    let table_err = |e: rwiv_core::TableError| PyValueError::new_err(e.to_string());
-    let coefficients = match aero {
+    let coefficients = match aero.filter(|a| !a.is_none()) {
         None => AeroCoefficients::default_surrogate(),
         Some(obj) => match table_input("aero", obj, 3)? {
-            TableInput::Csv(text) => {
-                AeroCoefficients::from_csv("aero table", &text).map_err(table_err)?
+            TableInput::Csv(text, name) => {
+                AeroCoefficients::from_csv(&name, &text).map_err(value_error)?
             }
             TableInput::Columns(c) => {
-                AeroCoefficients::from_arrays(&c[0], &c[1], &c[2]).map_err(table_err)?
+                AeroCoefficients::from_arrays(&c[0], &c[1], &c[2]).map_err(value_error)?
             }
         },
     };
-    let equilibrium = match equilibrium {
+    let equilibrium = match equilibrium.filter(|a| !a.is_none()) {
         None => RivuletEquilibrium::default_surrogate(),
         Some(obj) => match table_input("rivulet_equilibrium", obj, 2)? {
-            TableInput::Csv(text) => {
-                RivuletEquilibrium::from_csv("rivulet equilibrium table", &text)
-                    .map_err(table_err)?
+            TableInput::Csv(text, name) => {
+                RivuletEquilibrium::from_csv(&name, &text).map_err(value_error)?
             }
             TableInput::Columns(c) => {
-                RivuletEquilibrium::from_arrays(&c[0], &c[1]).map_err(table_err)?
+                RivuletEquilibrium::from_arrays(&c[0], &c[1]).map_err(value_error)?
             }
         },
     };
@@ -109,22 +438,14 @@ fn parse_case(control: &str) -> PyResult<ControlCase> {
 
 fn mat_to_py<'py>(py: Python<'py>, m: &rwiv_core::faer::Mat<f64>) -> Bound<'py, PyAny> {
     let (r, c) = (m.nrows(), m.ncols());
-    let data: Vec<f64> = (0..r)
-        .flat_map(|i| (0..c).map(move |j| m[(i, j)]))
-        .collect();
-    Array2::from_shape_vec((r, c), data)
-        .expect("shape matches")
+    Array2::from_shape_fn((r, c), |(i, j)| m[(i, j)])
         .into_pyarray(py)
         .into_any()
 }
 
 fn cmat_to_py<'py>(py: Python<'py>, m: &rwiv_core::faer::Mat<Complex64>) -> Bound<'py, PyAny> {
     let (r, c) = (m.nrows(), m.ncols());
-    let data: Vec<Complex64> = (0..r)
-        .flat_map(|i| (0..c).map(move |j| m[(i, j)]))
-        .collect();
-    Array2::from_shape_vec((r, c), data)
-        .expect("shape matches")
+    Array2::from_shape_fn((r, c), |(i, j)| m[(i, j)])
         .into_pyarray(py)
         .into_any()
 }
@@ -148,57 +469,190 @@ fn modes_to_py<'py>(py: Python<'py>, modes: &[ModeInfo]) -> PyResult<Bound<'py, 
     Ok(list)
 }
 
-/// The defaults (the paper's Table 1) as JSON.
-#[pyfunction]
-fn default_params_json() -> String {
-    serde_json::to_string(&Params::default()).expect("serialisable")
+/// A state vector from Python, checked against the layout.
+fn state_arg(name: &str, z: &PyReadonlyArray1<'_, f64>, layout: StateLayout) -> PyResult<Vec<f64>> {
+    let view = z.as_array();
+    if view.len() != layout.dim() {
+        return Err(PyValueError::new_err(format!(
+            "{name} has length {}; the state of this model ({} elements) has {}",
+            view.len(),
+            layout.elements(),
+            layout.dim()
+        )));
+    }
+    Ok(view.iter().copied().collect())
 }
 
-/// TOML text -> parameters as JSON (unknown keys and bad types are errors).
-#[pyfunction]
-fn params_from_toml(text: &str) -> PyResult<String> {
-    let p: Params =
-        toml::from_str(text).map_err(|e| PyValueError::new_err(format!("TOML parameters: {e}")))?;
-    Ok(serde_json::to_string(&p).expect("serialisable"))
+fn labels(layout: StateLayout) -> Vec<String> {
+    (0..layout.dim()).map(|i| layout.label(i)).collect()
 }
 
-/// Validates parameters and tables; raises ValueError naming the field.
-#[pyfunction]
-#[pyo3(signature = (params_toml, aero=None, rivulet_equilibrium=None))]
-fn validate(
-    params_toml: &str,
-    aero: Option<&Bound<'_, PyAny>>,
-    rivulet_equilibrium: Option<&Bound<'_, PyAny>>,
-) -> PyResult<()> {
-    parse_params(params_toml)?;
-    parse_data(aero, rivulet_equilibrium)?;
-    Ok(())
+/// The equivalent linear system (Eqs. 8-11) of one model: `A`, `b`, `f`, the
+/// blocks `M`, `C`, `K`, and the state layout (so `rwiv.modal` can classify).
+#[pyclass(module = "rwiv._rwiv", name = "LinearSystem", frozen)]
+struct LinearSystem {
+    ss: StateSpace,
 }
 
-/// One nonlinear simulation; returns a dict of numpy arrays and statistics.
+#[pymethods]
+impl LinearSystem {
+    #[getter(A)]
+    fn a<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
+        mat_to_py(py, &self.ss.a)
+    }
+    #[getter]
+    fn b<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.ss.b)
+    }
+    #[getter]
+    fn f<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.ss.f)
+    }
+    #[getter(M)]
+    fn m<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
+        mat_to_py(py, &self.ss.m)
+    }
+    #[getter(C)]
+    fn c<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
+        mat_to_py(py, &self.ss.c)
+    }
+    #[getter(K)]
+    fn k<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
+        mat_to_py(py, &self.ss.k)
+    }
+    #[getter]
+    fn aero_damping<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
+        mat_to_py(py, &self.ss.aero_damping)
+    }
+    #[getter]
+    fn aero_stiffness<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
+        mat_to_py(py, &self.ss.aero_stiffness)
+    }
+    #[getter]
+    fn rivulet_coupling<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
+        mat_to_py(py, &self.ss.rivulet_coupling)
+    }
+    #[getter]
+    fn rivulet_damping(&self) -> f64 {
+        self.ss.rivulet_damping
+    }
+    #[getter]
+    fn mean_load<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.ss.mean_load)
+    }
+    #[getter]
+    fn static_state<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.ss.static_state)
+    }
+    /// The actuator's free node, 1-based.
+    #[getter]
+    fn actuator_node(&self) -> usize {
+        self.ss.actuator.node.number()
+    }
+    #[getter]
+    fn actuator_distance_m(&self) -> f64 {
+        self.ss.actuator.distance_m
+    }
+    #[getter]
+    fn cable_dofs(&self) -> usize {
+        self.ss.layout.cable_dofs()
+    }
+    #[getter]
+    fn rivulet_dofs(&self) -> usize {
+        self.ss.layout.rivulet_dofs()
+    }
+    /// The name of each state: `u1..`, `theta1..`, `u1'..`, `theta1'..` (1-based).
+    #[getter]
+    fn state_names(&self) -> Vec<String> {
+        labels(self.ss.layout)
+    }
+    #[getter]
+    fn includes_passive_damper(&self) -> bool {
+        self.ss.dashpot.is_some()
+    }
+    fn __repr__(&self) -> String {
+        format!(
+            "LinearSystem({} states, actuator at node {})",
+            self.ss.layout.dim(),
+            self.ss.actuator.node
+        )
+    }
+}
+
+/// Complex eigen-decomposition of `A`: a `LinearSystem` (modes classified with
+/// its layout) or any real square array (modes `None`).
 #[pyfunction]
-#[pyo3(signature = (params_toml, wind_speed, control="none", full=true, aero=None, rivulet_equilibrium=None))]
-fn simulate<'py>(
+fn modal<'py>(py: Python<'py>, a: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
+    let result = if let Ok(lin) = a.cast::<LinearSystem>() {
+        let ss = &lin.get().ss;
+        py.detach(|| decompose_state_space(ss).and_then(|d| classify(&d).map(|m| (d, Some(m)))))
+    } else {
+        let arr: PyReadonlyArray2<f64> = a.extract().map_err(|_| {
+            PyTypeError::new_err("modal: expected a LinearSystem or a 2-D float array")
+        })?;
+        let view = arr.as_array();
+        let (r, c) = view.dim();
+        if r != c {
+            return Err(PyValueError::new_err(format!(
+                "A must be square; got {r} x {c}"
+            )));
+        }
+        let mat = rwiv_core::faer::Mat::<f64>::from_fn(r, c, |i, j| view[[i, j]]);
+        py.detach(|| decompose(mat.as_ref()).map(|d| (d, None)))
+    };
+    let (dec, modes) = result.map_err(value_error)?;
+    let d = PyDict::new(py);
+    d.set_item("eigenvalues", PyArray1::from_slice(py, &dec.eigenvalues))?;
+    d.set_item("right", cmat_to_py(py, &dec.right))?;
+    d.set_item("left", cmat_to_py(py, &dec.left))?;
+    match modes {
+        Some(m) => d.set_item("modes", modes_to_py(py, &m)?)?,
+        None => d.set_item("modes", py.None())?,
+    }
+    Ok(d)
+}
+
+fn design_to_py<'py>(py: Python<'py>, d: &ActiveDesign) -> PyResult<Bound<'py, PyDict>> {
+    let cl = d.verify_closed_loop().map_err(value_error)?;
+    let out = PyDict::new(py);
+    out.set_item("gain", PyArray1::from_slice(py, &d.placement.gain))?;
+    out.set_item("gain_imag_ratio", d.placement.gain_imag_ratio)?;
+    out.set_item("targets", PyArray1::from_slice(py, &d.placement.targets))?;
+    out.set_item("controlled_indices", d.placement.controlled.clone())?;
+    out.set_item(
+        "modal_gains",
+        PyArray1::from_slice(py, &d.placement.modal_gains),
+    )?;
+    out.set_item(
+        "open_loop",
+        PyArray1::from_slice(py, &d.decomposition.eigenvalues),
+    )?;
+    out.set_item("closed_loop", PyArray1::from_slice(py, &cl.eigenvalues))?;
+    out.set_item(
+        "closed_loop_at_targets",
+        PyArray1::from_slice(py, &cl.at_targets),
+    )?;
+    out.set_item(
+        "max_relative_shift_of_uncontrolled",
+        cl.max_relative_shift_of_uncontrolled,
+    )?;
+    out.set_item("modes", modes_to_py(py, &d.open_loop)?)?;
+    out.set_item("controlled", modes_to_py(py, &d.controlled_modes)?)?;
+    out.set_item("already_damped", modes_to_py(py, &d.already_damped)?)?;
+    out.set_item(
+        "linear_system",
+        LinearSystem {
+            ss: d.state_space.clone(),
+        },
+    )?;
+    out.set_item("description", d.controller.describe())?;
+    Ok(out)
+}
+
+fn simulation_to_py<'py>(
     py: Python<'py>,
-    params_toml: &str,
-    wind_speed: f64,
-    control: &str,
-    full: bool,
-    aero: Option<&Bound<'py, PyAny>>,
-    rivulet_equilibrium: Option<&Bound<'py, PyAny>>,
+    sim: rwiv_core::Simulation,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let params = parse_params(params_toml)?;
-    let data = parse_data(aero, rivulet_equilibrium)?;
-    let case = parse_case(control)?;
-    let record = if full { Record::Full } else { Record::Midspan };
-    let (sim, nu, ne) = py
-        .detach(|| -> Result<_, RwivError> {
-            let model = CableRivuletModel::assemble(&params, &data, wind_speed)?;
-            let controller = model.controller(case)?;
-            let sim = simulate_with(&model, controller.as_deref(), record)?;
-            Ok((sim, model.cable_dofs(), model.rivulet_dofs()))
-        })
-        .map_err(to_py_err)?;
     let d = PyDict::new(py);
     let summary = sim.summary();
     let s = PyDict::new(py);
@@ -207,26 +661,25 @@ fn simulate<'py>(
     s.set_item("rms_midspan_m", summary.rms_midspan_m)?;
     s.set_item("peak_force_n", summary.peak_force_n)?;
     d.set_item("summary", s)?;
-    let nt = sim.t.len();
-    d.set_item("t", PyArray1::from_vec(py, sim.t))?;
-    d.set_item("midspan", PyArray1::from_vec(py, sim.midspan))?;
-    d.set_item("force", PyArray1::from_vec(py, sim.force))?;
+    let (nt, layout) = (sim.t.len(), sim.layout);
+    let matrix = |v: Vec<f64>, w: usize| {
+        Array2::from_shape_vec((nt, w), v).map(|a| a.into_pyarray(py).into_any())
+    };
     if let Some(u) = sim.displacement {
         d.set_item(
             "displacement",
-            Array2::from_shape_vec((nt, nu), u)
-                .expect("shape")
-                .into_pyarray(py),
+            matrix(u, layout.cable_dofs()).map_err(value_error)?,
         )?;
     }
     if let Some(r) = sim.rivulet_angle {
         d.set_item(
             "rivulet_angle",
-            Array2::from_shape_vec((nt, ne), r)
-                .expect("shape")
-                .into_pyarray(py),
+            matrix(r, layout.rivulet_dofs()).map_err(value_error)?,
         )?;
     }
+    d.set_item("t", PyArray1::from_vec(py, sim.t))?;
+    d.set_item("midspan", PyArray1::from_vec(py, sim.midspan))?;
+    d.set_item("force", PyArray1::from_vec(py, sim.force))?;
     d.set_item("final_state", PyArray1::from_vec(py, sim.final_state))?;
     d.set_item("n_rhs", sim.stats.n_rhs)?;
     d.set_item("n_accepted", sim.stats.n_accepted)?;
@@ -235,19 +688,16 @@ fn simulate<'py>(
     Ok(d)
 }
 
-/// A sweep over wind speeds x cases, in parallel inside Rust (rayon).
+/// A sweep over wind speeds x cases, in parallel inside Rust (rayon); the
+/// columns of `rwiv sweep`'s CSV.
 #[pyfunction]
-#[pyo3(signature = (params_toml, wind_speeds, cases, aero=None, rivulet_equilibrium=None))]
 fn sweep<'py>(
     py: Python<'py>,
-    params_toml: &str,
+    params: &PyParams,
     wind_speeds: PyReadonlyArray1<'py, f64>,
     cases: Vec<String>,
-    aero: Option<&Bound<'py, PyAny>>,
-    rivulet_equilibrium: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let params = parse_params(params_toml)?;
-    let data = parse_data(aero, rivulet_equilibrium)?;
+    let (params, data) = params.study(py)?;
     let speeds: Vec<f64> = wind_speeds.as_array().iter().copied().collect();
     let cases: Vec<ControlCase> = cases
         .iter()
@@ -256,18 +706,21 @@ fn sweep<'py>(
     let points = py
         .detach(|| core_sweep(&params, &data, &speeds, &cases, &|_| {}))
         .map_err(to_py_err)?;
-    let nan = f64::NAN;
+    let d = PyDict::new(py);
     let col = |f: &dyn Fn(&rwiv_core::ResponseSummary) -> f64| -> Vec<f64> {
         points
             .iter()
-            .map(|p| p.result.as_ref().map_or(nan, f))
+            .map(|p| p.result.as_ref().map_or(f64::NAN, f))
             .collect()
     };
-    let d = PyDict::new(py);
-    d.set_item(
-        "wind_speed_mps",
-        PyArray1::from_vec(py, points.iter().map(|p| p.wind_speed).collect()),
-    )?;
+    let count = |f: &dyn Fn(&rwiv_core::Stats) -> u64| -> Vec<i64> {
+        points
+            .iter()
+            .map(|p| p.result.as_ref().map_or(-1, |s| f(&s.stats) as i64))
+            .collect()
+    };
+    let speeds: Vec<f64> = points.iter().map(|p| p.wind_speed).collect();
+    d.set_item("wind_speed_mps", PyArray1::from_vec(py, speeds))?;
     d.set_item(
         "case",
         points.iter().map(|p| p.case.name()).collect::<Vec<_>>(),
@@ -288,17 +741,14 @@ fn sweep<'py>(
         "peak_force_n",
         PyArray1::from_vec(py, col(&|s| s.peak_force_n)),
     )?;
-    d.set_item(
-        "n_rhs",
-        PyArray1::from_vec(py, col(&|s| s.stats.n_rhs as f64)),
-    )?;
+    d.set_item("n_rhs", PyArray1::from_vec(py, count(&|s| s.n_rhs)))?;
     d.set_item(
         "n_accepted",
-        PyArray1::from_vec(py, col(&|s| s.stats.n_accepted as f64)),
+        PyArray1::from_vec(py, count(&|s| s.n_accepted)),
     )?;
     d.set_item(
         "n_rejected",
-        PyArray1::from_vec(py, col(&|s| s.stats.n_rejected as f64)),
+        PyArray1::from_vec(py, count(&|s| s.n_rejected)),
     )?;
     let status: Vec<String> = points
         .iter()
@@ -311,169 +761,65 @@ fn sweep<'py>(
     Ok(d)
 }
 
-/// The equivalent linear system (Eqs. 8-11) at one wind speed.
-#[pyfunction]
-#[pyo3(signature = (params_toml, wind_speed, include_passive_damper=false, aero=None, rivulet_equilibrium=None))]
-fn linearize<'py>(
-    py: Python<'py>,
-    params_toml: &str,
-    wind_speed: f64,
-    include_passive_damper: bool,
-    aero: Option<&Bound<'py, PyAny>>,
-    rivulet_equilibrium: Option<&Bound<'py, PyAny>>,
-) -> PyResult<Bound<'py, PyDict>> {
-    let params = parse_params(params_toml)?;
-    let data = parse_data(aero, rivulet_equilibrium)?;
-    let lin = py
-        .detach(|| -> Result<_, RwivError> {
-            let model = CableRivuletModel::assemble(&params, &data, wind_speed)?;
-            rwiv_core::linearize(&model, include_passive_damper)
-        })
-        .map_err(to_py_err)?;
-    let d = PyDict::new(py);
-    d.set_item("A", mat_to_py(py, &lin.a))?;
-    d.set_item("b", PyArray1::from_vec(py, lin.b))?;
-    d.set_item("f", PyArray1::from_vec(py, lin.f))?;
-    d.set_item("M", mat_to_py(py, &lin.m))?;
-    d.set_item("C", mat_to_py(py, &lin.c))?;
-    d.set_item("K", mat_to_py(py, &lin.k))?;
-    d.set_item("aero_damping", mat_to_py(py, &lin.aero_damping))?;
-    d.set_item("aero_stiffness", mat_to_py(py, &lin.aero_stiffness))?;
-    d.set_item("rivulet_coupling", mat_to_py(py, &lin.rivulet_coupling))?;
-    d.set_item("rivulet_damping", lin.rivulet_damping)?;
-    d.set_item("mean_load", PyArray1::from_vec(py, lin.mean_load))?;
-    d.set_item("static_state", PyArray1::from_vec(py, lin.static_state))?;
-    d.set_item("actuator_node", lin.actuator.node + 1)?;
-    d.set_item("actuator_distance_m", lin.actuator.distance_m)?;
-    d.set_item("cable_dofs", lin.cable_dofs)?;
-    d.set_item("rivulet_dofs", lin.rivulet_dofs)?;
-    Ok(d)
-}
-
-/// Complex eigen-decomposition of a real square matrix (any memory layout), with
-/// left eigenvectors scaled so that `left.T @ right = I`; modes classified when
-/// the size is that of a cable-rivulet state (4N - 2).
-#[pyfunction]
-fn modal<'py>(py: Python<'py>, a: PyReadonlyArray2<'py, f64>) -> PyResult<Bound<'py, PyDict>> {
-    let view = a.as_array();
-    let (r, c) = view.dim();
-    if r != c {
-        return Err(PyValueError::new_err(format!(
-            "A must be square; got {r} x {c}"
-        )));
-    }
-    let mat = rwiv_core::faer::Mat::<f64>::from_fn(r, c, |i, j| view[[i, j]]);
-    let (dec, modes) = py
-        .detach(|| {
-            decompose(mat.as_ref()).map(|dec| {
-                let modes = elements_of_state_dim(r).map(|n| classify(&dec, n));
-                (dec, modes)
-            })
-        })
-        .map_err(|e| PyValueError::new_err(e.to_string()))?;
-    let d = PyDict::new(py);
-    d.set_item(
-        "eigenvalues",
-        PyArray1::from_vec(py, dec.eigenvalues.clone()),
-    )?;
-    d.set_item("right", cmat_to_py(py, &dec.right))?;
-    d.set_item("left", cmat_to_py(py, &dec.left))?;
-    match modes {
-        Some(m) => d.set_item("modes", modes_to_py(py, &m)?)?,
-        None => d.set_item("modes", py.None())?,
-    }
-    Ok(d)
-}
-
-fn design_to_py<'py>(py: Python<'py>, d: &ActiveDesign) -> PyResult<Bound<'py, PyDict>> {
-    let out = PyDict::new(py);
-    out.set_item("gain", PyArray1::from_vec(py, d.placement.gain.clone()))?;
-    out.set_item("gain_imag_ratio", d.placement.gain_imag_ratio)?;
-    out.set_item(
-        "targets",
-        PyArray1::from_vec(py, d.placement.targets.clone()),
-    )?;
-    out.set_item("controlled_indices", d.placement.controlled.clone())?;
-    out.set_item(
-        "modal_gains",
-        PyArray1::from_vec(py, d.placement.modal_gains.clone()),
-    )?;
-    out.set_item(
-        "open_loop",
-        PyArray1::from_vec(py, d.decomposition.eigenvalues.clone()),
-    )?;
-    out.set_item(
-        "closed_loop",
-        PyArray1::from_vec(py, d.closed_loop_eigenvalues.clone()),
-    )?;
-    out.set_item(
-        "closed_loop_at_targets",
-        PyArray1::from_vec(py, d.closed_loop_at_targets()),
-    )?;
-    out.set_item(
-        "max_relative_shift_of_uncontrolled",
-        d.max_relative_shift_of_uncontrolled(),
-    )?;
-    out.set_item("modes", modes_to_py(py, &d.open_loop)?)?;
-    out.set_item("controlled", modes_to_py(py, &d.controlled_modes)?)?;
-    out.set_item("already_damped", modes_to_py(py, &d.already_damped)?)?;
-    out.set_item("A", mat_to_py(py, &d.state_space.a))?;
-    out.set_item("b", PyArray1::from_vec(py, d.state_space.b.clone()))?;
-    out.set_item("actuator_node", d.state_space.actuator.node + 1)?;
-    out.set_item("description", d.controller.describe())?;
-    Ok(out)
-}
-
-/// The active modal controller of `params.control` at one wind speed.
-#[pyfunction]
-#[pyo3(signature = (params_toml, wind_speed, aero=None, rivulet_equilibrium=None))]
-fn design_modal_controller<'py>(
-    py: Python<'py>,
-    params_toml: &str,
-    wind_speed: f64,
-    aero: Option<&Bound<'py, PyAny>>,
-    rivulet_equilibrium: Option<&Bound<'py, PyAny>>,
-) -> PyResult<Bound<'py, PyDict>> {
-    let params = parse_params(params_toml)?;
-    let data = parse_data(aero, rivulet_equilibrium)?;
-    let design = py
-        .detach(|| -> Result<_, RwivError> {
-            let model = CableRivuletModel::assemble(&params, &data, wind_speed)?;
-            design_active(&model)
-        })
-        .map_err(to_py_err)?;
-    design_to_py(py, &design)
-}
-
-/// The assembled nonlinear model at one wind speed, with its controller: the
+/// The nonlinear model assembled once at one wind speed, with the controller of
+/// one case: simulate it, linearise it, design for it, or evaluate its
 /// right-hand side for any Python integrator.
-#[pyclass(module = "rwiv._rwiv")]
+#[pyclass(module = "rwiv._rwiv", name = "Model", frozen)]
 struct Model {
     model: CableRivuletModel,
+    case: ControlCase,
     controller: Option<Box<dyn Controller>>,
 }
 
 #[pymethods]
 impl Model {
     #[new]
-    #[pyo3(signature = (params_toml, wind_speed, control="none", aero=None, rivulet_equilibrium=None))]
-    fn new(
-        py: Python<'_>,
-        params_toml: &str,
-        wind_speed: f64,
-        control: &str,
-        aero: Option<&Bound<'_, PyAny>>,
-        rivulet_equilibrium: Option<&Bound<'_, PyAny>>,
-    ) -> PyResult<Self> {
-        let params = parse_params(params_toml)?;
-        let data = parse_data(aero, rivulet_equilibrium)?;
+    #[pyo3(signature = (params, wind_speed, control="none"))]
+    fn new(py: Python<'_>, params: &PyParams, wind_speed: f64, control: &str) -> PyResult<Self> {
+        let (params, data) = params.study(py)?;
         let case = parse_case(control)?;
         py.detach(|| -> Result<_, RwivError> {
             let model = CableRivuletModel::assemble(&params, &data, wind_speed)?;
-            let controller = model.controller(case)?;
-            Ok(Model { model, controller })
+            let controller = control::build(&model, case)?;
+            Ok(Model {
+                model,
+                case,
+                controller,
+            })
         })
         .map_err(to_py_err)
+    }
+
+    /// Integrates the nonlinear model with this model's controller.
+    #[pyo3(signature = (full=true))]
+    fn simulate<'py>(&self, py: Python<'py>, full: bool) -> PyResult<Bound<'py, PyDict>> {
+        let record = if full { Record::Full } else { Record::Midspan };
+        let sim = py
+            .detach(|| simulate_with(&self.model, self.controller.as_deref(), record))
+            .map_err(to_py_err)?;
+        simulation_to_py(py, sim)
+    }
+
+    /// The equivalent linear system; with `include_passive_damper` the damper of
+    /// `params.damper` enters `C`.
+    #[pyo3(signature = (include_passive_damper=false))]
+    fn linearize(&self, py: Python<'_>, include_passive_damper: bool) -> PyResult<LinearSystem> {
+        py.detach(|| -> Result<_, RwivError> {
+            let damper = include_passive_damper
+                .then(|| PassiveDamper::design(&self.model))
+                .transpose()?;
+            rwiv_core::linearize(&self.model, damper.as_ref().map(|d| &d.dashpot))
+        })
+        .map(|ss| LinearSystem { ss })
+        .map_err(to_py_err)
+    }
+
+    /// The active modal controller of `params.control` for this model.
+    fn design_modal_controller<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let design = py
+            .detach(|| design_active(&self.model))
+            .map_err(to_py_err)?;
+        design_to_py(py, &design)
     }
 
     /// `dz/dt` \[SI\] of the nonlinear system at time `t` \[s\] and state `z`.
@@ -483,17 +829,9 @@ impl Model {
         t: f64,
         z: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let n = self.model.state_dim();
-        let view = z.as_array();
-        if view.len() != n {
-            return Err(PyValueError::new_err(format!(
-                "z has length {}; the state has {n}",
-                view.len()
-            )));
-        }
-        let zv: Vec<f64> = view.iter().copied().collect();
+        let zv = state_arg("z", &z, self.model.layout())?;
         let dz = py.detach(|| {
-            let mut dz = vec![0.0; n];
+            let mut dz = vec![0.0; zv.len()];
             self.model
                 .system(self.controller.as_deref())
                 .rhs(t, &zv, &mut dz);
@@ -503,9 +841,9 @@ impl Model {
     }
 
     /// The controller's force on the cable \[N\] at state `z` (0 without one).
-    fn force(&self, t: f64, z: PyReadonlyArray1<'_, f64>) -> f64 {
-        let zv: Vec<f64> = z.as_array().iter().copied().collect();
-        self.controller.as_ref().map_or(0.0, |c| c.force(t, &zv))
+    fn force(&self, t: f64, z: PyReadonlyArray1<'_, f64>) -> PyResult<f64> {
+        let zv = state_arg("z", &z, self.model.layout())?;
+        Ok(self.controller.as_ref().map_or(0.0, |c| c.force(t, &zv)))
     }
 
     /// The initial state of `params.initial`.
@@ -519,42 +857,65 @@ impl Model {
     }
 
     /// Midspan displacement minus static \[m\] of a state.
-    fn midspan(&self, z: PyReadonlyArray1<'_, f64>) -> f64 {
-        let zv: Vec<f64> = z.as_array().iter().copied().collect();
-        self.model.midspan_dynamic(&zv)
+    fn midspan(&self, z: PyReadonlyArray1<'_, f64>) -> PyResult<f64> {
+        let zv = state_arg("z", &z, self.model.layout())?;
+        Ok(self.model.midspan_dynamic(&zv))
     }
 
     #[getter]
     fn state_dim(&self) -> usize {
-        self.model.state_dim()
+        self.model.layout().dim()
     }
-
     #[getter]
     fn cable_dofs(&self) -> usize {
-        self.model.cable_dofs()
+        self.model.layout().cable_dofs()
     }
-
     #[getter]
     fn rivulet_dofs(&self) -> usize {
-        self.model.rivulet_dofs()
+        self.model.layout().rivulet_dofs()
     }
-
+    /// The name of each state (`u1`, `theta1`, `u1'`, `theta1'`, 1-based).
+    #[getter]
+    fn state_names(&self) -> Vec<String> {
+        labels(self.model.layout())
+    }
     #[getter]
     fn wind_speed(&self) -> f64 {
         self.model.wind_speed()
+    }
+    #[getter]
+    fn control(&self) -> &'static str {
+        self.case.name()
+    }
+    /// Free-node positions from the lower support \[m\].
+    #[getter]
+    fn node_x<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let c = self.model.cable();
+        let x: Vec<f64> = self
+            .model
+            .layout()
+            .nodes()
+            .map(|n| c.node_position(n))
+            .collect();
+        PyArray1::from_vec(py, x)
     }
 }
 
 #[pymodule]
 fn _rwiv(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    m.add_function(wrap_pyfunction!(default_params_json, m)?)?;
-    m.add_function(wrap_pyfunction!(params_from_toml, m)?)?;
-    m.add_function(wrap_pyfunction!(validate, m)?)?;
-    m.add_function(wrap_pyfunction!(simulate, m)?)?;
-    m.add_function(wrap_pyfunction!(sweep, m)?)?;
-    m.add_function(wrap_pyfunction!(linearize, m)?)?;
-    m.add_function(wrap_pyfunction!(modal, m)?)?;
-    m.add_function(wrap_pyfunction!(design_modal_controller, m)?)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add_class::<PyParams>()?;
+    m.add_class::<CableSection>()?;
+    m.add_class::<WindSection>()?;
+    m.add_class::<RivuletSection>()?;
+    m.add_class::<DamperSection>()?;
+    m.add_class::<ControlSection>()?;
+    m.add_class::<InitialSection>()?;
+    m.add_class::<SolverSection>()?;
+    m.add_class::<SimulationSection>()?;
     m.add_class::<Model>()?;
+    m.add_class::<LinearSystem>()?;
+    m.add_function(wrap_pyfunction!(sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(modal, m)?)?;
     Ok(())
 }

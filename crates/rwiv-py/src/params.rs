@@ -1,0 +1,413 @@
+//! Typed parameter classes: one `#[pyclass]` per section of `rwiv_core::Params`,
+//! each holding the core struct itself, so that Python reads and writes the same
+//! fields core validates.
+//!
+//! Why pyclass wrappers and not a serde bridge (pythonize): a wrong type must fail
+//! at assignment, naming the field (`cable.tension`), and that needs a setter per
+//! field; serde would only fail later, when the whole struct is converted. Values
+//! are stored as core's own types, so NaN and infinities reach core's validation
+//! (and are refused there), and `None` is accepted only where core's field is an
+//! `Option` (where it means the documented default).
+
+use pyo3::exceptions::{PyAttributeError, PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyDict, PyList, PyString};
+use rwiv_core::{DamperCoefficient, DampingTarget, ModeSelection};
+
+/// A core field type as seen from Python.
+pub trait Field: Sized {
+    /// What a valid value looks like, for messages.
+    const EXPECTED: &'static str;
+    fn to_object(&self, py: Python<'_>) -> PyResult<Py<PyAny>>;
+    fn extract_field(obj: &Bound<'_, PyAny>) -> Option<Self>;
+
+    /// `obj` as this type, or a `TypeError` naming `field`.
+    fn from_object(field: &str, obj: &Bound<'_, PyAny>) -> PyResult<Self> {
+        if obj.is_none() && !Self::EXPECTED.contains("None") {
+            return Err(PyTypeError::new_err(format!(
+                "`{field}` cannot be None: expected {} (None is not a default here)",
+                Self::EXPECTED
+            )));
+        }
+        Self::extract_field(obj).ok_or_else(|| {
+            let ty = obj
+                .get_type()
+                .name()
+                .map(|n| n.to_string())
+                .unwrap_or_default();
+            let shown = obj.repr().map(|r| r.to_string()).unwrap_or_default();
+            PyTypeError::new_err(format!(
+                "`{field}` = {shown} ({ty}): expected {}",
+                Self::EXPECTED
+            ))
+        })
+    }
+}
+
+fn obj<'py, T: IntoPyObject<'py>>(py: Python<'py>, v: T) -> PyResult<Py<PyAny>> {
+    use pyo3::BoundObject;
+    v.into_pyobject(py)
+        .map(|b| b.into_any().unbind())
+        .map_err(Into::into)
+}
+
+fn number(o: &Bound<'_, PyAny>) -> Option<f64> {
+    if o.is_instance_of::<PyBool>() || o.is_instance_of::<PyString>() {
+        return None;
+    }
+    o.extract::<f64>().ok()
+}
+
+fn whole(o: &Bound<'_, PyAny>) -> Option<u64> {
+    if o.is_instance_of::<PyBool>() {
+        return None;
+    }
+    o.extract::<u64>().ok()
+}
+
+impl Field for f64 {
+    const EXPECTED: &'static str = "a number (float or int)";
+    fn to_object(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        obj(py, *self)
+    }
+    fn extract_field(o: &Bound<'_, PyAny>) -> Option<Self> {
+        number(o)
+    }
+}
+
+impl Field for usize {
+    const EXPECTED: &'static str = "a whole number >= 0 (int)";
+    fn to_object(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        obj(py, *self)
+    }
+    fn extract_field(o: &Bound<'_, PyAny>) -> Option<Self> {
+        whole(o).and_then(|v| usize::try_from(v).ok())
+    }
+}
+
+impl Field for u64 {
+    const EXPECTED: &'static str = "a whole number >= 0 (int)";
+    fn to_object(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        obj(py, *self)
+    }
+    fn extract_field(o: &Bound<'_, PyAny>) -> Option<Self> {
+        whole(o)
+    }
+}
+
+impl Field for bool {
+    const EXPECTED: &'static str = "True or False";
+    fn to_object(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        obj(py, *self)
+    }
+    fn extract_field(o: &Bound<'_, PyAny>) -> Option<Self> {
+        o.extract::<bool>().ok()
+    }
+}
+
+impl Field for Option<f64> {
+    const EXPECTED: &'static str = "a number, or None for the documented default";
+    fn to_object(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        match self {
+            Some(v) => obj(py, *v),
+            None => Ok(py.None()),
+        }
+    }
+    fn extract_field(o: &Bound<'_, PyAny>) -> Option<Self> {
+        if o.is_none() {
+            Some(None)
+        } else {
+            number(o).map(Some)
+        }
+    }
+}
+
+impl Field for DamperCoefficient {
+    const EXPECTED: &'static str = "a coefficient in N s/m or \"optimal\"";
+    fn to_object(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        match self {
+            DamperCoefficient::Value(c) => obj(py, *c),
+            DamperCoefficient::Named(_) => obj(py, "optimal"),
+        }
+    }
+    fn extract_field(o: &Bound<'_, PyAny>) -> Option<Self> {
+        match o.extract::<String>() {
+            Ok(s) => s.parse().ok(),
+            Err(_) => number(o).map(DamperCoefficient::Value),
+        }
+    }
+}
+
+impl Field for ModeSelection {
+    const EXPECTED: &'static str = "a list of cable mode numbers (e.g. [1, 2]) or \"unstable\"";
+    fn to_object(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        match self {
+            ModeSelection::Modes(m) => obj(py, m.clone()),
+            ModeSelection::Named(_) => obj(py, "unstable"),
+        }
+    }
+    fn extract_field(o: &Bound<'_, PyAny>) -> Option<Self> {
+        if let Ok(s) = o.extract::<String>() {
+            return s.parse().ok();
+        }
+        if let Some(n) = whole(o) {
+            return Some(ModeSelection::Modes(vec![n as usize]));
+        }
+        let items: Vec<Bound<'_, PyAny>> = o.try_iter().ok()?.collect::<PyResult<_>>().ok()?;
+        let modes: Option<Vec<usize>> =
+            items.iter().map(|i| whole(i).map(|v| v as usize)).collect();
+        modes.map(ModeSelection::Modes)
+    }
+}
+
+impl Field for DampingTarget {
+    const EXPECTED: &'static str = "a damping ratio or a list of them, one per selected mode";
+    fn to_object(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        match self {
+            DampingTarget::All(z) => obj(py, *z),
+            DampingTarget::PerMode(v) => obj(py, v.clone()),
+        }
+    }
+    fn extract_field(o: &Bound<'_, PyAny>) -> Option<Self> {
+        if let Some(z) = number(o) {
+            return Some(DampingTarget::All(z));
+        }
+        if o.is_instance_of::<PyString>() {
+            return None;
+        }
+        let items: Vec<Bound<'_, PyAny>> = o.try_iter().ok()?.collect::<PyResult<_>>().ok()?;
+        let v: Option<Vec<f64>> = items.iter().map(number).collect();
+        v.map(DampingTarget::PerMode)
+    }
+}
+
+impl Field for Option<Vec<[f64; 2]>> {
+    const EXPECTED: &'static str = "a list of [re, im] pairs, or None";
+    fn to_object(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        match self {
+            Some(v) => {
+                let list = PyList::empty(py);
+                for p in v {
+                    list.append(PyList::new(py, p)?)?;
+                }
+                Ok(list.into_any().unbind())
+            }
+            None => Ok(py.None()),
+        }
+    }
+    fn extract_field(o: &Bound<'_, PyAny>) -> Option<Self> {
+        if o.is_none() {
+            return Some(None);
+        }
+        let items: Vec<Bound<'_, PyAny>> = o.try_iter().ok()?.collect::<PyResult<_>>().ok()?;
+        let pairs: Option<Vec<[f64; 2]>> = items
+            .iter()
+            .map(|p| {
+                let xs: Vec<Bound<'_, PyAny>> = p.try_iter().ok()?.collect::<PyResult<_>>().ok()?;
+                match xs.as_slice() {
+                    [re, im] => Some([number(re)?, number(im)?]),
+                    _ => None,
+                }
+            })
+            .collect();
+        pairs.map(Some)
+    }
+}
+
+/// One parameter section as a Python class with a typed property per field.
+macro_rules! section {
+    ($py:ident, $core:ty, $name:literal, $sect:literal, [$($field:ident / $setter:ident),* $(,)?]) => {
+        #[doc = concat!("The `[", $sect, "]` parameters (see `rwiv init` for every field with its unit and range).")]
+        #[pyclass(module = "rwiv._rwiv", name = $name)]
+        #[derive(Clone)]
+        pub struct $py {
+            pub inner: $core,
+        }
+
+        #[pymethods]
+        impl $py {
+            #[new]
+            #[pyo3(signature = (**fields))]
+            fn new(fields: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+                let mut s = $py { inner: <$core>::default() };
+                if let Some(kw) = fields {
+                    s.update(kw)?;
+                }
+                Ok(s)
+            }
+
+            $(
+                #[getter($field)]
+                #[allow(clippy::wrong_self_convention)]
+                fn $field(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+                    Field::to_object(&self.inner.$field, py)
+                }
+
+                #[setter($field)]
+                fn $setter(&mut self, value: &Bound<'_, PyAny>) -> PyResult<()> {
+                    self.inner.$field = Field::from_object(concat!($sect, ".", stringify!($field)), value)?;
+                    Ok(())
+                }
+            )*
+
+            /// The field names, in config order.
+            #[classattr]
+            fn fields() -> Vec<&'static str> {
+                vec![$(stringify!($field)),*]
+            }
+
+            /// The fields as a dict.
+            fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+                let d = PyDict::new(py);
+                $( d.set_item(stringify!($field), Field::to_object(&self.inner.$field, py)?)?; )*
+                Ok(d)
+            }
+
+            /// Sets fields from a mapping (each checked like an assignment).
+            fn update(&mut self, fields: &Bound<'_, PyDict>) -> PyResult<()> {
+                for (k, v) in fields.iter() {
+                    let key: String = k.extract()?;
+                    match key.as_str() {
+                        $( stringify!($field) => self.$setter(&v)?, )*
+                        other => {
+                            return Err(PyAttributeError::new_err(format!(
+                                "{} has no field {other:?}; fields: {}",
+                                $sect,
+                                [$(stringify!($field)),*].join(", ")
+                            )))
+                        }
+                    }
+                }
+                Ok(())
+            }
+
+            fn __eq__(&self, other: &Self) -> bool {
+                self.inner == other.inner
+            }
+
+            fn __copy__(&self) -> Self {
+                self.clone()
+            }
+
+            fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> Self {
+                self.clone()
+            }
+
+            fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, (), Bound<'py, PyDict>)> {
+                Ok((py.get_type::<$py>().into_any(), (), self.to_dict(py)?))
+            }
+
+            fn __setstate__(&mut self, state: &Bound<'_, PyDict>) -> PyResult<()> {
+                self.update(state)
+            }
+
+            fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+                let mut parts = Vec::new();
+                $( parts.push(format!("{}={}", stringify!($field), Field::to_object(&self.inner.$field, py)?.bind(py).repr()?)); )*
+                Ok(format!("{}({})", $name, parts.join(", ")))
+            }
+        }
+    };
+}
+
+section!(
+    CableSection,
+    rwiv_core::CableParams,
+    "CableParams",
+    "cable",
+    [
+        length / set_length,
+        diameter / set_diameter,
+        tension / set_tension,
+        mass_per_length / set_mass_per_length,
+        damping_ratio / set_damping_ratio,
+        elements / set_elements,
+    ]
+);
+section!(
+    WindSection,
+    rwiv_core::WindParams,
+    "WindParams",
+    "wind",
+    [
+        inclination_deg / set_inclination_deg,
+        yaw_deg / set_yaw_deg,
+        influence_factor / set_influence_factor,
+        air_density / set_air_density,
+    ]
+);
+section!(
+    RivuletSection,
+    rwiv_core::RivuletParams,
+    "RivuletParams",
+    "rivulet",
+    [
+        damping_ratio / set_damping_ratio,
+        damping_exponent / set_damping_exponent,
+        frequency_rad_s / set_frequency_rad_s,
+    ]
+);
+section!(
+    DamperSection,
+    rwiv_core::DamperParams,
+    "DamperParams",
+    "damper",
+    [
+        position_m / set_position_m,
+        coefficient / set_coefficient,
+        target_mode / set_target_mode,
+    ]
+);
+section!(
+    ControlSection,
+    rwiv_core::ControlParams,
+    "ControlParams",
+    "control",
+    [
+        rivulet_velocity_std / set_rivulet_velocity_std,
+        modes / set_modes,
+        target_damping_ratio / set_target_damping_ratio,
+        target_poles / set_target_poles,
+        actuator_position_m / set_actuator_position_m,
+        only_add_damping / set_only_add_damping,
+    ]
+);
+section!(
+    InitialSection,
+    rwiv_core::InitialParams,
+    "InitialParams",
+    "initial",
+    [
+        perturbation_m / set_perturbation_m,
+        perturbation_mode / set_perturbation_mode,
+        from_static / set_from_static,
+        rivulet_angle_rad / set_rivulet_angle_rad,
+    ]
+);
+section!(
+    SolverSection,
+    rwiv_core::SolverParams,
+    "SolverParams",
+    "solver",
+    [
+        rtol / set_rtol,
+        atol / set_atol,
+        max_steps / set_max_steps,
+        max_step_s / set_max_step_s,
+    ]
+);
+section!(
+    SimulationSection,
+    rwiv_core::SimulationParams,
+    "SimulationParams",
+    "simulation",
+    [
+        duration_s / set_duration_s,
+        output_interval_s / set_output_interval_s,
+    ]
+);
+
+/// Raises a ValueError for a refused value (e.g. `"optimal"` misspelt).
+pub fn value_error(e: impl std::fmt::Display) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
