@@ -123,19 +123,8 @@ class Simulation:
         return dict(self.response)
 
 
-#: The columns of a sweep, in the order of ``rwiv sweep``'s CSV.
-SWEEP_COLUMNS = (
-    "wind_speed_mps",
-    "case",
-    "peak_midspan_m",
-    "steady_midspan_m",
-    "rms_midspan_m",
-    "peak_force_n",
-    "n_rhs",
-    "n_accepted",
-    "n_rejected",
-    "status",
-)
+#: The columns of a sweep, in the order of ``rwiv sweep``'s CSV (rwiv-core's list).
+SWEEP_COLUMNS: tuple[str, ...] = tuple(_rwiv.SWEEP_COLUMNS)
 
 
 @dataclass(frozen=True)

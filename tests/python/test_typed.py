@@ -121,3 +121,11 @@ def test_tables_as_text_or_path(small):
     small.aero = str(ROOT / "no-such-table.csv")
     with pytest.raises(FileNotFoundError, match="no-such-table"):
         small.validate()
+
+
+def test_sweep_result_fields_are_the_core_columns(small):
+    import dataclasses
+
+    assert tuple(f.name for f in dataclasses.fields(rwiv.SweepResult)) == rwiv.SWEEP_COLUMNS
+    r = rwiv.sweep(small, [9.0], ["none"])
+    assert r.n_rhs.dtype == np.int64 and len(r) == 1 and r["status"][0] == "ok"

@@ -99,25 +99,12 @@ pub fn write_timeseries(w: &mut dyn Write, sim: &Simulation) -> io::Result<()> {
     out.flush()
 }
 
-/// The columns of the sweep CSV.
-pub const SWEEP_HEADER: [&str; 10] = [
-    "wind_speed_mps",
-    "case",
-    "peak_midspan_m",
-    "steady_midspan_m",
-    "rms_midspan_m",
-    "peak_force_n",
-    "n_rhs",
-    "n_accepted",
-    "n_rejected",
-    "status",
-];
-
 /// One row per sweep point; a failed point has empty numbers and its error in
 /// `status` (never NaN).
 pub fn write_sweep(w: &mut dyn Write, points: &[SweepPoint]) -> io::Result<()> {
     let mut out = csv::Writer::from_writer(w);
-    out.write_record(SWEEP_HEADER).map_err(csv_err)?;
+    out.write_record(rwiv_core::SWEEP_COLUMNS)
+        .map_err(csv_err)?;
     for p in points {
         let mut row = vec![format!("{}", p.wind_speed), p.case.to_string()];
         match &p.result {

@@ -62,14 +62,7 @@ impl StudyConfig {
     /// assert!(e.to_string().contains("line 2"), "{e}");
     /// ```
     pub fn from_toml(text: &str, source_name: &str) -> Result<Self, ConfigError> {
-        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-        let err = |message: String| ConfigError {
-            source_name: source_name.to_owned(),
-            message,
-        };
-        check_sections(text).map_err(err)?;
-        let f: ConfigFile =
-            toml::from_str(text).map_err(|e| err(e.to_string().trim_end().to_owned()))?;
+        let f: ConfigFile = parse(text, source_name)?;
         let params = Params {
             cable: f.cable,
             wind: f.wind,
@@ -94,6 +87,18 @@ impl StudyConfig {
         self.data.rivulet_equilibrium = resolve(self.data.rivulet_equilibrium.take());
         self
     }
+}
+
+/// Config text (a UTF-8 byte-order mark accepted) into `T`, every top-level key
+/// a section; errors carry the line and column of the text.
+fn parse<T: serde::de::DeserializeOwned>(text: &str, source_name: &str) -> Result<T, ConfigError> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let err = |message: String| ConfigError {
+        source_name: source_name.to_owned(),
+        message,
+    };
+    check_sections(text).map_err(err)?;
+    toml::from_str(text).map_err(|e| err(e.to_string().trim_end().to_owned()))
 }
 
 /// Every top-level key must be a section (`[cable]`, ...): a bare
@@ -122,14 +127,7 @@ impl Params {
     /// assert!(e.to_string().contains("cable.tension"), "{e}");
     /// ```
     pub fn from_toml(text: &str, source_name: &str) -> Result<Params, RwivError> {
-        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-        let err = |message: String| ConfigError {
-            source_name: source_name.to_owned(),
-            message,
-        };
-        check_sections(text).map_err(err)?;
-        let p: Params =
-            toml::from_str(text).map_err(|e| err(e.to_string().trim_end().to_owned()))?;
+        let p: Params = parse(text, source_name)?;
         p.validate()?;
         Ok(p)
     }

@@ -105,5 +105,5 @@ pub use params::{
     WindParams,
 };
 pub use simulation::{Record, ResponseSummary, Simulation, output_times, simulate_with};
-pub use sweep::{SweepPoint, simulate, sweep, wind_speed_grid};
+pub use sweep::{SWEEP_COLUMNS, SweepPoint, simulate, sweep, wind_speed_grid};
 pub use system::{CableRivuletModel, CableRivuletSystem, Controller};

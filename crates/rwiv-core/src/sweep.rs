@@ -34,6 +34,20 @@ pub fn simulate(
     simulate_with(model, controller.as_deref(), record)
 }
 
+/// The columns of a sweep's table (the CLI's CSV, Python's `SweepResult`), in order.
+pub const SWEEP_COLUMNS: [&str; 10] = [
+    "wind_speed_mps",
+    "case",
+    "peak_midspan_m",
+    "steady_midspan_m",
+    "rms_midspan_m",
+    "peak_force_n",
+    "n_rhs",
+    "n_accepted",
+    "n_rejected",
+    "status",
+];
+
 /// One finished point of a sweep.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SweepPoint {

@@ -904,6 +904,7 @@ impl Model {
 #[pymodule]
 fn _rwiv(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("SWEEP_COLUMNS", rwiv_core::SWEEP_COLUMNS.to_vec())?;
     m.add_class::<PyParams>()?;
     m.add_class::<CableSection>()?;
     m.add_class::<WindSection>()?;

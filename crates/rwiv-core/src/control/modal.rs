@@ -61,6 +61,24 @@ fn check_conjugate_closed(
     Ok(())
 }
 
+/// The controlled eigenvalues and the targets: each closed under conjugation,
+/// each without repeats.
+fn check_sets(lam: &[Complex64], targets: &[Complex64]) -> Result<(), ControlError> {
+    check_conjugate_closed(lam, ControlError::NotConjugateClosed)?;
+    check_conjugate_closed(targets, ControlError::TargetsNotConjugateClosed)?;
+    for (i, &t) in targets.iter().enumerate() {
+        if targets[..i].iter().any(|&u| close(u, t)) {
+            return Err(ControlError::RepeatedTarget(fmt_c(t)));
+        }
+    }
+    for (i, &l) in lam.iter().enumerate() {
+        if lam[..i].iter().any(|&u| close(u, l)) {
+            return Err(ControlError::RepeatedEigenvalue(fmt_c(l)));
+        }
+    }
+    Ok(())
+}
+
 /// Eq. 12 for eigenvalues `controlled` of `dec` (closed under conjugation) moved to
 /// `targets` (closed under conjugation, distinct) by a force through `b`.
 pub fn place_poles(
@@ -78,18 +96,7 @@ pub fn place_poles(
         });
     }
     let lam: Vec<Complex64> = controlled.iter().map(|&j| dec.eigenvalues[j]).collect();
-    check_conjugate_closed(&lam, ControlError::NotConjugateClosed)?;
-    check_conjugate_closed(targets, ControlError::TargetsNotConjugateClosed)?;
-    for (i, &t) in targets.iter().enumerate() {
-        if targets[..i].iter().any(|&u| close(u, t)) {
-            return Err(ControlError::RepeatedTarget(fmt_c(t)));
-        }
-    }
-    for (i, &l) in lam.iter().enumerate() {
-        if lam[..i].iter().any(|&u| close(u, l)) {
-            return Err(ControlError::RepeatedEigenvalue(fmt_c(l)));
-        }
-    }
+    check_sets(&lam, targets)?;
     let b_norm = b.iter().map(|v| v * v).sum::<f64>().sqrt();
     let mut p = Vec::with_capacity(lam.len());
     for &j in controlled {

@@ -242,6 +242,50 @@ impl Controller {
     }
 }
 
+/// Refuses a step that cannot be taken: too many steps, or a step below what
+/// floating point resolves at `x` (a blow-up if it shrank on non-finite trials).
+fn check_step(
+    x: f64,
+    h: f64,
+    n_step: u64,
+    non_finite_trials: u32,
+    opts: &SolverOptions,
+) -> Result<(), IntegrateError> {
+    if n_step >= opts.max_steps {
+        return Err(IntegrateError::MaxStepsExceeded {
+            time: x,
+            max_steps: opts.max_steps,
+        });
+    }
+    if 0.1 * h.abs() <= x.abs() * f64::EPSILON || h <= 0.0 {
+        // Shrinking because the trial states overflowed is a blow-up, not stiffness.
+        if non_finite_trials > 0 {
+            return Err(IntegrateError::NonFiniteState { time: x });
+        }
+        return Err(IntegrateError::StepSizeTooSmall { time: x, step: h });
+    }
+    Ok(())
+}
+
+/// The first stage at `t0` (checked finite) and the first step size.
+fn start<S: OdeSystem + ?Sized>(
+    sys: &mut S,
+    t0: f64,
+    y: &[f64],
+    work: &mut Work,
+    opts: &SolverOptions,
+    h_max: f64,
+    stats: &mut Stats,
+) -> Result<f64, IntegrateError> {
+    let n = work.n;
+    sys.rhs(t0, y, &mut work.k[..n]);
+    stats.n_rhs += 1;
+    if !all_finite(&work.k[..n]) || !all_finite(y) {
+        return Err(IntegrateError::NonFiniteState { time: t0 });
+    }
+    Ok(first_step(sys, t0, y, work, opts, h_max, stats))
+}
+
 /// The first step: fixed, given, or Hairer's estimate (one extra evaluation).
 fn first_step<S: OdeSystem + ?Sized>(
     sys: &mut S,
@@ -314,31 +358,14 @@ pub fn dopri5<S: OdeSystem + ?Sized>(
         observe(t_out[out_idx], y);
         out_idx += 1;
     }
-    sys.rhs(t0, y, &mut work.k[..n]);
-    stats.n_rhs += 1;
-    if !all_finite(&work.k[..n]) || !all_finite(y) {
-        return Err(IntegrateError::NonFiniteState { time: t0 });
-    }
-    let mut h = first_step(sys, t0, y, &mut work, opts, h_max, &mut stats);
+    let mut h = start(sys, t0, y, &mut work, opts, h_max, &mut stats)?;
 
     let mut x = t0;
     let (mut reject, mut last) = (false, false);
     let mut n_step: u64 = 0;
     let mut non_finite_trials = 0;
     loop {
-        if n_step >= opts.max_steps {
-            return Err(IntegrateError::MaxStepsExceeded {
-                time: x,
-                max_steps: opts.max_steps,
-            });
-        }
-        if 0.1 * h.abs() <= x.abs() * f64::EPSILON || h <= 0.0 {
-            // Shrinking because the trial states overflowed is a blow-up, not stiffness.
-            if non_finite_trials > 0 {
-                return Err(IntegrateError::NonFiniteState { time: x });
-            }
-            return Err(IntegrateError::StepSizeTooSmall { time: x, step: h });
-        }
+        check_step(x, h, n_step, non_finite_trials, opts)?;
         if x + 1.01 * h - t_end > 0.0 {
             h = t_end - x;
             last = true;
