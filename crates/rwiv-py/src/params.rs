@@ -18,12 +18,14 @@ use rwiv_core::{DamperCoefficient, DampingTarget, ModeSelection};
 pub trait Field: Sized {
     /// What a valid value looks like, for messages.
     const EXPECTED: &'static str;
+    /// Whether `None` is a value (core's field is an `Option`).
+    const ACCEPTS_NONE: bool = false;
     fn to_object(&self, py: Python<'_>) -> PyResult<Py<PyAny>>;
     fn extract_field(obj: &Bound<'_, PyAny>) -> Option<Self>;
 
     /// `obj` as this type, or a `TypeError` naming `field`.
     fn from_object(field: &str, obj: &Bound<'_, PyAny>) -> PyResult<Self> {
-        if obj.is_none() && !Self::EXPECTED.contains("None") {
+        if obj.is_none() && !Self::ACCEPTS_NONE {
             return Err(PyTypeError::new_err(format!(
                 "`{field}` cannot be None: expected {} (None is not a default here)",
                 Self::EXPECTED
@@ -107,6 +109,7 @@ impl Field for bool {
 
 impl Field for Option<f64> {
     const EXPECTED: &'static str = "a number, or None for the documented default";
+    const ACCEPTS_NONE: bool = true;
     fn to_object(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
         match self {
             Some(v) => obj(py, *v),
@@ -183,6 +186,7 @@ impl Field for DampingTarget {
 
 impl Field for Option<Vec<[f64; 2]>> {
     const EXPECTED: &'static str = "a list of [re, im] pairs, or None";
+    const ACCEPTS_NONE: bool = true;
     fn to_object(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
         match self {
             Some(v) => {

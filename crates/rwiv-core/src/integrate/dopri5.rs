@@ -267,7 +267,8 @@ fn check_step(
     Ok(())
 }
 
-/// The first stage at `t0` (checked finite) and the first step size.
+/// The first stage at `t0` (checked finite) and the first step: fixed, given,
+/// or Hairer's estimate (one extra evaluation).
 fn start<S: OdeSystem + ?Sized>(
     sys: &mut S,
     t0: f64,
@@ -283,30 +284,16 @@ fn start<S: OdeSystem + ?Sized>(
     if !all_finite(&work.k[..n]) || !all_finite(y) {
         return Err(IntegrateError::NonFiniteState { time: t0 });
     }
-    Ok(first_step(sys, t0, y, work, opts, h_max, stats))
-}
-
-/// The first step: fixed, given, or Hairer's estimate (one extra evaluation).
-fn first_step<S: OdeSystem + ?Sized>(
-    sys: &mut S,
-    t0: f64,
-    y: &[f64],
-    work: &mut Work,
-    opts: &SolverOptions,
-    h_max: f64,
-    stats: &mut Stats,
-) -> f64 {
-    match (opts.step_control, opts.initial_step) {
+    Ok(match (opts.step_control, opts.initial_step) {
         (StepControl::Fixed(hf), _) => hf,
         (StepControl::Adaptive, Some(h0)) => h0.min(h_max),
         (StepControl::Adaptive, None) => {
-            let n = work.n;
             let (f0, rest) = work.k.split_at_mut(n);
             let h0 = initial_step(sys, t0, y, f0, &mut rest[..n], &mut work.ytmp, opts, h_max);
             stats.n_rhs += 1;
             h0
         }
-    }
+    })
 }
 
 /// Integrates `sys` from `t0` to `t_end`, starting from `y` and leaving the final
