@@ -20,7 +20,9 @@ naming the field when used or on :meth:`Params.validate`.
 Main entry points: :class:`Params`, :class:`Model` (assembled once at one wind
 speed: ``simulate``, ``linearize``, ``design_modal_controller``, ``rhs``),
 :func:`simulate`, :func:`sweep`, :func:`linearize`, :func:`modal`,
-:func:`design_modal_controller` and :func:`rwiv.distributed.sweep` (Dask).
+:func:`design_modal_controller`, :func:`design_controller` (modal, LQR or a
+given gain; full state or a Kalman observer) and :func:`rwiv.distributed.sweep`
+(Dask).
 """
 
 from __future__ import annotations
@@ -64,11 +66,13 @@ __all__ = [
     "Mode",
     "ModalDecomposition",
     "ModalDesign",
+    "ControllerDesign",
     "simulate",
     "sweep",
     "linearize",
     "modal",
     "design_modal_controller",
+    "design_controller",
     "damper_curve",
     "stability",
     "CASES",
@@ -83,7 +87,8 @@ class Simulation:
     """One nonlinear simulation.
 
     ``t`` [s]; ``midspan`` [m] (displacement minus static); ``force`` [N] (the
-    damper's or actuator's force on the cable, 0 without one); ``displacement``
+    damper's or actuator's force on the cable, 0 without one); ``demand`` [N]
+    (the control law's force before the actuator's limit and lag); ``displacement``
     [m] (times x free nodes, minus static) and ``rivulet_angle`` [rad] (times x
     elements, relative to theta0), None with ``full=False``; ``final_state``;
     the integrator's ``n_rhs``, ``n_accepted``, ``n_rejected``; ``controller``
@@ -94,6 +99,7 @@ class Simulation:
     t: np.ndarray
     midspan: np.ndarray
     force: np.ndarray
+    demand: np.ndarray
     displacement: np.ndarray | None
     rivulet_angle: np.ndarray | None
     final_state: np.ndarray
@@ -109,6 +115,7 @@ class Simulation:
             t=d["t"],
             midspan=d["midspan"],
             force=d["force"],
+            demand=d["demand"],
             displacement=d.get("displacement"),
             rivulet_angle=d.get("rivulet_angle"),
             final_state=d["final_state"],
@@ -141,7 +148,11 @@ class SweepResult:
     of the linear system the point ran: positive where linear theory expects
     growth), ``settled`` (bool: the envelope of the last 25 % of the record is
     within 5 % of that of the 25 % before, or the response died out; False
-    for a transient or a failed point) and ``status`` (``"ok"`` or the error;
+    for a transient or a failed point), ``rms_force_n`` (applied force over
+    the last 25 %) and ``peak_demand_n`` [N] (the control law's demand before
+    the actuator's limit and lag), ``saturated_fraction`` (of the output
+    samples at which the demand exceeded ``control.force_limit_n``) and
+    ``status`` (``"ok"`` or the error;
     a failed point has NaN figures).
     ``result["case"]`` reads a column by name."""
 
@@ -156,6 +167,9 @@ class SweepResult:
     n_rejected: np.ndarray
     linear_max_real_part_per_s: np.ndarray
     settled: np.ndarray
+    rms_force_n: np.ndarray
+    peak_demand_n: np.ndarray
+    saturated_fraction: np.ndarray
     status: np.ndarray
 
     def __getitem__(self, column: str) -> np.ndarray:
@@ -238,6 +252,118 @@ class ModalDesign:
         return self.linear_system.b
 
 
+@dataclass(frozen=True)
+class ControllerDesign:
+    """An active controller of ``params.control`` designed at one wind speed.
+
+    ``gain`` (the row k, ``f = -k e`` [N], e = z - z_s); ``method`` (``modal``,
+    ``lqr``, ``given``), ``feedback`` (``state``, ``observer``), ``model``
+    (``full`` or ``cable``: the linear model designed on) and
+    ``design_wind_speed`` [m/s]; ``regulator_poles`` = eig(A - b k) and
+    ``observer_poles`` = eig(A - L C) on the design model, ``closed_loop``
+    (their union, recomputed from the closed-loop matrix) and
+    ``closed_loop_on_plant`` (the controller on the full plant at the wind speed
+    asked for); ``linear_system`` (the design model).
+
+    With LQR: ``Q``, ``R``, the Riccati solution ``X`` and its
+    ``lqr_relative_residual`` (``control.lqr(A, B, Q, R)`` gives the same gain).
+    With the observer: the Kalman gain ``L``, the output equation ``C``, ``D``
+    (``y = C e + D f``), the noise input ``G`` and densities ``QN``, ``RN``
+    (``control.lqe(A, G, C, QN, RN)`` gives the same ``L``), ``P`` and
+    ``kalman_relative_residual``, and ``sensors``. ``sigma_robustness``: with
+    ``sigmas=``, the closed loop's largest real part on the plant linearised at
+    each rivulet sigma. Pass the design to :func:`simulate` as ``controller=``.
+    """
+
+    method: str
+    feedback: str
+    model: str
+    design_wind_speed: float
+    gain: np.ndarray
+    description: str
+    regulator_poles: np.ndarray
+    observer_poles: np.ndarray
+    closed_loop: np.ndarray
+    closed_loop_on_plant: np.ndarray
+    linear_system: LinearSystem
+    Q: np.ndarray | None
+    R: float | None
+    X: np.ndarray | None
+    lqr_relative_residual: float | None
+    L: np.ndarray | None
+    C: np.ndarray | None
+    D: np.ndarray | None
+    G: np.ndarray | None
+    QN: np.ndarray | None
+    RN: np.ndarray | None
+    P: np.ndarray | None
+    kalman_relative_residual: float | None
+    sensors: list[dict[str, Any]]
+    sigma_robustness: dict[str, np.ndarray] | None
+    params: Params = field(repr=False)
+
+    @property
+    def A(self) -> np.ndarray:
+        return self.linear_system.A
+
+    @property
+    def B(self) -> np.ndarray:
+        return self.linear_system.b.reshape(-1, 1)
+
+    @classmethod
+    def _from(cls, d: dict[str, Any], params: Params) -> "ControllerDesign":
+        lqr, kal = d["lqr"] or {}, d["kalman"] or {}
+        return cls(
+            method=d["method"],
+            feedback=d["feedback"],
+            model=d["model"],
+            design_wind_speed=d["design_wind_speed"],
+            gain=d["gain"],
+            description=d["description"],
+            regulator_poles=d["regulator_poles"],
+            observer_poles=d["observer_poles"],
+            closed_loop=d["closed_loop"],
+            closed_loop_on_plant=d["closed_loop_on_plant"],
+            linear_system=d["linear_system"],
+            Q=lqr.get("Q"),
+            R=lqr.get("R"),
+            X=lqr.get("X"),
+            lqr_relative_residual=lqr.get("relative_residual"),
+            L=kal.get("L"),
+            C=kal.get("C"),
+            D=None if "D" not in kal else kal["D"].reshape(-1, 1),
+            G=kal.get("G"),
+            QN=kal.get("QN"),
+            RN=kal.get("RN"),
+            P=kal.get("P"),
+            kalman_relative_residual=kal.get("relative_residual"),
+            sensors=kal.get("sensors", []),
+            sigma_robustness=d["sigma_robustness"],
+            params=params,
+        )
+
+
+def _with_controller(params: Params, controller: Any) -> Params:
+    """A copy of ``params`` whose active controller is ``controller``: a
+    :class:`ControllerDesign` (its parameters, fixed at its design wind speed)
+    or a gain row (``control.design = "given"``)."""
+    if isinstance(controller, ControllerDesign):
+        p = params.copy()
+        src = controller.params.control.to_dict()
+        src["design_wind_speed_mps"] = controller.design_wind_speed
+        p.control.update(src)
+        return p
+    gain = np.asarray(controller, dtype=np.float64)
+    if gain.ndim == 2 and 1 in gain.shape:
+        gain = gain.ravel()
+    if gain.ndim != 1:
+        raise ValueError(f"controller: a gain row must be 1-D (or 1 x n), not of shape {gain.shape}")
+    p = params.copy()
+    p.control.design = "given"
+    p.control.gain = gain
+    return p
+
+
 class Model:
     """The nonlinear model assembled once at one wind speed [m/s], with the
     controller of ``control`` (``"none"``, ``"passive"`` or ``"active"``).
@@ -251,15 +377,25 @@ class Model:
 
     def __init__(self, params: Params, wind_speed: float, control: str = "none"):
         self._m = _rwiv.Model(params, float(wind_speed), control)
+        self._params = params.copy()
 
     def simulate(self, full: bool = True) -> Simulation:
         """Integrates the nonlinear model for ``params.simulation.duration_s``;
         ``full=False`` keeps only the midspan and the force."""
         return Simulation._from(self._m.simulate(full))
 
-    def linearize(self, include_passive_damper: bool = False) -> LinearSystem:
-        """The equivalent linear system (paper Eqs. 8-11) about the static state."""
-        return self._m.linearize(include_passive_damper)
+    def linearize(
+        self, include_passive_damper: bool = False, sensors: list[dict[str, Any]] | None = None
+    ) -> LinearSystem:
+        """The equivalent linear system (paper Eqs. 8-11) about the static state;
+        ``sensors`` (default ``params.control.sensors``) give ``abcd()``'s C, D."""
+        return self._m.linearize(include_passive_damper, sensors)
+
+    def design_controller(self, sigmas: Sequence[float] | None = None) -> ControllerDesign:
+        """The active controller of ``params.control`` for this model; see
+        :class:`ControllerDesign`."""
+        d = self._m.design_controller(None if sigmas is None else [float(s) for s in sigmas])
+        return ControllerDesign._from(d, self._params)
 
     def design_modal_controller(self) -> ModalDesign:
         """The active modal controller of ``params.control`` for this model."""
@@ -291,6 +427,12 @@ class Model:
         return self._m.state_dim
 
     @property
+    def controller_state_dim(self) -> int:
+        """The controller's own states (observer estimate, actuator lag) that
+        :meth:`rhs` and :meth:`force` expect after the plant's ``state_dim``."""
+        return self._m.controller_state_dim
+
+    @property
     def cable_dofs(self) -> int:
         return self._m.cable_dofs
 
@@ -316,12 +458,26 @@ class Model:
         return self._m.control
 
 
-def simulate(params: Params, wind_speed: float, control: str = "none", full: bool = True) -> Simulation:
+def simulate(
+    params: Params,
+    wind_speed: float,
+    control: str = "none",
+    full: bool = True,
+    controller: "ControllerDesign | np.ndarray | Sequence[float] | None" = None,
+) -> Simulation:
     """Integrates the nonlinear cable-rivulet system at mean wind speed
     ``wind_speed`` [m/s] for ``params.simulation.duration_s`` with control
     ``"none"``, ``"passive"`` (the damper of ``params.damper``) or ``"active"``
-    (the modal controller of ``params.control``). ``full=False`` keeps only the
-    midspan and the force. Same as ``Model(params, wind_speed, control).simulate(full)``."""
+    (the controller of ``params.control``). ``controller``: run this active
+    controller instead (implies ``control="active"``): a :class:`ControllerDesign`
+    (kept fixed as designed, at its design wind speed) or a plain gain row
+    (``f = -k (z - z_s)``, 4N - 2 entries, e.g. from ``control.lqr``).
+    ``full=False`` keeps only the midspan and the force. Same as
+    ``Model(params, wind_speed, control).simulate(full)``."""
+    if controller is not None:
+        if control not in ("none", "active"):
+            raise ValueError(f"controller= runs the active case, not control={control!r}")
+        params, control = _with_controller(params, controller), "active"
     return Model(params, wind_speed, control).simulate(full)
 
 
@@ -345,14 +501,32 @@ def sweep(
     return SweepResult(**d)
 
 
-def linearize(params: Params, wind_speed: float, include_passive_damper: bool = False) -> LinearSystem:
+def design_controller(
+    params: Params, wind_speed: float, sigmas: Sequence[float] | None = None
+) -> ControllerDesign:
+    """The active controller of ``params.control`` (``design`` modal, lqr or
+    given; ``feedback`` state or observer on ``control.sensors``; ``model``
+    full or cable) at one wind speed [m/s]; ``sigmas``: also the closed loop's
+    largest real part on the plant linearised at each rivulet sigma [rad/s]."""
+    return Model(params, wind_speed).design_controller(sigmas)
+
+
+def linearize(
+    params: Params,
+    wind_speed: float,
+    include_passive_damper: bool = False,
+    sensors: list[dict[str, Any]] | None = None,
+) -> LinearSystem:
     """The equivalent linear system (paper Eqs. 8-11) about the static state:
     ``A`` (4N-2 square), ``b`` (a unit force at the actuator node), ``f``, the
     blocks ``M``, ``C``, ``K`` (2N-1 square), ``aero_damping`` (C_a [N s/m]),
     ``aero_stiffness`` (K_a [N/rad]), ``rivulet_coupling`` (Mr_bar [1/m]),
     ``rivulet_damping`` (c_eq [1/s]), ``mean_load`` [N], ``static_state``,
-    ``actuator_node`` (1-based), ``actuator_distance_m`` and ``state_names``."""
-    return Model(params, wind_speed).linearize(include_passive_damper)
+    ``actuator_node`` (1-based), ``actuator_distance_m`` and ``state_names``.
+    ``abcd()`` gives ``(A, B, C, D)`` for ``control.ss``: C, D of ``sensors``
+    (dicts ``quantity``, ``position_m``; default ``params.control.sensors``),
+    or the full state without sensors; ``output_names`` names the outputs."""
+    return Model(params, wind_speed).linearize(include_passive_damper, sensors)
 
 
 def modal(A: LinearSystem | np.ndarray) -> ModalDecomposition:

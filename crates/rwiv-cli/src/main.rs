@@ -135,10 +135,50 @@ struct Common {
     /// Damper coefficient [N s/m] or `optimal` (Krenk).
     #[arg(long)]
     damper_coefficient: Option<DamperCoefficient>,
-    /// Actively controlled cable modes, comma-separated (e.g. `1,2`), or `unstable`.
+}
+
+/// The active controller's options, for the commands that design or run it
+/// (`simulate`, `sweep`, `poles`, `stability`); they override the config file.
+#[derive(Args, Clone, Default)]
+struct Control {
+    /// How the gain is made: modal (Eq. 12), lqr, or given (with --gain).
+    #[arg(long, value_name = "modal|lqr|given")]
+    design: Option<String>,
+    /// A gain row k (f = -k (z - z_s)) from a file: .npy (float64) or text, 4N - 2
+    /// entries in the layout [u, theta, u', theta']; implies --design given.
+    #[arg(long, value_name = "FILE")]
+    gain: Option<PathBuf>,
+    /// The linear model the gain and observer are designed on: full (cable and
+    /// rivulet) or cable (the rivulet's load left out, treated as unknown).
+    #[arg(long, value_name = "full|cable")]
+    model: Option<String>,
+    /// Feed back a Kalman observer's estimate from the --sensor outputs instead of
+    /// the full state.
+    #[arg(long)]
+    observer: bool,
+    /// A sensor of the observer, repeatable: QUANTITY@POSITION[:NOISE_STD], e.g.
+    /// `--sensor velocity@3 --sensor displacement@75` (displacement [m], velocity
+    /// [m/s] or acceleration [m/s^2]; position [m] from the lower support).
+    #[arg(long, value_name = "QUANTITY@POSITION")]
+    sensor: Vec<String>,
+    /// LQR force weight R [m/N].
+    #[arg(long)]
+    force_weight: Option<f64>,
+    /// Design the controller once at this mean wind speed [m/s] and keep it fixed
+    /// at every U0 (default: redesign at every U0, which needs U0 measured).
+    #[arg(long, value_name = "U")]
+    design_wind: Option<f64>,
+    /// Actuator force limit f_max [N] (saturation).
+    #[arg(long, value_name = "N")]
+    force_limit: Option<f64>,
+    /// First-order actuator lag tau [s].
+    #[arg(long, value_name = "S")]
+    actuator_lag: Option<f64>,
+    /// Actively controlled cable modes of the modal design, comma-separated
+    /// (e.g. `1,2`), or `unstable`.
     #[arg(long)]
     modes: Option<ModeSelection>,
-    /// Closed-loop damping ratio of the controlled modes.
+    /// Closed-loop damping ratio of the modes of the modal design.
     #[arg(long)]
     target_damping: Option<f64>,
     /// Rivulet angular-velocity standard deviation of the stochastic linearisation [rad/s].
@@ -147,6 +187,76 @@ struct Common {
     /// Actuator distance from the lower support [m] (default: the damper's).
     #[arg(long)]
     actuator_position: Option<f64>,
+}
+
+impl Control {
+    /// Applies the flags to `p.control`.
+    fn apply(&self, p: &mut Params) -> Result<(), Failure> {
+        let c = &mut p.control;
+        if let Some(m) = &self.modes {
+            c.modes = m.clone();
+        }
+        if let Some(z) = self.target_damping {
+            c.target_damping_ratio = DampingTarget::All(z);
+        }
+        if let Some(v) = self.rivulet_velocity_std {
+            c.rivulet_velocity_std = v;
+        }
+        if self.actuator_position.is_some() {
+            c.actuator_position_m = self.actuator_position;
+        }
+        if let Some(d) = &self.design {
+            c.design = match d.trim().to_ascii_lowercase().as_str() {
+                "modal" => rwiv_core::DesignMethod::Modal,
+                "lqr" => rwiv_core::DesignMethod::Lqr,
+                "given" => rwiv_core::DesignMethod::Given,
+                other => {
+                    return Err(Failure::input(format!(
+                        "--design `{other}`: expected modal, lqr or given"
+                    )));
+                }
+            };
+        }
+        if let Some(m) = &self.model {
+            c.model = match m.trim().to_ascii_lowercase().as_str() {
+                "full" => rwiv_core::LinearModel::Full,
+                "cable" => rwiv_core::LinearModel::Cable,
+                other => {
+                    return Err(Failure::input(format!(
+                        "--model `{other}`: expected full or cable"
+                    )));
+                }
+            };
+        }
+        if let Some(path) = &self.gain {
+            c.gain = Some(config::read_gain(path).map_err(Failure::input)?);
+            c.design = rwiv_core::DesignMethod::Given;
+        }
+        if self.observer {
+            c.feedback = rwiv_core::Feedback::Observer;
+        }
+        if !self.sensor.is_empty() {
+            c.sensors = self
+                .sensor
+                .iter()
+                .map(|s| config::parse_sensor(s))
+                .collect::<Result<_, _>>()
+                .map_err(Failure::input)?;
+        }
+        if let Some(r) = self.force_weight {
+            c.lqr.force_weight = r;
+        }
+        if self.design_wind.is_some() {
+            c.design_wind_speed_mps = self.design_wind;
+        }
+        if self.force_limit.is_some() {
+            c.force_limit_n = self.force_limit;
+        }
+        if self.actuator_lag.is_some() {
+            c.actuator_time_constant_s = self.actuator_lag;
+        }
+        Ok(())
+    }
 }
 
 #[derive(Args)]
@@ -168,6 +278,8 @@ struct SimulateArgs {
     full: bool,
     #[command(flatten)]
     run: Run,
+    #[command(flatten)]
+    active: Control,
     #[command(flatten)]
     common: Common,
 }
@@ -201,6 +313,8 @@ struct SweepArgs {
     resume: bool,
     #[command(flatten)]
     run: Run,
+    #[command(flatten)]
+    active: Control,
     #[command(flatten)]
     common: Common,
 }
@@ -270,6 +384,8 @@ struct StabilityArgs {
     #[command(flatten)]
     report: Report,
     #[command(flatten)]
+    active: Control,
+    #[command(flatten)]
     common: Common,
 }
 
@@ -287,6 +403,16 @@ struct PolesArgs {
     /// Also draw open- and closed-loop poles in the complex plane as SVG.
     #[arg(long, value_name = "FILE")]
     plot: Option<PathBuf>,
+    /// Rivulet sigma values [rad/s] of the robustness table, comma-separated
+    /// (default 0, 0.001, 0.003, 0.01, 0.03, 0.1, 0.3, 0.5).
+    #[arg(long, value_delimiter = ',', value_name = "SIGMAS")]
+    sigma_grid: Option<Vec<f64>>,
+    /// Also tabulate the controller (fixed, as designed) across these wind speeds:
+    /// `FROM:TO:STEP` [m/s].
+    #[arg(long, value_name = "FROM:TO:STEP")]
+    wind_range: Option<String>,
+    #[command(flatten)]
+    active: Control,
     #[command(flatten)]
     common: Common,
 }
@@ -330,8 +456,9 @@ impl From<RwivError> for Failure {
 }
 
 /// Config file, then flags; then the tables (flags over `[data]`). `run`: the
-/// integration flags of the commands that integrate.
-fn resolve(common: &Common, run: &Run) -> Result<(Params, AeroData), Failure> {
+/// integration flags of the commands that integrate; `control`: the active
+/// controller's flags of the commands that use it.
+fn resolve(common: &Common, run: &Run, control: &Control) -> Result<(Params, AeroData), Failure> {
     let cfg = match &common.config {
         Some(p) => config::read_config(p).map_err(Failure::input)?,
         None => rwiv_core::StudyConfig::default(),
@@ -360,19 +487,7 @@ fn resolve(common: &Common, run: &Run) -> Result<(Params, AeroData), Failure> {
     if let Some(c) = common.damper_coefficient {
         p.damper.coefficient = c;
     }
-    if let Some(m) = &common.modes {
-        p.control.modes = m.clone();
-    }
-    if let Some(z) = common.target_damping {
-        p.control.target_damping_ratio = DampingTarget::All(z);
-    }
-    set(
-        &mut p.control.rivulet_velocity_std,
-        common.rivulet_velocity_std,
-    );
-    if common.actuator_position.is_some() {
-        p.control.actuator_position_m = common.actuator_position;
-    }
+    control.apply(&mut p)?;
     p.validate().map_err(|e| Failure::input(e.to_string()))?;
     let aero = common.aero.as_deref().or(cfg.data.aero.as_deref());
     let eq = common
@@ -419,7 +534,7 @@ fn simulate_report(
     let s = sim.summary();
     format!(
         "U0 = {} m/s, case {}, N = {}, {} s simulated in {:.2} s\n{}\
-         peak midspan {:.4} m, steady (last 25 %) {:.4} m, RMS {:.4} m, peak force {:.1} N\n\
+         peak midspan {:.4} m, steady (last 25 %) {:.4} m, RMS {:.4} m, peak force {:.1} N, RMS force (last 25 %) {:.1} N\n{}\
          integrator: {} RHS evaluations, {} accepted and {} rejected steps\n{}",
         Num(a.wind),
         a.control,
@@ -434,6 +549,22 @@ fn simulate_report(
         s.steady_midspan_m,
         s.rms_midspan_m,
         s.peak_force_n,
+        s.rms_force_n,
+        match sim.force_limit_n {
+            Some(limit) => format!(
+                "actuator: peak demand {:.1} N against the limit {:.1} N, saturated {:.1} % of the time\n",
+                s.peak_demand_n,
+                limit,
+                100.0 * s.saturated_fraction
+            ),
+            None if (s.peak_demand_n - s.peak_force_n).abs() > 1e-9 * s.peak_demand_n.max(1.0) => {
+                format!(
+                    "actuator: peak demand {:.1} N (the lag's peak force differs)\n",
+                    s.peak_demand_n
+                )
+            }
+            None => String::new(),
+        },
         s.stats.n_rhs,
         s.stats.n_accepted,
         s.stats.n_rejected,
@@ -446,7 +577,7 @@ fn simulate_report(
 }
 
 fn run_simulate(a: &SimulateArgs) -> Result<(), Failure> {
-    let (params, data) = resolve(&a.common, &a.run)?;
+    let (params, data) = resolve(&a.common, &a.run, &a.active)?;
     check_outputs(&[("--out", Some(&a.out)), ("--plot", a.plot.as_deref())])?;
     let model = CableRivuletModel::assemble(&params, &data, a.wind)?;
     let record = if a.full {
@@ -708,7 +839,7 @@ fn sweep_outcome(a: &SweepArgs, rows: &[SweepRow]) -> Result<(), Failure> {
 }
 
 fn run_sweep(a: &SweepArgs) -> Result<(), Failure> {
-    let (params, data) = resolve(&a.common, &a.run)?;
+    let (params, data) = resolve(&a.common, &a.run, &a.active)?;
     let speeds =
         wind_speed_grid(a.from, a.to, a.step).map_err(|e| Failure::input(e.to_string()))?;
     let grid = grid_points(&speeds, &a.cases).map_err(|e| Failure::input(e.to_string()))?;
@@ -756,14 +887,64 @@ fn run_sweep(a: &SweepArgs) -> Result<(), Failure> {
 }
 
 fn run_poles(a: &PolesArgs) -> Result<(), Failure> {
-    let (params, data) = resolve(&a.common, &Run::default())?;
+    let (params, data) = resolve(&a.common, &Run::default(), &a.active)?;
     check_outputs(&[("--plot", a.plot.as_deref())])?;
+    let winds = a
+        .wind_range
+        .as_deref()
+        .map(|r| parse_range("--wind-range", r))
+        .transpose()?;
     let model = CableRivuletModel::assemble(&params, &data, a.wind)?;
-    let design = rwiv_core::control::design_active(&model)?;
-    let closed_loop = design.verify_closed_loop().map_err(RwivError::from)?;
-    let report = output::PolesReport::new(&design, &closed_loop, a.wind, a.all);
+    let design = rwiv_core::control::design_controller(&model)?;
+    let plant = rwiv_core::linearize(&model, None)?;
+    let dec = rwiv_core::modal::decompose_state_space(&plant).map_err(RwivError::from)?;
+    let open_loop = rwiv_core::modal::classify(&dec).map_err(RwivError::from)?;
+    let closed_loop = design.closed_loop_on(&plant).map_err(RwivError::from)?;
+    let (regulator, observer) = design.separated_poles().map_err(RwivError::from)?;
+    let poles = |v: Vec<rwiv_core::modal::Complex64>| -> Vec<rwiv_core::control::Pole> {
+        v.into_iter().map(Into::into).collect()
+    };
+    let (regulator, observer) = (poles(regulator), poles(observer));
+    let modal_check = match (
+        &design.modal,
+        &design.kalman,
+        design.design_wind_speed == a.wind,
+    ) {
+        (Some(m), None, true) if params.control.model == rwiv_core::LinearModel::Full => {
+            Some(m.verify_closed_loop().map_err(RwivError::from)?)
+        }
+        _ => None,
+    };
+    let sigmas = a
+        .sigma_grid
+        .clone()
+        .unwrap_or_else(|| rwiv_core::control::SIGMA_GRID.to_vec());
+    if let Some(bad) = sigmas.iter().find(|s| !(s.is_finite() && **s >= 0.0)) {
+        return Err(Failure::input(format!(
+            "--sigma-grid: {} must be a finite sigma >= 0 rad/s",
+            Num(*bad)
+        )));
+    }
+    let sigma_robustness = rwiv_core::control::sigma_robustness(&model, &design, &sigmas)?;
+    let wind_robustness = match &winds {
+        Some(w) => rwiv_core::control::wind_robustness(&model, &design, w)?,
+        None => Vec::new(),
+    };
+    let report = output::PolesReport::new(output::PolesInput {
+        wind: a.wind,
+        plant: &plant,
+        open_loop,
+        design: &design,
+        closed_loop: &closed_loop,
+        regulator,
+        observer,
+        modal_check,
+        sigma_robustness,
+        wind_robustness,
+        list_all: a.all,
+    });
     if let Some(path) = &a.plot {
-        let svg = plot::poles_svg(&design, &closed_loop, a.wind).map_err(Failure::failed)?;
+        let svg = plot::poles_svg(&report).map_err(Failure::failed)?;
         output::write_atomic(path, |w| w.write_all(svg.as_bytes())).map_err(write_failure)?;
     }
     if a.json {
@@ -784,7 +965,7 @@ fn run_damper(a: &DamperArgs) -> Result<(), Failure> {
     if a.position.is_some() {
         common.damper_position = a.position;
     }
-    let (params, data) = resolve(&common, &Run::default())?;
+    let (params, data) = resolve(&common, &Run::default(), &Control::default())?;
     check_outputs(&[
         ("--out", a.report.out.as_deref()),
         ("--plot", a.report.plot.as_deref()),
@@ -837,7 +1018,7 @@ fn parse_range(flag: &str, text: &str) -> Result<Vec<f64>, Failure> {
 }
 
 fn run_stability(a: &StabilityArgs) -> Result<(), Failure> {
-    let (params, data) = resolve(&a.common, &Run::default())?;
+    let (params, data) = resolve(&a.common, &Run::default(), &a.active)?;
     check_outputs(&[
         ("--out", a.report.out.as_deref()),
         ("--plot", a.report.plot.as_deref()),

@@ -189,13 +189,16 @@ fn csv_err(e: csv::Error) -> io::Error {
     io::Error::other(e)
 }
 
-/// `t_s,midspan_m,force_n`, and with a full record `u_1_m..` and `theta_1_rad..`.
+/// `t_s,midspan_m,force_n,demand_n` (the applied force and the control law's
+/// demand before the actuator's limit and lag), and with a full record
+/// `u_1_m..` and `theta_1_rad..`.
 pub fn write_timeseries(w: &mut dyn Write, sim: &Simulation) -> io::Result<()> {
     let mut out = csv::Writer::from_writer(w);
     let mut header = vec![
         "t_s".to_owned(),
         "midspan_m".to_owned(),
         "force_n".to_owned(),
+        "demand_n".to_owned(),
     ];
     let nt = sim.t.len();
     let nu = sim.displacement.as_ref().map_or(0, |d| d.len() / nt.max(1));
@@ -212,6 +215,7 @@ pub fn write_timeseries(w: &mut dyn Write, sim: &Simulation) -> io::Result<()> {
         row.push(format!("{:.6}", sim.t[i]));
         row.push(format!("{:.9e}", sim.midspan[i]));
         row.push(format!("{:.6e}", sim.force[i]));
+        row.push(format!("{:.6e}", sim.demand[i]));
         if let Some(d) = &sim.displacement {
             row.extend(d[i * nu..(i + 1) * nu].iter().map(|v| format!("{v:.9e}")));
         }
@@ -302,6 +306,14 @@ impl SweepRow {
                 .as_ref()
                 .map_or(String::new(), |s| s.settled.to_string()),
         );
+        match &p.result {
+            Ok(s) => {
+                row.push(format!("{:.6e}", s.rms_force_n));
+                row.push(format!("{:.6e}", s.peak_demand_n));
+                row.push(format!("{:.6}", s.saturated_fraction));
+            }
+            Err(_) => row.extend(std::iter::repeat_n(String::new(), 3)),
+        }
         row.push(p.status());
         SweepRow(row)
     }
@@ -309,7 +321,7 @@ impl SweepRow {
     /// A point that was not computed (its status `interrupted`).
     pub fn not_computed(wind: String, case: String) -> Self {
         let mut row = vec![wind, case];
-        row.extend(std::iter::repeat_n(String::new(), 9));
+        row.extend(std::iter::repeat_n(String::new(), 12));
         row.push("interrupted".to_owned());
         SweepRow(row)
     }
@@ -320,7 +332,7 @@ impl SweepRow {
     }
 
     pub fn status(&self) -> &str {
-        &self.0[11]
+        &self.0[14]
     }
 
     /// Column `col` as a number (`None` if empty).
@@ -568,8 +580,40 @@ pub fn stability_table(d: &StabilityDiagram, elements: usize) -> String {
     s
 }
 
-/// What `rwiv poles` reports (Fig. 3b data), as JSON or as tables.
-#[derive(serde::Serialize)]
+/// A controller's figures next to the poles (every design).
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct ControllerSummary {
+    /// The controller in words.
+    pub description: String,
+    /// `modal`, `lqr` or `given`.
+    pub design: String,
+    /// `state` or `observer`.
+    pub feedback: String,
+    /// `full` or `cable`.
+    pub model: String,
+    /// The wind speed the design used [m/s].
+    pub design_wind_speed_mps: f64,
+    /// The LQR Riccati solution's relative residual, with `design = "lqr"`.
+    pub lqr_relative_residual: Option<f64>,
+    /// The Kalman Riccati solution's relative residual, with the observer.
+    pub kalman_relative_residual: Option<f64>,
+    /// The sensors, in words.
+    pub sensors: Vec<String>,
+    /// eig(A_d - b k) on the design model.
+    pub regulator_poles: Vec<Pole>,
+    /// eig(A_d - L C) on the design model (observer only).
+    pub observer_poles: Vec<Pole>,
+    /// The observer gain L (states x sensors, row-major; observer only).
+    pub observer_gain: Vec<Vec<f64>>,
+    /// Largest real part of the closed loop on the plant linearised at each sigma.
+    pub sigma_robustness: Vec<rwiv_core::control::RobustnessRow>,
+    /// The same across wind speeds (`--wind-range`), the controller fixed.
+    pub wind_robustness: Vec<rwiv_core::control::RobustnessRow>,
+}
+
+/// What `rwiv poles` reports: the plant's open-loop modes, the controller and
+/// its closed loop on the plant.
+#[derive(Debug, Clone, serde::Serialize)]
 pub struct PolesReport {
     pub wind_speed_mps: f64,
     pub elements: usize,
@@ -579,62 +623,230 @@ pub struct PolesReport {
     /// Where the actuator acts, in words (its element's nodes).
     pub actuator: String,
     pub rivulet_equivalent_damping_per_s: f64,
-    /// Open-loop modes (conjugate pairs), by natural frequency.
+    /// Open-loop modes of the plant (conjugate pairs), by natural frequency.
     pub open_loop: Vec<ModeInfo>,
-    /// The controlled open-loop modes.
+    /// The controlled open-loop modes (modal design).
     pub controlled: Vec<ModeInfo>,
     /// Selected modes left alone: already damped beyond their target.
     pub already_damped: Vec<ModeInfo>,
-    /// Target poles.
+    /// Target poles (modal design).
     pub targets: Vec<Pole>,
-    /// The eigenvalue of A - b k nearest each target.
+    /// The closed-loop eigenvalue nearest each target.
     pub closed_loop_at_targets: Vec<Pole>,
-    /// Every eigenvalue of A - b k.
+    /// Every eigenvalue of the closed loop on the plant (states [e, e_hat, f_a]
+    /// as present).
     pub closed_loop: Vec<Pole>,
     /// Largest distance from an uncontrolled open-loop eigenvalue to the nearest
-    /// closed-loop one, relative to its modulus.
-    pub max_relative_shift_of_uncontrolled: f64,
+    /// closed-loop one, relative to its modulus (modal full-state design on its
+    /// own model).
+    pub max_relative_shift_of_uncontrolled: Option<f64>,
     /// Closed-loop eigenvalues with a positive real part.
     pub closed_loop_unstable: usize,
     /// The gain row k (f_c = -k (z - z_s)), state order [u, theta, u', theta'].
     pub gain: Vec<f64>,
     /// The label of each gain entry (`u1`, `theta1`, `u1'`, `theta1'`, 1-based).
     pub gain_labels: Vec<String>,
-    pub gain_imag_ratio: f64,
+    pub gain_imag_ratio: Option<f64>,
+    /// The controller's design figures.
+    pub controller: ControllerSummary,
     #[serde(skip)]
     list_all: bool,
 }
 
+/// The pieces `rwiv poles` computes.
+pub struct PolesInput<'a> {
+    pub wind: f64,
+    pub plant: &'a rwiv_core::StateSpace,
+    pub open_loop: Vec<ModeInfo>,
+    pub design: &'a rwiv_core::control::ControllerDesign,
+    pub closed_loop: &'a rwiv_core::control::LinearClosedLoop,
+    pub regulator: Vec<Pole>,
+    pub observer: Vec<Pole>,
+    pub modal_check: Option<ClosedLoop>,
+    pub sigma_robustness: Vec<rwiv_core::control::RobustnessRow>,
+    pub wind_robustness: Vec<rwiv_core::control::RobustnessRow>,
+    pub list_all: bool,
+}
+
 impl PolesReport {
-    pub fn new(d: &ActiveDesign, cl: &ClosedLoop, wind: f64, list_all: bool) -> Self {
-        let layout = d.state_space.layout;
+    pub fn new(i: PolesInput<'_>) -> Self {
+        let d = i.design;
+        let layout = i.plant.layout;
         let poles = |v: &[rwiv_core::modal::Complex64]| v.iter().map(|&z| z.into()).collect();
+        let closed: Vec<Pole> = i
+            .closed_loop
+            .eigenvalues
+            .iter()
+            .map(|z| Pole { re: z[0], im: z[1] })
+            .collect();
+        let modal: Option<&ActiveDesign> = d.modal.as_ref();
+        let targets: Vec<Pole> = modal.map_or(Vec::new(), |m| poles(&m.placement.targets));
+        let nearest = |t: &Pole| {
+            *closed
+                .iter()
+                .min_by(|a, b| {
+                    (a.re - t.re)
+                        .hypot(a.im - t.im)
+                        .total_cmp(&(b.re - t.re).hypot(b.im - t.im))
+                })
+                .unwrap_or(t)
+        };
+        let kalman = d.kalman.as_ref();
         PolesReport {
-            wind_speed_mps: wind,
+            wind_speed_mps: i.wind,
             elements: layout.elements(),
-            actuator_node: d.state_space.actuator.node,
-            actuator_distance_m: d.state_space.actuator.distance_m,
-            actuator: d.state_space.actuator.describe(),
-            rivulet_equivalent_damping_per_s: d.state_space.rivulet_damping,
-            open_loop: d.open_loop.clone(),
-            controlled: d.controlled_modes.clone(),
-            already_damped: d.already_damped.clone(),
-            targets: poles(&d.placement.targets),
-            closed_loop_at_targets: poles(&cl.at_targets),
-            closed_loop: poles(&cl.eigenvalues),
-            max_relative_shift_of_uncontrolled: cl.max_relative_shift_of_uncontrolled,
-            closed_loop_unstable: cl.unstable.len(),
-            gain: d.placement.gain.clone(),
-            gain_labels: (0..layout.dim()).map(|i| layout.label(i)).collect(),
-            gain_imag_ratio: d.placement.gain_imag_ratio,
-            list_all,
+            actuator_node: i.plant.actuator.node,
+            actuator_distance_m: i.plant.actuator.distance_m,
+            actuator: i.plant.actuator.describe(),
+            rivulet_equivalent_damping_per_s: i.plant.rivulet_damping,
+            open_loop: i.open_loop,
+            controlled: modal.map_or(Vec::new(), |m| m.controlled_modes.clone()),
+            already_damped: modal.map_or(Vec::new(), |m| m.already_damped.clone()),
+            closed_loop_at_targets: targets.iter().map(nearest).collect(),
+            targets,
+            closed_loop_unstable: closed.iter().filter(|p| p.re > 0.0).count(),
+            closed_loop: closed,
+            max_relative_shift_of_uncontrolled: i
+                .modal_check
+                .as_ref()
+                .map(|c| c.max_relative_shift_of_uncontrolled),
+            gain: d.gain.clone(),
+            gain_labels: (0..layout.dim()).map(|k| layout.label(k)).collect(),
+            gain_imag_ratio: modal.map(|m| m.placement.gain_imag_ratio),
+            controller: ControllerSummary {
+                description: d.controller.description.clone(),
+                design: d.method.name().to_owned(),
+                feedback: match d.feedback {
+                    rwiv_core::Feedback::State => "state",
+                    rwiv_core::Feedback::Observer => "observer",
+                }
+                .to_owned(),
+                model: d.model.name().to_owned(),
+                design_wind_speed_mps: d.design_wind_speed,
+                lqr_relative_residual: d.lqr.as_ref().map(|l| l.riccati.relative_residual),
+                kalman_relative_residual: kalman.map(|k| k.riccati.relative_residual),
+                sensors: kalman.map_or(Vec::new(), |k| {
+                    k.sensors.iter().map(|s| s.describe()).collect()
+                }),
+                regulator_poles: i.regulator,
+                observer_poles: i.observer,
+                observer_gain: kalman.map_or(Vec::new(), |k| {
+                    (0..k.gain.nrows())
+                        .map(|r| (0..k.gain.ncols()).map(|c| k.gain[(r, c)]).collect())
+                        .collect()
+                }),
+                sigma_robustness: i.sigma_robustness,
+                wind_robustness: i.wind_robustness,
+            },
+            list_all: i.list_all,
         }
     }
 
     pub fn table(&self) -> String {
         let mut s = self.modes_table();
-        s.push_str(&self.controlled_table());
+        if !self.targets.is_empty() || !self.already_damped.is_empty() {
+            s.push_str(&self.controlled_table());
+        }
+        s.push_str(&self.controller_table());
         s.push_str(&self.gain_table());
+        s
+    }
+
+    fn controller_table(&self) -> String {
+        let c = &self.controller;
+        let mut s = format!("\ncontroller: {}\n", c.description);
+        if let Some(r) = c.lqr_relative_residual {
+            s.push_str(&format!("  LQR Riccati relative residual {r:.2e}\n"));
+        }
+        if let Some(r) = c.kalman_relative_residual {
+            s.push_str(&format!("  Kalman Riccati relative residual {r:.2e}\n"));
+        }
+        for sensor in &c.sensors {
+            s.push_str(&format!("  sensor: {sensor}\n"));
+        }
+        let slowest = |v: &[Pole]| {
+            v.iter()
+                .copied()
+                .filter(|p| p.im >= -1e-12)
+                .max_by(|a, b| a.re.total_cmp(&b.re))
+                .map_or("-".to_owned(), |p| format!("{:.5} {:+.5}i", p.re, p.im))
+        };
+        let fastest = |v: &[Pole]| v.iter().map(|p| p.re.hypot(p.im)).fold(0.0f64, f64::max);
+        s.push_str(&format!(
+            "  regulator poles eig(A - b k) on the design model: rightmost {}, largest |lambda| {:.1} 1/s\n",
+            slowest(&c.regulator_poles),
+            fastest(&c.regulator_poles)
+        ));
+        if !c.observer_poles.is_empty() {
+            s.push_str(&format!(
+                "  observer poles eig(A - L C) on the design model: rightmost {}, largest |lambda| {:.1} 1/s\n",
+                slowest(&c.observer_poles),
+                fastest(&c.observer_poles)
+            ));
+        }
+        let unstable: Vec<String> = self
+            .closed_loop
+            .iter()
+            .filter(|p| p.re > 0.0 && p.im >= 0.0)
+            .map(|p| format!("{:.4} {:+.4}i", p.re, p.im))
+            .collect();
+        s.push_str(&format!(
+            "  closed loop on the plant at U0 = {} m/s (sigma = the design's): {} eigenvalues, rightmost {}\n",
+            Num(self.wind_speed_mps),
+            self.closed_loop.len(),
+            slowest(&self.closed_loop)
+        ));
+        if !unstable.is_empty() && self.targets.is_empty() {
+            s.push_str(&format!(
+                "warning: the linear closed loop is unstable: it keeps {} (and conjugates) with Re > 0\n",
+                unstable.join(", ")
+            ));
+        }
+        if !c.sigma_robustness.is_empty() {
+            s.push_str(
+                "\nrobustness over the rivulet model: the plant linearised at sigma, the controller as designed\n",
+            );
+            s.push_str(&format!(
+                "{:>12} {:>16} {:>16}\n",
+                "sigma rad/s", "closed max Re", "open max Re"
+            ));
+            for r in &c.sigma_robustness {
+                s.push_str(&format!(
+                    "{:>12} {:>16.5} {:>16.5}{}\n",
+                    Num(r.at).to_string(),
+                    r.max_real_part,
+                    r.open_loop_max_real_part,
+                    if r.max_real_part > 0.0 {
+                        "  UNSTABLE"
+                    } else {
+                        ""
+                    }
+                ));
+            }
+        }
+        if !c.wind_robustness.is_empty() {
+            s.push_str(&format!(
+                "\nthe controller fixed (designed at {} m/s) across wind speeds\n",
+                Num(c.design_wind_speed_mps)
+            ));
+            s.push_str(&format!(
+                "{:>12} {:>16} {:>16}\n",
+                "U0 m/s", "closed max Re", "open max Re"
+            ));
+            for r in &c.wind_robustness {
+                s.push_str(&format!(
+                    "{:>12} {:>16.5} {:>16.5}{}\n",
+                    Num(r.at).to_string(),
+                    r.max_real_part,
+                    r.open_loop_max_real_part,
+                    if r.max_real_part > 0.0 {
+                        "  UNSTABLE"
+                    } else {
+                        ""
+                    }
+                ));
+            }
+        }
         s
     }
 
@@ -751,9 +963,14 @@ impl PolesReport {
                 m.cable_mode, m.damping_ratio
             ));
         }
+        if let Some(shift) = self.max_relative_shift_of_uncontrolled {
+            s.push_str(&format!(
+                "uncontrolled eigenvalues moved by at most {shift:.2e} (relative); "
+            ));
+        }
         s.push_str(&format!(
-            "uncontrolled eigenvalues moved by at most {:.2e} (relative); {} closed-loop eigenvalue(s) with Re > 0\n",
-            self.max_relative_shift_of_uncontrolled, self.closed_loop_unstable
+            "{} closed-loop eigenvalue(s) with Re > 0\n",
+            self.closed_loop_unstable
         ));
         let unstable: Vec<String> = self
             .closed_loop
@@ -771,10 +988,10 @@ impl PolesReport {
     }
 
     fn gain_table(&self) -> String {
-        let mut s = format!(
-            "\ngain row k (f_c = -k (z - z_s); |Im| / |Re| = {:.1e}):\n",
-            self.gain_imag_ratio
-        );
+        let mut s = match self.gain_imag_ratio {
+            Some(r) => format!("\ngain row k (f_c = -k (z - z_s); |Im| / |Re| = {r:.1e}):\n"),
+            None => "\ngain row k (f_c = -k (z - z_s)):\n".to_owned(),
+        };
         let entries: Vec<String> = self
             .gain_labels
             .iter()

@@ -2,9 +2,9 @@
 
 use plotters::prelude::*;
 use rwiv_core::Simulation;
-use rwiv_core::control::{ActiveDesign, ClosedLoop, ControlCase};
+use rwiv_core::control::ControlCase;
 
-use crate::output::SweepRow;
+use crate::output::{PolesReport, SweepRow};
 
 type PlotResult = Result<String, String>;
 
@@ -106,31 +106,36 @@ pub fn sweep_svg(rows: &[SweepRow], passive_optimal: bool) -> PlotResult {
 }
 
 /// Open- and closed-loop poles in the complex plane (paper Fig. 3b): every
-/// eigenvalue with |lambda| within twice the highest controlled mode, the
-/// controlled ones marked.
-pub fn poles_svg(d: &ActiveDesign, closed_loop: &ClosedLoop, wind_speed: f64) -> PlotResult {
-    let wmax = d
-        .controlled_modes
+/// eigenvalue with |lambda| within twice the highest controlled (or unstable,
+/// or fifth cable) mode, the controlled ones marked, and rays of constant
+/// damping ratio.
+pub fn poles_svg(r: &PolesReport) -> PlotResult {
+    let wind_speed = r.wind_speed_mps;
+    let reach = r
+        .open_loop
         .iter()
-        .fold(0.0f64, |m, x| m.max(x.natural_frequency_rad_s))
-        * 2.0;
-    let near = |z: &rwiv_core::modal::Complex64| z.norm() <= wmax && z.im >= -1e-12;
-    let open: Vec<(f64, f64)> = d
-        .decomposition
-        .eigenvalues
+        .filter(|m| {
+            r.controlled.iter().any(|c| c.index == m.index)
+                || m.re > 0.0
+                || (m.kind == rwiv_core::modal::ModeKind::Cable && m.cable_mode <= 5)
+        })
+        .fold(0.0f64, |acc, m| acc.max(m.natural_frequency_rad_s));
+    let wmax = 2.0 * reach.max(1e-6);
+    let near = |re: f64, im: f64| re.hypot(im) <= wmax && im >= -1e-12;
+    let open: Vec<(f64, f64)> = r
+        .open_loop
         .iter()
-        .filter(|z| near(z))
-        .map(|z| (z.re, z.im))
+        .filter(|m| near(m.re, m.im))
+        .map(|m| (m.re, m.im))
         .collect();
-    let closed: Vec<(f64, f64)> = closed_loop
-        .eigenvalues
+    let closed: Vec<(f64, f64)> = r
+        .closed_loop
         .iter()
-        .filter(|z| near(z))
-        .map(|z| (z.re, z.im))
+        .filter(|p| near(p.re, p.im))
+        .map(|p| (p.re, p.im))
         .collect();
-    let ctrl: Vec<(f64, f64)> = d.controlled_modes.iter().map(|m| (m.re, m.im)).collect();
-    let targets: Vec<(f64, f64)> = d
-        .placement
+    let ctrl: Vec<(f64, f64)> = r.controlled.iter().map(|m| (m.re, m.im)).collect();
+    let targets: Vec<(f64, f64)> = r
         .targets
         .iter()
         .filter(|z| z.im >= 0.0)
@@ -168,6 +173,30 @@ pub fn poles_svg(d: &ActiveDesign, closed_loop: &ClosedLoop, wind_speed: f64) ->
                 BLACK.mix(0.5),
             ))
             .map_err(err)?;
+        // Rays of constant damping ratio: Re = -zeta |lambda|, Im = sqrt(1 - zeta^2) |lambda|.
+        let ray_color = RGBColor(120, 120, 200);
+        for zeta in [0.005f64, 0.01, 0.02, 0.05, 0.1] {
+            let (dx, dy) = (-zeta, (1.0 - zeta * zeta).sqrt());
+            // As far as the frame allows.
+            let reach = (ymax * 1.1 / dy).min(if rx0 < 0.0 { -rx0 / zeta } else { 0.0 });
+            if reach <= 0.0 {
+                continue;
+            }
+            let end = (dx * reach, dy * reach);
+            chart
+                .draw_series(LineSeries::new(
+                    vec![(0.0, 0.0), end],
+                    ray_color.mix(0.6).stroke_width(1),
+                ))
+                .map_err(err)?;
+            chart
+                .draw_series(std::iter::once(Text::new(
+                    format!("zeta {zeta}"),
+                    (end.0, end.1 * 0.97),
+                    ("sans-serif", 12).into_font().color(&ray_color),
+                )))
+                .map_err(err)?;
+        }
         let grey = RGBColor(150, 150, 150);
         chart
             .draw_series(open.iter().map(|&p| Cross::new(p, 5, grey.stroke_width(1))))
@@ -188,7 +217,7 @@ pub fn poles_svg(d: &ActiveDesign, closed_loop: &ClosedLoop, wind_speed: f64) ->
                     .map(|&p| Circle::new(p, 4, green.stroke_width(1))),
             )
             .map_err(err)?
-            .label("closed loop (eig of A - b k)")
+            .label("closed loop on the plant")
             .legend(move |(x, y)| Circle::new((x + 10, y), 4, green.stroke_width(1)));
         chart
             .draw_series(

@@ -39,7 +39,7 @@ fn simulate_writes_the_time_series() {
     assert!(text(&out.stdout).contains("peak midspan"));
     let csv = std::fs::read_to_string(dir.path().join("ts.csv")).unwrap();
     let lines: Vec<&str> = csv.lines().collect();
-    assert_eq!(lines[0], "t_s,midspan_m,force_n");
+    assert_eq!(lines[0], "t_s,midspan_m,force_n,demand_n");
     assert_eq!(lines.len(), 1 + 201, "4 s at 0.02 s plus t = 0");
     let first: Vec<f64> = lines[1].split(',').map(|v| v.parse().unwrap()).collect();
     assert_eq!(first[0], 0.0);
@@ -75,9 +75,9 @@ fn simulate_writes_the_time_series() {
     );
     let csv = std::fs::read_to_string(dir.path().join("full.csv")).unwrap();
     let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
-    assert_eq!(header.len(), 3 + 9 + 10);
-    assert_eq!(header[3], "u_1_m");
-    assert_eq!(header[21], "theta_10_rad");
+    assert_eq!(header.len(), 4 + 9 + 10);
+    assert_eq!(header[4], "u_1_m");
+    assert_eq!(header[22], "theta_10_rad");
     let forces: Vec<f64> = csv
         .lines()
         .skip(2)
@@ -124,7 +124,7 @@ fn sweep_writes_every_point_and_a_table() {
     let mut lines = csv.lines();
     assert_eq!(
         lines.next().unwrap(),
-        "wind_speed_mps,case,peak_midspan_m,steady_midspan_m,rms_midspan_m,peak_force_n,n_rhs,n_accepted,n_rejected,linear_max_real_part_per_s,settled,status"
+        "wind_speed_mps,case,peak_midspan_m,steady_midspan_m,rms_midspan_m,peak_force_n,n_rhs,n_accepted,n_rejected,linear_max_real_part_per_s,settled,rms_force_n,peak_demand_n,saturated_fraction,status"
     );
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
     // The default cases: none, passive, active for each speed.
@@ -133,7 +133,7 @@ fn sweep_writes_every_point_and_a_table() {
     assert_eq!((rows[4][0], rows[4][1]), ("9", "passive"));
     assert_eq!((rows[5][0], rows[5][1]), ("9", "active"));
     for r in &rows {
-        assert_eq!(r[11], "ok");
+        assert_eq!(r[14], "ok");
         // 10 s is far too short to settle at 9 m/s, where the cable gallops.
         assert!(r[10] == "true" || r[10] == "false", "{r:?}");
         let peak: f64 = r[2].parse().unwrap();

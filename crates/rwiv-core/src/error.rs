@@ -272,6 +272,48 @@ pub enum ControlError {
     /// The decomposition failed.
     #[error(transparent)]
     Modal(#[from] ModalError),
+    /// A weight, noise or gain matrix of the wrong shape, not finite or not
+    /// symmetric.
+    #[error("{what} {reason}")]
+    BadMatrix { what: String, reason: String },
+    /// A weight or covariance that must be positive definite is not.
+    #[error(
+        "{what} must be positive definite; its smallest eigenvalue is {smallest_eigenvalue:.6e}"
+    )]
+    NotPositiveDefinite {
+        what: String,
+        smallest_eigenvalue: f64,
+    },
+    /// The Riccati equation has no stabilizing solution.
+    #[error("no stabilizing Riccati solution: {reason}")]
+    NoStabilizingSolution { reason: String },
+    /// An unstable open-loop mode the sensors cannot see.
+    #[error(
+        "the sensors cannot see the unstable mode at {eigenvalue} (cable mode {cable_mode}): |C phi| / |phi| = {relative:.3e}; the pair (A, C) is not detectable: add a sensor where this mode moves"
+    )]
+    Undetectable {
+        eigenvalue: String,
+        cable_mode: usize,
+        relative: f64,
+    },
+    /// An unstable open-loop mode the actuator cannot move.
+    #[error(
+        "the actuator at {position} cannot move the unstable mode at {eigenvalue} (cable mode {cable_mode}): |psi^T b| / (|psi| |b|) = {relative:.3e}; the pair (A, b) is not stabilizable: move the actuator off this mode's node"
+    )]
+    Unstabilizable {
+        eigenvalue: String,
+        cable_mode: usize,
+        position: String,
+        relative: f64,
+    },
+    /// A user's gain row that does not fit the model.
+    #[error("{what}: {reason}")]
+    BadGain { what: String, reason: String },
+    /// The observer was asked for without sensors.
+    #[error(
+        "control.feedback = \"observer\" needs at least one sensor (control.sensor entries or --sensor QUANTITY@POSITION)"
+    )]
+    NoSensors,
 }
 
 /// Every error rwiv-core returns.

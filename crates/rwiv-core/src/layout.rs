@@ -180,12 +180,16 @@ impl StateLayout {
 
     /// The four parts of a state of this layout.
     ///
+    /// Entries after the first [`StateLayout::dim`] (a controller's states) are
+    /// ignored.
+    ///
     /// # Panics
-    /// If `z` has not [`StateLayout::dim`] entries (callers check lengths at the
-    /// boundary).
+    /// If `z` has fewer than [`StateLayout::dim`] entries (callers check lengths
+    /// at the boundary).
     #[inline]
     pub fn split<'a>(&self, z: &'a [f64]) -> StateParts<'a> {
-        let (w, wd) = z.split_at(self.dofs());
+        // A controller's states may follow the plant's: ignore them.
+        let (w, wd) = z[..self.dim()].split_at(self.dofs());
         let (u, theta) = w.split_at(self.cable_dofs());
         let (u_dot, theta_dot) = wd.split_at(self.cable_dofs());
         StateParts {

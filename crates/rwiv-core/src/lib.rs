@@ -102,10 +102,13 @@ pub use error::{
 };
 pub use integrate::{OdeSystem, SolverOptions, Stats, StepControl, dopri5};
 pub use layout::{FreeNode, StateEntry, StateLayout};
-pub use linearize::{StateSpace, linearize};
+pub use linearize::{
+    LinearDynamics, StateSpace, linearize, linearize_at_sigma, linearize_cable_only,
+};
 pub use params::{
-    CableParams, ControlParams, DamperCoefficient, DamperParams, DampingTarget, InitialParams,
-    ModeSelection, OptimalTag, Params, RivuletParams, SimulationParams, SolverParams, UnstableTag,
+    CableParams, ControlParams, DamperCoefficient, DamperParams, DampingTarget, DesignMethod,
+    Feedback, InitialParams, LinearModel, LqrParams, ModeSelection, ObserverParams, OptimalTag,
+    Params, Quantity, RivuletParams, SensorParams, SimulationParams, SolverParams, UnstableTag,
     WindParams,
 };
 pub use simulation::{

@@ -107,7 +107,7 @@ struct LinearLoads {
 
 /// Eq. 8 at the static state (every element at v = 0, theta = 0) and the
 /// rivulet's coupling and equivalent damping (Eq. 9).
-fn linear_loads(model: &CableRivuletModel) -> LinearLoads {
+fn linear_loads(model: &CableRivuletModel, sigma: f64) -> LinearLoads {
     let layout = model.layout();
     let (nu, ne) = (layout.cable_dofs(), layout.rivulet_dofs());
     let h = model.cable().element_length();
@@ -124,7 +124,7 @@ fn linear_loads(model: &CableRivuletModel) -> LinearLoads {
             riv.damping_ratio,
             riv.omega,
             riv.damping_exponent,
-            model.params().control.rivulet_velocity_std,
+            sigma,
         ),
     }
 }
@@ -288,9 +288,40 @@ pub fn linearize(
     model: &CableRivuletModel,
     dashpot: Option<&Dashpot>,
 ) -> Result<StateSpace, RwivError> {
+    linearize_at_sigma(model, dashpot, model.params().control.rivulet_velocity_std)
+}
+
+/// [`linearize()`] with the rivulet damping linearised for the rivulet velocity
+/// standard deviation `sigma` \[rad/s\] instead of
+/// `control.rivulet_velocity_std`: the plant a controller designed at one
+/// `sigma` meets when the rivulet moves more (or less).
+pub fn linearize_at_sigma(
+    model: &CableRivuletModel,
+    dashpot: Option<&Dashpot>,
+    sigma: f64,
+) -> Result<StateSpace, RwivError> {
+    state_space(model, dashpot, linear_loads(model, sigma))
+}
+
+/// The cable's part of [`linearize()`]: the same layout and the cable's
+/// aerodynamic damping `C_a`, but the rivulet load (`K_a`) and the rivulet's
+/// inertia coupling left out, so the rivulet states are decoupled oscillators.
+/// A controller designed on it does not trust the rivulet model: the
+/// rivulet's load is left to the observer's process noise (an unknown input).
+pub fn linearize_cable_only(model: &CableRivuletModel) -> Result<StateSpace, RwivError> {
+    let mut loads = linear_loads(model, model.params().control.rivulet_velocity_std);
+    loads.aero_stiffness.fill(0.0);
+    loads.rivulet_coupling.fill(0.0);
+    state_space(model, None, loads)
+}
+
+fn state_space(
+    model: &CableRivuletModel,
+    dashpot: Option<&Dashpot>,
+    loads: LinearLoads,
+) -> Result<StateSpace, RwivError> {
     let layout = model.layout();
     let (nu, nw) = (layout.cable_dofs(), layout.dofs());
-    let loads = linear_loads(model);
     let (m, c, k) = second_order_blocks(model, &loads, dashpot);
     let minv = MassInverse {
         m0: model.cable().mass.factor(),
@@ -323,6 +354,97 @@ pub fn linearize(
         static_state: model.static_state(),
         dashpot: dashpot.copied(),
     })
+}
+
+/// A sparse matrix in compressed rows.
+#[derive(Debug, Clone)]
+struct Csr {
+    start: Vec<usize>,
+    col: Vec<usize>,
+    val: Vec<f64>,
+}
+
+impl Csr {
+    /// The nonzeros of `m` (exact zeros dropped).
+    fn of(m: &Mat<f64>) -> Self {
+        let mut csr = Csr {
+            start: vec![0],
+            col: Vec::new(),
+            val: Vec::new(),
+        };
+        for i in 0..m.nrows() {
+            for j in 0..m.ncols() {
+                if m[(i, j)] != 0.0 {
+                    csr.col.push(j);
+                    csr.val.push(m[(i, j)]);
+                }
+            }
+            csr.start.push(csr.col.len());
+        }
+        csr
+    }
+
+    #[inline]
+    fn row_dot(&self, i: usize, x: &[f64]) -> f64 {
+        let (a, b) = (self.start[i], self.start[i + 1]);
+        self.col[a..b]
+            .iter()
+            .zip(&self.val[a..b])
+            .map(|(&j, v)| v * x[j])
+            .sum()
+    }
+}
+
+/// `x -> A x + b f` of a [`StateSpace`] in O(N), from its sparse `M`, `C`, `K`
+/// (the dense `A` is `M^-1`-full): an observer's model, evaluated at every
+/// right-hand side of the nonlinear simulation.
+#[derive(Debug, Clone)]
+pub struct LinearDynamics {
+    layout: StateLayout,
+    k: Csr,
+    c: Csr,
+    coupling: Csr,
+    m0: TridiagSolver,
+    actuator: CablePoint,
+}
+
+impl LinearDynamics {
+    /// The operator of `lin` (its `M0` block is the cable's tridiagonal mass).
+    pub fn new(lin: &StateSpace) -> Self {
+        let layout = lin.layout;
+        let nu = layout.cable_dofs();
+        let m0 = SymTridiag {
+            diag: (0..nu).map(|i| lin.m[(i, i)]).collect(),
+            off: (1..nu).map(|i| lin.m[(i, i - 1)]).collect(),
+        };
+        LinearDynamics {
+            layout,
+            k: Csr::of(&lin.k),
+            c: Csr::of(&lin.c),
+            coupling: Csr::of(&lin.rivulet_coupling),
+            m0: m0.factor(),
+            actuator: lin.actuator,
+        }
+    }
+
+    /// `out = A x + b f` (x, out of length 4N - 2); `scratch` of length N - 1.
+    #[inline]
+    pub fn apply(&self, x: &[f64], f: f64, out: &mut [f64], scratch: &mut [f64]) {
+        let (nu, nw) = (self.layout.cable_dofs(), self.layout.dofs());
+        let (w, wd) = x.split_at(nw);
+        out[..nw].copy_from_slice(wd);
+        for (i, r) in scratch.iter_mut().enumerate() {
+            *r = -self.k.row_dot(i, w) - self.c.row_dot(i, wd);
+        }
+        self.actuator.spread(f, scratch);
+        self.m0.solve_in_place(scratch);
+        out[nw..nw + nu].copy_from_slice(scratch);
+        for e in 0..nw - nu {
+            let i = nu + e;
+            out[nw + i] =
+                self.coupling.row_dot(e, scratch) - self.k.row_dot(i, w) - self.c.row_dot(i, wd);
+        }
+    }
 }
 
 #[cfg(test)]

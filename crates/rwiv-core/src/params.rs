@@ -225,6 +225,42 @@ pub struct ControlParams {
     /// selected mode at its target regardless. Explicit `target_poles` are always
     /// placed. Default true.
     pub only_add_damping: bool,
+    /// How the active gain row is made: `"modal"` (Eq. 12, the paper's pole
+    /// placement of `control.modes`), `"lqr"` (the linear-quadratic regulator
+    /// of `control.lqr`) or `"given"` (the user's `control.gain`). Default `"modal"`.
+    pub design: DesignMethod,
+    /// The linear model the gain and the observer are designed on: `"full"`
+    /// (Eq. 11, cable and rivulet) or `"cable"` (the cable with its aerodynamic
+    /// damping; the rivulet's load left out and, for the observer, treated as an
+    /// unknown force: the design does not trust the rivulet model, whose
+    /// damping depends on the amplitude). Default `"full"`.
+    pub model: LinearModel,
+    /// The LQR weights (with `design = "lqr"`).
+    pub lqr: LqrParams,
+    /// With `design = "given"`: the gain row `k` (force `f_c = -k (z - z_s)`
+    /// \[N per state unit\]), one entry per state of the layout
+    /// `[u (N-1), theta (N), u' (N-1), theta' (N)]`, 4N - 2 in all. Default: none.
+    pub gain: Option<Vec<f64>>,
+    /// What the gain acts on: `"state"` (every state measured, the paper's
+    /// assumption) or `"observer"` (a steady-state Kalman filter's estimate from
+    /// the `control.sensor` outputs). Default `"state"`.
+    pub feedback: Feedback,
+    /// The sensors of the observer (`[[control.sensor]]` entries). Default: none.
+    #[serde(rename = "sensor")]
+    pub sensors: Vec<SensorParams>,
+    /// The Kalman filter's noise model.
+    pub observer: ObserverParams,
+    /// `U_d` \[m/s\]: design the gain (and observer) once, at this mean wind
+    /// speed, and apply it unchanged at every `U0` (a fixed gain). Default: none,
+    /// meaning the per-wind-speed schedule: a new design at every `U0`, which
+    /// needs `U0` measured (an anemometer). Valid: inside the rivulet table.
+    pub design_wind_speed_mps: Option<f64>,
+    /// `f_max` \[N\]: the actuator force saturates at `|f| <= f_max`.
+    /// Default: none (unlimited). Valid: > 0.
+    pub force_limit_n: Option<f64>,
+    /// `tau` \[s\]: first-order actuator lag, `tau f' = f_cmd - f`. Default: none
+    /// (instantaneous). Valid: > 0.
+    pub actuator_time_constant_s: Option<f64>,
 }
 
 impl Default for ControlParams {
@@ -236,6 +272,213 @@ impl Default for ControlParams {
             target_poles: None,
             actuator_position_m: None,
             only_add_damping: true,
+            design: DesignMethod::Modal,
+            model: LinearModel::Full,
+            lqr: LqrParams::default(),
+            gain: None,
+            feedback: Feedback::State,
+            sensors: Vec::new(),
+            observer: ObserverParams::default(),
+            design_wind_speed_mps: None,
+            force_limit_n: None,
+            actuator_time_constant_s: None,
+        }
+    }
+}
+
+/// How the active gain is designed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum DesignMethod {
+    /// Modal pole placement (Eq. 12).
+    Modal,
+    /// Linear-quadratic regulator.
+    Lqr,
+    /// The user's gain row (`control.gain`).
+    Given,
+}
+
+impl DesignMethod {
+    /// The lowercase name.
+    pub fn name(self) -> &'static str {
+        match self {
+            DesignMethod::Modal => "modal",
+            DesignMethod::Lqr => "lqr",
+            DesignMethod::Given => "given",
+        }
+    }
+}
+
+/// The linear model a controller is designed on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LinearModel {
+    /// Eq. 11: cable and rivulet.
+    Full,
+    /// The cable and its aerodynamic damping, the rivulet's load left out.
+    Cable,
+}
+
+impl LinearModel {
+    /// The lowercase name.
+    pub fn name(self) -> &'static str {
+        match self {
+            LinearModel::Full => "full",
+            LinearModel::Cable => "cable",
+        }
+    }
+}
+
+/// What the active gain acts on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Feedback {
+    /// The full state (every `u`, `theta` and their rates measured).
+    State,
+    /// The Kalman observer's estimate from the sensors.
+    Observer,
+}
+
+/// The weights of the LQR cost `J = int (z^T Q z + R f^2) dt` in deviation
+/// coordinates `z - z_s`. `Q = blockdiag(K0, q_theta I, M0, q_theta_dot I)`:
+/// twice the cable's mechanical energy `u^T K0 u + u'^T M0 u'` plus a small
+/// rivulet weight.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct LqrParams {
+    /// `R` \[m/N\], the weight on the squared actuator force (the cost is in
+    /// joules x seconds). Larger: less force, less damping. The default 1e-6
+    /// gives a peak force of about 10 kN at 9 m/s on the default cable with
+    /// `control.model = "cable"`, the optimal damper's order (8.5 kN). Default
+    /// 1e-6. Valid: > 0.
+    pub force_weight: f64,
+    /// `q_theta` \[J/rad^2\], the weight on each element's rivulet angle.
+    /// Default 1. Valid: >= 0.
+    pub rivulet_weight: f64,
+    /// `q_theta_dot` \[J s^2/rad^2\], the weight on each rivulet's angular rate.
+    /// Default 0. Valid: >= 0.
+    pub rivulet_rate_weight: f64,
+}
+
+impl Default for LqrParams {
+    fn default() -> Self {
+        LqrParams {
+            force_weight: 1e-6,
+            rivulet_weight: 1.0,
+            rivulet_rate_weight: 0.0,
+        }
+    }
+}
+
+/// What a sensor measures.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Quantity {
+    /// Transverse displacement minus its static value \[m\].
+    Displacement,
+    /// Transverse velocity \[m/s\].
+    Velocity,
+    /// Transverse acceleration \[m/s^2\].
+    Acceleration,
+}
+
+impl Quantity {
+    /// The lowercase name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Quantity::Displacement => "displacement",
+            Quantity::Velocity => "velocity",
+            Quantity::Acceleration => "acceleration",
+        }
+    }
+
+    /// The SI unit of the measurement.
+    pub fn unit(self) -> &'static str {
+        match self {
+            Quantity::Displacement => "m",
+            Quantity::Velocity => "m/s",
+            Quantity::Acceleration => "m/s^2",
+        }
+    }
+
+    /// The default noise standard deviation: 1 mm, 1 mm/s, 0.01 m/s^2.
+    pub fn default_noise_std(self) -> f64 {
+        match self {
+            Quantity::Displacement => 1e-3,
+            Quantity::Velocity => 1e-3,
+            Quantity::Acceleration => 1e-2,
+        }
+    }
+}
+
+impl std::str::FromStr for Quantity {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "displacement" | "d" => Ok(Quantity::Displacement),
+            "velocity" | "v" => Ok(Quantity::Velocity),
+            "acceleration" | "a" => Ok(Quantity::Acceleration),
+            other => Err(format!(
+                "unknown sensor quantity `{other}`: expected displacement, velocity or acceleration"
+            )),
+        }
+    }
+}
+
+/// One sensor on the cable.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SensorParams {
+    /// What it measures.
+    pub quantity: Quantity,
+    /// \[m\] from the lower support, read through the element's shape
+    /// functions. Valid: strictly between 0 and L.
+    pub position_m: f64,
+    /// \[SI unit of the quantity\], the standard deviation of its white
+    /// measurement noise over `control.observer.sensor_bandwidth_hz`. Default:
+    /// 1 mm, 1 mm/s or 0.01 m/s^2. Valid: > 0.
+    #[serde(default)]
+    pub noise_std: Option<f64>,
+}
+
+impl SensorParams {
+    /// The noise standard deviation, given or the quantity's default.
+    pub fn noise(&self) -> f64 {
+        self.noise_std
+            .unwrap_or_else(|| self.quantity.default_noise_std())
+    }
+}
+
+/// The noise model of the steady-state Kalman filter.
+///
+/// Process noise: a white distributed force `w(x, t)` on the cable (buffeting)
+/// with `E[w(x,t) w(x',t')] = s_w^2 delta(x - x') delta(t - t')`, whose consistent
+/// nodal loads have the covariance `QN_u = (s_w^2 / mu) M0`; and a white angular
+/// acceleration of each rivulet (`s_theta^2 I`), the model's hedge against its
+/// own rivulet equation. Measurement noise: `RN = diag(noise_std^2) / (2 B)`, the
+/// two-sided density of white noise of that standard deviation in a band of
+/// `B` Hz.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ObserverParams {
+    /// `s_w` \[N/m sqrt(s)\], the buffeting force intensity. Larger: a faster
+    /// observer that trusts the sensors more (10 puts an observer pole near
+    /// 1400 rad/s, far above the FE's highest mode, and slows the explicit
+    /// integrator sixfold). Default 1. Valid: > 0.
+    pub process_noise: f64,
+    /// `s_theta` \[rad/s^2 sqrt(s)\], the intensity of the rivulets' unmodelled
+    /// forcing. Default 1. Valid: >= 0.
+    pub rivulet_process_noise: f64,
+    /// `B` \[Hz\], the sensors' bandwidth. Default 50. Valid: > 0.
+    pub sensor_bandwidth_hz: f64,
+}
+
+impl Default for ObserverParams {
+    fn default() -> Self {
+        ObserverParams {
+            process_noise: 1.0,
+            rivulet_process_noise: 1.0,
+            sensor_bandwidth_hz: 50.0,
         }
     }
 }
@@ -559,6 +802,110 @@ impl ControlParams {
         }
         if let Some(a) = self.actuator_position_m {
             inside_cable("control.actuator_position_m", a, cable.length)?;
+        }
+        self.validate_active(cable)
+    }
+
+    /// The LQR, gain, observer, schedule and actuator fields.
+    fn validate_active(&self, cable: &CableParams) -> Result<(), ParamError> {
+        positive("control.lqr.force_weight", self.lqr.force_weight)?;
+        non_negative("control.lqr.rivulet_weight", self.lqr.rivulet_weight)?;
+        non_negative(
+            "control.lqr.rivulet_rate_weight",
+            self.lqr.rivulet_rate_weight,
+        )?;
+        let states = 4 * cable.elements - 2;
+        match (&self.gain, self.design) {
+            (None, DesignMethod::Given) => {
+                return Err(ParamError::new(
+                    "control.gain",
+                    "none",
+                    "control.design = \"given\" needs a gain row (control.gain, or --gain FILE)",
+                ));
+            }
+            (Some(g), _) => {
+                if g.len() != states {
+                    return Err(ParamError::new(
+                        "control.gain",
+                        format!("{} entries", g.len()),
+                        &format!(
+                            "must have one entry per state, 4N - 2 = {states} for cable.elements = {} (layout [u (N-1), theta (N), u' (N-1), theta' (N)])",
+                            cable.elements
+                        ),
+                    ));
+                }
+                if let Some((i, &v)) = g.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+                    return Err(ParamError::new(
+                        "control.gain",
+                        Num(v),
+                        &format!("entry {} must be finite", i + 1),
+                    ));
+                }
+                if self.design != DesignMethod::Given {
+                    return Err(ParamError::new(
+                        "control.gain",
+                        format!("{} entries", g.len()),
+                        &format!(
+                            "is only used with control.design = \"given\", not \"{}\"",
+                            self.design.name()
+                        ),
+                    ));
+                }
+            }
+            (None, _) => {}
+        }
+        for (i, s) in self.sensors.iter().enumerate() {
+            inside_cable(
+                &format!("control.sensor[{}].position_m", i + 1),
+                s.position_m,
+                cable.length,
+            )?;
+            positive(&format!("control.sensor[{}].noise_std", i + 1), s.noise())?;
+        }
+        if self.sensors.len() > crate::control::MAX_SENSORS {
+            return Err(ParamError::new(
+                "control.sensor",
+                format!("{} sensors", self.sensors.len()),
+                &format!(
+                    "at most {} sensors are supported",
+                    crate::control::MAX_SENSORS
+                ),
+            ));
+        }
+        if let Some((k, s)) = first_repeat(&self.sensors) {
+            return Err(ParamError::new(
+                &format!("control.sensor[{}]", k + 1),
+                format!("{}@{}", s.quantity.name(), Num(s.position_m)),
+                "repeats an earlier sensor (the noise covariance would be singular)",
+            ));
+        }
+        if self.feedback == Feedback::Observer && self.sensors.is_empty() {
+            return Err(ParamError::new(
+                "control.sensor",
+                "[]",
+                "control.feedback = \"observer\" needs at least one sensor (a [[control.sensor]] entry, or --sensor QUANTITY@POSITION)",
+            ));
+        }
+        positive(
+            "control.observer.process_noise",
+            self.observer.process_noise,
+        )?;
+        non_negative(
+            "control.observer.rivulet_process_noise",
+            self.observer.rivulet_process_noise,
+        )?;
+        positive(
+            "control.observer.sensor_bandwidth_hz",
+            self.observer.sensor_bandwidth_hz,
+        )?;
+        if let Some(u) = self.design_wind_speed_mps {
+            positive("control.design_wind_speed_mps", u)?;
+        }
+        if let Some(f) = self.force_limit_n {
+            positive("control.force_limit_n", f)?;
+        }
+        if let Some(t) = self.actuator_time_constant_s {
+            positive("control.actuator_time_constant_s", t)?;
         }
         Ok(())
     }

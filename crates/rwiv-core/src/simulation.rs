@@ -27,6 +27,11 @@ pub struct Simulation {
     pub midspan: Vec<f64>,
     /// Force of the damper/actuator on the cable \[N\] (0 without one).
     pub force: Vec<f64>,
+    /// The force the control law demanded before the actuator's limit and lag
+    /// \[N\] (equal to `force` without them).
+    pub demand: Vec<f64>,
+    /// The actuator's force limit \[N\], if any.
+    pub force_limit_n: Option<f64>,
     /// With [`Record::Full`]: nodal displacements minus static \[m\], row-major
     /// `t.len() x (N-1)`.
     pub displacement: Option<Vec<f64>>,
@@ -52,8 +57,16 @@ pub struct ResponseSummary {
     pub steady_midspan_m: f64,
     /// RMS of u_mid - u_static over the last 25 % of the record \[m\].
     pub rms_midspan_m: f64,
-    /// Max over the record of |force| \[N\].
+    /// Max over the record of |force| \[N\] (the applied force).
     pub peak_force_n: f64,
+    /// RMS of the applied force over the last 25 % of the record \[N\].
+    pub rms_force_n: f64,
+    /// Max over the record of the law's demanded force \[N\] (before the
+    /// actuator's limit and lag).
+    pub peak_demand_n: f64,
+    /// The fraction of output samples at which the demand exceeded the force
+    /// limit (0 without a limit).
+    pub saturated_fraction: f64,
     /// The envelope (max |u_mid - u_static|) over the last 25 % of the record
     /// divided by that over the 25 % before it (1 when both are zero).
     pub envelope_ratio: f64,
@@ -82,6 +95,8 @@ impl Simulation {
             t: Vec::with_capacity(nt),
             midspan: Vec::with_capacity(nt),
             force: Vec::with_capacity(nt),
+            demand: Vec::with_capacity(nt),
+            force_limit_n: None,
             displacement: full.then(|| Vec::with_capacity(nt * layout.cable_dofs())),
             rivulet_angle: full.then(|| Vec::with_capacity(nt * layout.rivulet_dofs())),
             stats: Stats::default(),
@@ -114,16 +129,29 @@ impl Simulation {
         };
         let settled =
             (envelope_ratio - 1.0).abs() <= SETTLING_TOLERANCE || e_last <= REST_FRACTION * peak;
-        let rms = if tail.is_empty() {
-            0.0
-        } else {
-            (tail.iter().map(|x| x * x).sum::<f64>() / tail.len() as f64).sqrt()
+        let rms_of = |v: &[f64]| {
+            if v.is_empty() {
+                0.0
+            } else {
+                (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt()
+            }
+        };
+        let rms = rms_of(tail);
+        let saturated_fraction = match self.force_limit_n {
+            Some(limit) if !self.demand.is_empty() => {
+                self.demand.iter().filter(|d| d.abs() > limit).count() as f64
+                    / self.demand.len() as f64
+            }
+            _ => 0.0,
         };
         ResponseSummary {
             peak_midspan_m: absmax(&self.midspan),
             steady_midspan_m: absmax(tail),
             rms_midspan_m: rms,
             peak_force_n: absmax(&self.force),
+            rms_force_n: rms_of(&self.force[first.min(self.force.len())..]),
+            peak_demand_n: absmax(&self.demand),
+            saturated_fraction,
             envelope_ratio,
             settled,
             stats: self.stats,
@@ -132,12 +160,12 @@ impl Simulation {
 }
 
 impl Record {
-    /// Values kept per output sample for a layout (t, midspan, force, and with
-    /// [`Record::Full`] every displacement and rivulet angle).
+    /// Values kept per output sample for a layout (t, midspan, force, demanded
+    /// force, and with [`Record::Full`] every displacement and rivulet angle).
     pub fn columns(self, layout: &StateLayout) -> usize {
         match self {
-            Record::Midspan => 3,
-            Record::Full => 3 + layout.cable_dofs() + layout.rivulet_dofs(),
+            Record::Midspan => 4,
+            Record::Full => 4 + layout.cable_dofs() + layout.rivulet_dofs(),
         }
     }
 }
@@ -328,7 +356,13 @@ pub fn simulate_with_stop(
     let layout = model.layout();
     let mut sim = Simulation::with_capacity(times.len(), layout, record);
     sim.controller = controller.map(|c| c.describe());
+    sim.force_limit_n = controller.and_then(|c| c.force_limit());
     let mut z = model.initial_state();
+    if let Some(c) = controller.filter(|c| c.states() > 0) {
+        let n = z.len();
+        z.resize(n + c.states(), 0.0);
+        c.initial_states(&mut z[n..]);
+    }
     let us = model.static_displacement();
     let mut system = model.system(controller).with_stop(stop);
     let mut guard = ValidityGuard::new(model);
@@ -344,6 +378,7 @@ pub fn simulate_with_stop(
             sim.t.push(t);
             sim.midspan.push(model.midspan_dynamic(zt));
             sim.force.push(controller.map_or(0.0, |c| c.force(t, zt)));
+            sim.demand.push(controller.map_or(0.0, |c| c.demand(t, zt)));
             if let Some(d) = sim.displacement.as_mut() {
                 d.extend(zt[layout.u()].iter().zip(us).map(|(u, s)| u - s));
             }
@@ -354,6 +389,7 @@ pub fn simulate_with_stop(
         },
     )?;
     sim.stats = stats;
+    z.truncate(layout.dim());
     sim.final_state = z;
     Ok(sim)
 }

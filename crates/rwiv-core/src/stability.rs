@@ -9,7 +9,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::aero::AeroData;
-use crate::control::{ControlCase, PassiveDamper, design_active};
+use crate::control::{ControlCase, PassiveDamper, design_controller};
 use crate::error::{ModalError, ParamError, RwivError};
 use crate::linearize::linearize;
 use crate::modal::{classify, decompose, find_cable_mode, mac};
@@ -27,7 +27,11 @@ pub fn case_state_matrix(
             let d = PassiveDamper::design(model)?;
             linearize(model, Some(&d.dashpot))?.a
         }
-        ControlCase::Active => design_active(model)?.closed_loop_matrix(),
+        // The controller (designed on its own model, perhaps at another wind
+        // speed or without the rivulet) on the full plant at this wind speed.
+        ControlCase::Active => {
+            design_controller(model)?.closed_loop_matrix(&linearize(model, None)?)
+        }
     })
 }
 

@@ -53,7 +53,7 @@ pub fn simulate_stoppable(
 }
 
 /// The columns of a sweep's table (the CLI's CSV, Python's `SweepResult`), in order.
-pub const SWEEP_COLUMNS: [&str; 12] = [
+pub const SWEEP_COLUMNS: [&str; 15] = [
     "wind_speed_mps",
     "case",
     "peak_midspan_m",
@@ -65,6 +65,9 @@ pub const SWEEP_COLUMNS: [&str; 12] = [
     "n_rejected",
     "linear_max_real_part_per_s",
     "settled",
+    "rms_force_n",
+    "peak_demand_n",
+    "saturated_fraction",
     "status",
 ];
 

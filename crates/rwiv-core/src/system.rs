@@ -22,11 +22,48 @@ use crate::rivulet::Rivulet;
 
 /// A force law at one free node of the cable: the control input `b_c f_c` of
 /// Eq. 11 (a damper, an actuator with its feedback law).
+///
+/// A controller may carry states of its own (an observer's estimate, an
+/// actuator's lag): [`Controller::states`] of them, appended to the plant's
+/// state, integrated in the same ODE. Every method sees the whole state
+/// `[plant (StateLayout::dim), controller states]`.
 pub trait Controller: Send + Sync {
     /// Where the force acts.
     fn point(&self) -> &CablePoint;
-    /// Force on the cable \[N\] (positive in +y) at time `t` and state `z`.
+    /// Force applied on the cable \[N\] (positive in +y) at time `t` and state `z`.
     fn force(&self, t: f64, z: &[f64]) -> f64;
+    /// The force the law demands before the actuator's limits and lag \[N\]
+    /// (the applied force when there are none).
+    fn demand(&self, t: f64, z: &[f64]) -> f64 {
+        self.force(t, z)
+    }
+    /// The actuator's force limit \[N\], if any.
+    fn force_limit(&self) -> Option<f64> {
+        None
+    }
+    /// Number of controller states appended after the plant's. Default 0.
+    fn states(&self) -> usize {
+        0
+    }
+    /// The controller states at t = 0 (default: zero).
+    fn initial_states(&self, x: &mut [f64]) {
+        x.fill(0.0);
+    }
+    /// The controller states' derivatives into `dx`, given the whole state `z`,
+    /// the plant's cable accelerations `accel` (u'' at the free nodes, what an
+    /// accelerometer reads) and the applied force `force`.
+    /// `scratch` has one entry per free node.
+    #[allow(clippy::too_many_arguments)]
+    fn state_derivative(
+        &self,
+        _t: f64,
+        _z: &[f64],
+        _accel: &[f64],
+        _force: f64,
+        _dx: &mut [f64],
+        _scratch: &mut [f64],
+    ) {
+    }
     /// A one-line description for reports (law, node, distance, coefficient).
     fn describe(&self) -> String;
 }
@@ -45,6 +82,9 @@ pub struct CableRivuletModel {
     load: ElementLoad,
     /// Static deflection `u_s` \[m\] under the mean wind (`K0 u_s = P0_bar`).
     static_displacement: Vec<f64>,
+    /// The tables the model was assembled with (for the same cable at another
+    /// wind speed, e.g. a fixed gain's design point).
+    data: AeroData,
 }
 
 impl CableRivuletModel {
@@ -76,6 +116,7 @@ impl CableRivuletModel {
             rivulet,
             load,
             static_displacement: Vec::new(),
+            data: data.clone(),
         };
         let mut us = model.mean_nodal_load();
         model.cable.stiffness.factor().solve_in_place(&mut us);
@@ -86,6 +127,25 @@ impl CableRivuletModel {
     /// The validated parameters.
     pub fn params(&self) -> &Params {
         &self.params
+    }
+
+    /// The tables the model was assembled with.
+    pub fn data(&self) -> &AeroData {
+        &self.data
+    }
+
+    /// The same cable, parameters and tables at another mean wind speed.
+    ///
+    /// # Errors
+    /// As [`CableRivuletModel::assemble`] (a wind speed outside the tables).
+    pub fn at_wind_speed(&self, wind_speed: f64) -> Result<Self, RwivError> {
+        CableRivuletModel::assemble(&self.params, &self.data, wind_speed)
+    }
+
+    /// The same cable and tables with other parameters (validated), at the
+    /// same wind speed.
+    pub fn with_params(&self, params: &Params) -> Result<Self, RwivError> {
+        CableRivuletModel::assemble(params, &self.data, self.wind_speed)
     }
 
     /// `U0` \[m/s\].
@@ -186,6 +246,7 @@ impl CableRivuletModel {
             controller,
             element_load: vec![0.0; self.layout.rivulet_dofs()],
             accel: vec![0.0; self.layout.cable_dofs()],
+            scratch: vec![0.0; self.layout.cable_dofs()],
             stop: None,
         }
     }
@@ -250,6 +311,8 @@ pub struct CableRivuletSystem<'a> {
     controller: Option<&'a dyn Controller>,
     element_load: Vec<f64>,
     accel: Vec<f64>,
+    /// The controller's scratch (one entry per free node).
+    scratch: Vec<f64>,
     stop: Option<&'a AtomicBool>,
 }
 
@@ -297,7 +360,7 @@ impl CableRivuletSystem<'_> {
 
 impl OdeSystem for CableRivuletSystem<'_> {
     fn dim(&self) -> usize {
-        self.model.layout.dim()
+        self.model.layout.dim() + self.controller.map_or(0, |c| c.states())
     }
 
     fn interrupted(&self) -> bool {
@@ -309,8 +372,9 @@ impl OdeSystem for CableRivuletSystem<'_> {
         let s = layout.split(z);
         self.element_loads(s.u_dot, s.theta);
         self.nodal_residual(s.u, s.u_dot);
+        let force = self.controller.map_or(0.0, |c| c.force(t, z));
         if let Some(c) = self.controller {
-            c.point().spread(c.force(t, z), &mut self.accel);
+            c.point().spread(force, &mut self.accel);
         }
         self.model.mass_solver.solve_in_place(&mut self.accel);
 
@@ -321,6 +385,10 @@ impl OdeSystem for CableRivuletSystem<'_> {
         let riv = &self.model.rivulet;
         for (e, d) in dz[layout.theta_dot()].iter_mut().enumerate() {
             *d = riv.acceleration(s.theta[e], s.theta_dot[e], element_mean(a, e));
+        }
+        if let Some(c) = self.controller.filter(|c| c.states() > 0) {
+            let n = layout.dim();
+            c.state_derivative(t, z, a, force, &mut dz[n..], &mut self.scratch);
         }
     }
 }

@@ -556,13 +556,31 @@ fn modes_to_py<'py>(py: Python<'py>, modes: &[ModeInfo]) -> PyResult<Bound<'py, 
 
 /// A state vector from Python, checked against the layout.
 fn state_arg(name: &str, z: &PyReadonlyArray1<'_, f64>, layout: StateLayout) -> PyResult<Vec<f64>> {
+    state_arg_with(name, z, layout, 0)
+}
+
+/// A state vector with `extra` controller states after the plant's.
+fn state_arg_with(
+    name: &str,
+    z: &PyReadonlyArray1<'_, f64>,
+    layout: StateLayout,
+    extra: usize,
+) -> PyResult<Vec<f64>> {
     let view = z.as_array();
-    if view.len() != layout.dim() {
+    if view.len() != layout.dim() + extra {
+        let what = if extra > 0 {
+            format!(
+                "{} plant states plus {extra} controller states (observer estimate, actuator lag) = {}",
+                layout.dim(),
+                layout.dim() + extra
+            )
+        } else {
+            layout.dim().to_string()
+        };
         return Err(PyValueError::new_err(format!(
-            "{name} has length {}; the state of this model ({} elements) has {}",
+            "{name} has length {}; the state of this model ({} elements) has {what}",
             view.len(),
             layout.elements(),
-            layout.dim()
         )));
     }
     Ok(view.iter().copied().collect())
@@ -577,6 +595,17 @@ fn labels(layout: StateLayout) -> Vec<String> {
 #[pyclass(module = "rwiv._rwiv", name = "LinearSystem", frozen)]
 struct LinearSystem {
     ss: Arc<StateSpace>,
+    /// The sensors' output equation (`None`: no sensors, the full state).
+    outputs: Option<(control::OutputEquation, Vec<String>)>,
+}
+
+impl LinearSystem {
+    fn plain(ss: StateSpace) -> Self {
+        LinearSystem {
+            ss: Arc::new(ss),
+            outputs: None,
+        }
+    }
 }
 
 #[pymethods]
@@ -655,6 +684,42 @@ impl LinearSystem {
     fn includes_passive_damper(&self) -> bool {
         self.ss.dashpot.is_some()
     }
+    /// `(A, B, C, D)` for `control.ss(A, B, C, D)`: `B` the actuator's input
+    /// column; `C`, `D` the sensors' output equation `y = C (z - z_s) + D f`
+    /// (displacement, velocity or acceleration at each sensor's position),
+    /// or `C = I`, `D = 0` (the full state) without sensors.
+    fn abcd<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, pyo3::types::PyTuple>> {
+        let nz = self.ss.layout.dim();
+        let b = rwiv_core::faer::Mat::<f64>::from_fn(nz, 1, |i, _| self.ss.b[i]);
+        let (c, d) = match &self.outputs {
+            Some((o, _)) => (
+                o.c.clone(),
+                rwiv_core::faer::Mat::<f64>::from_fn(o.d.len(), 1, |i, _| o.d[i]),
+            ),
+            None => (
+                rwiv_core::faer::Mat::<f64>::identity(nz, nz),
+                rwiv_core::faer::Mat::<f64>::zeros(nz, 1),
+            ),
+        };
+        pyo3::types::PyTuple::new(
+            py,
+            [
+                mat_to_py(py, &self.ss.a),
+                mat_to_py(py, &b),
+                mat_to_py(py, &c),
+                mat_to_py(py, &d),
+            ],
+        )
+    }
+    /// The name of each output of `abcd()`: the sensors (`velocity@3 m`), or the
+    /// state names without sensors.
+    #[getter]
+    fn output_names(&self) -> Vec<String> {
+        match &self.outputs {
+            Some((_, names)) => names.clone(),
+            None => labels(self.ss.layout),
+        }
+    }
     fn __repr__(&self) -> String {
         format!(
             "LinearSystem({} states, actuator at {})",
@@ -726,13 +791,100 @@ fn design_to_py<'py>(py: Python<'py>, d: &ActiveDesign) -> PyResult<Bound<'py, P
     out.set_item("modes", modes_to_py(py, &d.open_loop)?)?;
     out.set_item("controlled", modes_to_py(py, &d.controlled_modes)?)?;
     out.set_item("already_damped", modes_to_py(py, &d.already_damped)?)?;
+    out.set_item("linear_system", LinearSystem::plain(d.state_space.clone()))?;
+    out.set_item("description", d.controller.describe())?;
+    Ok(out)
+}
+
+fn poles_to_py<'py>(py: Python<'py>, v: &[Complex64]) -> Bound<'py, PyArray1<Complex64>> {
+    PyArray1::from_slice(py, v)
+}
+
+fn controller_design_to_py<'py>(
+    py: Python<'py>,
+    d: &control::ControllerDesign,
+    closed: &control::LinearClosedLoop,
+    robust: Option<&[control::RobustnessRow]>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let out = PyDict::new(py);
+    out.set_item("method", d.method.name())?;
     out.set_item(
-        "linear_system",
-        LinearSystem {
-            ss: Arc::new(d.state_space.clone()),
+        "feedback",
+        match d.feedback {
+            rwiv_core::Feedback::State => "state",
+            rwiv_core::Feedback::Observer => "observer",
         },
     )?;
-    out.set_item("description", d.controller.describe())?;
+    out.set_item("model", d.model.name())?;
+    out.set_item("design_wind_speed", d.design_wind_speed)?;
+    out.set_item("gain", PyArray1::from_slice(py, &d.gain))?;
+    out.set_item("description", d.controller.description.clone())?;
+    let (reg, obs) = d.separated_poles().map_err(value_error)?;
+    out.set_item("regulator_poles", poles_to_py(py, &reg))?;
+    out.set_item("observer_poles", poles_to_py(py, &obs))?;
+    let own = d.closed_loop().map_err(value_error)?;
+    let c = |v: &[[f64; 2]]| -> Vec<Complex64> {
+        v.iter().map(|z| Complex64::new(z[0], z[1])).collect()
+    };
+    out.set_item("closed_loop", poles_to_py(py, &c(&own.eigenvalues)))?;
+    out.set_item(
+        "closed_loop_on_plant",
+        poles_to_py(py, &c(&closed.eigenvalues)),
+    )?;
+    out.set_item("linear_system", LinearSystem::plain(d.state_space.clone()))?;
+    match &d.lqr {
+        Some(l) => {
+            let q = PyDict::new(py);
+            q.set_item("Q", mat_to_py(py, &l.q))?;
+            q.set_item("R", l.r)?;
+            q.set_item("X", mat_to_py(py, &l.riccati.x))?;
+            q.set_item("relative_residual", l.riccati.relative_residual)?;
+            q.set_item("iterations", l.riccati.iterations)?;
+            out.set_item("lqr", q)?;
+        }
+        None => out.set_item("lqr", py.None())?,
+    }
+    match &d.kalman {
+        Some(k) => {
+            let q = PyDict::new(py);
+            q.set_item("L", mat_to_py(py, &k.gain))?;
+            q.set_item("C", mat_to_py(py, &k.output.c))?;
+            q.set_item("D", PyArray1::from_slice(py, &k.output.d))?;
+            q.set_item("G", mat_to_py(py, &k.g))?;
+            q.set_item("QN", mat_to_py(py, &k.qn))?;
+            q.set_item("RN", mat_to_py(py, &k.rn))?;
+            q.set_item("P", mat_to_py(py, &k.riccati.x))?;
+            q.set_item("relative_residual", k.riccati.relative_residual)?;
+            let sensors = PyList::empty(py);
+            for sp in &k.sensors {
+                let e = PyDict::new(py);
+                e.set_item("quantity", sp.quantity.name())?;
+                e.set_item("position_m", sp.point.distance_m)?;
+                e.set_item("noise_std", sp.noise_std)?;
+                sensors.append(e)?;
+            }
+            q.set_item("sensors", sensors)?;
+            out.set_item("kalman", q)?;
+        }
+        None => out.set_item("kalman", py.None())?,
+    }
+    match &d.modal {
+        Some(m) => out.set_item("modal", design_to_py(py, m)?)?,
+        None => out.set_item("modal", py.None())?,
+    }
+    match robust {
+        Some(rows) => {
+            let sig: Vec<f64> = rows.iter().map(|r| r.at).collect();
+            let cl: Vec<f64> = rows.iter().map(|r| r.max_real_part).collect();
+            let ol: Vec<f64> = rows.iter().map(|r| r.open_loop_max_real_part).collect();
+            let t = PyDict::new(py);
+            t.set_item("sigma", PyArray1::from_vec(py, sig))?;
+            t.set_item("closed_loop_max_real_part", PyArray1::from_vec(py, cl))?;
+            t.set_item("open_loop_max_real_part", PyArray1::from_vec(py, ol))?;
+            out.set_item("sigma_robustness", t)?;
+        }
+        None => out.set_item("sigma_robustness", py.None())?,
+    }
     Ok(out)
 }
 
@@ -747,6 +899,9 @@ fn simulation_to_py<'py>(
     s.set_item("steady_midspan_m", summary.steady_midspan_m)?;
     s.set_item("rms_midspan_m", summary.rms_midspan_m)?;
     s.set_item("peak_force_n", summary.peak_force_n)?;
+    s.set_item("rms_force_n", summary.rms_force_n)?;
+    s.set_item("peak_demand_n", summary.peak_demand_n)?;
+    s.set_item("saturated_fraction", summary.saturated_fraction)?;
     s.set_item("envelope_ratio", summary.envelope_ratio)?;
     s.set_item("settled", summary.settled)?;
     d.set_item("summary", s)?;
@@ -769,6 +924,7 @@ fn simulation_to_py<'py>(
     d.set_item("t", PyArray1::from_vec(py, sim.t))?;
     d.set_item("midspan", PyArray1::from_vec(py, sim.midspan))?;
     d.set_item("force", PyArray1::from_vec(py, sim.force))?;
+    d.set_item("demand", PyArray1::from_vec(py, sim.demand))?;
     d.set_item("final_state", PyArray1::from_vec(py, sim.final_state))?;
     d.set_item("n_rhs", sim.stats.n_rhs)?;
     d.set_item("n_accepted", sim.stats.n_accepted)?;
@@ -886,6 +1042,18 @@ fn sweep_to_py<'py>(
         .map(|p| p.result.as_ref().is_ok_and(|s| s.settled))
         .collect();
     d.set_item("settled", PyArray1::from_vec(py, settled))?;
+    d.set_item(
+        "rms_force_n",
+        PyArray1::from_vec(py, col(&|s| s.rms_force_n)),
+    )?;
+    d.set_item(
+        "peak_demand_n",
+        PyArray1::from_vec(py, col(&|s| s.peak_demand_n)),
+    )?;
+    d.set_item(
+        "saturated_fraction",
+        PyArray1::from_vec(py, col(&|s| s.saturated_fraction)),
+    )?;
     let status: Vec<String> = points.iter().map(|p| p.status()).collect();
     d.set_item("status", status)?;
     Ok(d)
@@ -1012,6 +1180,12 @@ struct Model {
     controller: Option<Box<dyn Controller>>,
 }
 
+impl Model {
+    fn controller_states(&self) -> usize {
+        self.controller.as_ref().map_or(0, |c| c.states())
+    }
+}
+
 #[pymethods]
 impl Model {
     #[new]
@@ -1045,17 +1219,65 @@ impl Model {
 
     /// The equivalent linear system; with `include_passive_damper` the damper of
     /// `params.damper` enters `C`.
-    #[pyo3(signature = (include_passive_damper=false))]
-    fn linearize(&self, py: Python<'_>, include_passive_damper: bool) -> PyResult<LinearSystem> {
+    #[pyo3(signature = (include_passive_damper=false, sensors=None))]
+    fn linearize(
+        &self,
+        py: Python<'_>,
+        include_passive_damper: bool,
+        sensors: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<LinearSystem> {
         let model = Arc::clone(&self.model);
+        let sensors: Vec<rwiv_core::SensorParams> = match sensors {
+            Some(o) if !o.is_none() => Field::from_object("sensors", o)?,
+            _ => model.params().control.sensors.clone(),
+        };
         detached(py, move || -> Result<_, RwivError> {
             let damper = include_passive_damper
                 .then(|| PassiveDamper::design(&model))
                 .transpose()?;
-            rwiv_core::linearize(&model, damper.as_ref().map(|d| &d.dashpot))
+            let ss = rwiv_core::linearize(&model, damper.as_ref().map(|d| &d.dashpot))?;
+            let outputs = if sensors.is_empty() {
+                None
+            } else {
+                let placed = control::place_sensors(&model, &sensors)?;
+                let names = placed
+                    .iter()
+                    .map(|p| format!("{}@{} m", p.quantity.name(), p.point.distance_m))
+                    .collect();
+                Some((control::output_equation(&ss, &placed), names))
+            };
+            Ok(LinearSystem {
+                ss: Arc::new(ss),
+                outputs,
+            })
         })?
-        .map(|ss| LinearSystem { ss: Arc::new(ss) })
         .map_err(to_py_err)
+    }
+
+    /// The active controller of `params.control` for this model (modal, LQR or
+    /// given gain; state or observer feedback), with its design matrices;
+    /// `sigmas`: also its robustness over the plant's rivulet sigma.
+    #[pyo3(signature = (sigmas=None))]
+    fn design_controller<'py>(
+        &self,
+        py: Python<'py>,
+        sigmas: Option<Vec<f64>>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let model = Arc::clone(&self.model);
+        let (design, closed, robust) = detached(py, move || -> Result<_, RwivError> {
+            let d = control::design_controller(&model)?;
+            let plant = rwiv_core::linearize(&model, None)?;
+            let closed = d
+                .closed_loop_on(&plant)
+                .map_err(control::ControlError::from)?;
+            let robust = match sigmas {
+                Some(s) => Some(control::sigma_robustness(&model, &d, &s)?),
+                None => None,
+            };
+            Ok((d, closed, robust))
+        })?
+        .map_err(to_py_err)?;
+        controller_design_to_py(py, &design, &closed, robust.as_deref())
     }
 
     /// The active modal controller of `params.control` for this model.
@@ -1072,7 +1294,7 @@ impl Model {
         t: f64,
         z: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let zv = state_arg("z", &z, self.model.layout())?;
+        let zv = state_arg_with("z", &z, self.model.layout(), self.controller_states())?;
         let dz = py.detach(|| {
             let mut dz = vec![0.0; zv.len()];
             self.model
@@ -1085,7 +1307,7 @@ impl Model {
 
     /// The controller's force on the cable \[N\] at state `z` (0 without one).
     fn force(&self, t: f64, z: PyReadonlyArray1<'_, f64>) -> PyResult<f64> {
-        let zv = state_arg("z", &z, self.model.layout())?;
+        let zv = state_arg_with("z", &z, self.model.layout(), self.controller_states())?;
         Ok(self.controller.as_ref().map_or(0.0, |c| c.force(t, &zv)))
     }
 
@@ -1108,6 +1330,12 @@ impl Model {
     #[getter]
     fn state_dim(&self) -> usize {
         self.model.layout().dim()
+    }
+    /// The controller's own states (observer estimate, actuator lag) that
+    /// `rhs` and `force` expect after the plant's.
+    #[getter]
+    fn controller_state_dim(&self) -> usize {
+        self.controller_states()
     }
     #[getter]
     fn cable_dofs(&self) -> usize {

@@ -218,6 +218,127 @@ impl Field for Option<Vec<[f64; 2]>> {
     }
 }
 
+impl Field for Option<Vec<f64>> {
+    const EXPECTED: &'static str = "a sequence of numbers (list or 1-D array), or None";
+    const ACCEPTS_NONE: bool = true;
+    fn to_object(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        match self {
+            Some(v) => obj(py, v.clone()),
+            None => Ok(py.None()),
+        }
+    }
+    fn extract_field(o: &Bound<'_, PyAny>) -> Option<Self> {
+        if o.is_none() {
+            return Some(None);
+        }
+        if o.is_instance_of::<PyString>() {
+            return None;
+        }
+        let items: Vec<Bound<'_, PyAny>> = o.try_iter().ok()?.collect::<PyResult<_>>().ok()?;
+        items
+            .iter()
+            .map(number)
+            .collect::<Option<Vec<f64>>>()
+            .map(Some)
+    }
+}
+
+/// A Python value as TOML (dicts, lists, tuples, arrays via `tolist`, strings,
+/// booleans, numbers), for the sections that serde describes.
+fn to_toml_value(o: &Bound<'_, PyAny>) -> Option<toml::Value> {
+    if o.is_instance_of::<PyBool>() {
+        return o.extract::<bool>().ok().map(toml::Value::Boolean);
+    }
+    if let Ok(s) = o.cast::<PyString>() {
+        return s.to_str().ok().map(|s| toml::Value::String(s.to_owned()));
+    }
+    if let Ok(d) = o.cast::<PyDict>() {
+        let mut t = toml::value::Table::new();
+        for (k, v) in d.iter() {
+            t.insert(k.extract::<String>().ok()?, to_toml_value(&v)?);
+        }
+        return Some(toml::Value::Table(t));
+    }
+    if o.is_instance_of::<pyo3::types::PyInt>() {
+        if let Ok(i) = o.extract::<i64>() {
+            return Some(toml::Value::Integer(i));
+        }
+    }
+    if let Some(f) = number(o) {
+        return Some(toml::Value::Float(f));
+    }
+    let list = if o.hasattr("tolist").unwrap_or(false) {
+        o.call_method0("tolist").ok()?
+    } else {
+        o.clone()
+    };
+    let items: Vec<Bound<'_, PyAny>> = list.try_iter().ok()?.collect::<PyResult<_>>().ok()?;
+    items
+        .iter()
+        .map(to_toml_value)
+        .collect::<Option<Vec<_>>>()
+        .map(toml::Value::Array)
+}
+
+/// TOML as Python (tables as dicts).
+fn from_toml_value(py: Python<'_>, v: &toml::Value) -> PyResult<Py<PyAny>> {
+    Ok(match v {
+        toml::Value::String(s) => obj(py, s.as_str())?,
+        toml::Value::Integer(i) => obj(py, *i)?,
+        toml::Value::Float(f) => obj(py, *f)?,
+        toml::Value::Boolean(b) => obj(py, *b)?,
+        toml::Value::Datetime(d) => obj(py, d.to_string())?,
+        toml::Value::Array(a) => {
+            let list = PyList::empty(py);
+            for x in a {
+                list.append(from_toml_value(py, x)?)?;
+            }
+            list.into_any().unbind()
+        }
+        toml::Value::Table(t) => {
+            let d = PyDict::new(py);
+            for (k, x) in t {
+                d.set_item(k, from_toml_value(py, x)?)?;
+            }
+            d.into_any().unbind()
+        }
+    })
+}
+
+/// A field that serde describes, through TOML values (a dict for a struct,
+/// a string for an enum, a list of dicts for the sensors).
+macro_rules! serde_field {
+    ($t:ty, $expected:literal) => {
+        impl Field for $t {
+            const EXPECTED: &'static str = $expected;
+            fn to_object(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+                let v = toml::Value::try_from(self).map_err(value_error)?;
+                from_toml_value(py, &v)
+            }
+            fn extract_field(o: &Bound<'_, PyAny>) -> Option<Self> {
+                let v = to_toml_value(o)?;
+                <$t as serde::Deserialize>::deserialize(v).ok()
+            }
+        }
+    };
+}
+
+serde_field!(rwiv_core::DesignMethod, "\"modal\", \"lqr\" or \"given\"");
+serde_field!(rwiv_core::LinearModel, "\"full\" or \"cable\"");
+serde_field!(rwiv_core::Feedback, "\"state\" or \"observer\"");
+serde_field!(
+    rwiv_core::LqrParams,
+    "a dict with force_weight, rivulet_weight, rivulet_rate_weight (numbers)"
+);
+serde_field!(
+    rwiv_core::ObserverParams,
+    "a dict with process_noise, rivulet_process_noise, sensor_bandwidth_hz (numbers)"
+);
+serde_field!(
+    Vec<rwiv_core::SensorParams>,
+    "a list of dicts {\"quantity\": \"displacement\" | \"velocity\" | \"acceleration\", \"position_m\": number, \"noise_std\": number (optional)}"
+);
+
 /// One parameter section as a Python class with a typed property per field.
 macro_rules! section {
     ($py:ident, $core:ty, $name:literal, $sect:literal, [$($field:ident / $setter:ident),* $(,)?]) => {
@@ -375,6 +496,16 @@ section!(
         target_poles / set_target_poles,
         actuator_position_m / set_actuator_position_m,
         only_add_damping / set_only_add_damping,
+        design / set_design,
+        model / set_model,
+        lqr / set_lqr,
+        gain / set_gain,
+        feedback / set_feedback,
+        sensors / set_sensors,
+        observer / set_observer,
+        design_wind_speed_mps / set_design_wind_speed_mps,
+        force_limit_n / set_force_limit_n,
+        actuator_time_constant_s / set_actuator_time_constant_s,
     ]
 );
 section!(

@@ -7,16 +7,30 @@
 //! Designing computes only what the controller needs; checking a design (the
 //! eigenvalues of `A - b k`) is a separate call, [`ActiveDesign::verify_closed_loop`].
 
+mod design;
+mod law;
+mod lqg;
 mod modal;
 mod passive;
+pub mod riccati;
 
 use serde::{Deserialize, Serialize};
 
+pub use design::{
+    ControllerDesign, LinearClosedLoop, RobustnessRow, SIGMA_GRID, design_controller,
+    sigma_robustness, wind_robustness,
+};
+pub use law::{ActiveController, Actuator, MAX_SENSORS, RunningObserver};
+pub use lqg::{
+    Kalman, Lqr, OutputEquation, PlacedSensor, kalman, lqr, lqr_weights, output_equation,
+    place_sensors, process_noise,
+};
 pub use modal::{
     ActiveDesign, ClosedLoop, ControlledMode, Pole, PolePlacement, StateFeedback, design_active,
-    place_poles,
+    design_active_on, place_poles,
 };
 pub use passive::{PassiveDamper, krenk_optimal_coefficient, krenk_optimal_damping_ratio};
+pub use riccati::{CareSolution, solve_care};
 
 pub use crate::error::ControlError;
 pub use crate::system::Controller;
@@ -73,8 +87,8 @@ impl std::str::FromStr for ControlCase {
 }
 
 /// The controller of a case for `model` (`None` for the bare cable): the passive
-/// damper of `Params::damper`, or the active modal controller designed from the
-/// model's linearisation for `Params::control`.
+/// damper of `Params::damper`, or the active controller of `Params::control`
+/// ([`design_controller`]).
 pub fn build(
     model: &CableRivuletModel,
     case: ControlCase,
@@ -82,6 +96,6 @@ pub fn build(
     Ok(match case {
         ControlCase::None => None,
         ControlCase::Passive => Some(Box::new(PassiveDamper::design(model)?)),
-        ControlCase::Active => Some(Box::new(design_active(model)?.controller)),
+        ControlCase::Active => Some(Box::new(design_controller(model)?.controller)),
     })
 }

@@ -399,8 +399,16 @@ fn eigen_indices(modes: &[ModeInfo]) -> Vec<usize> {
 /// assert!(cl.eigenvalues.iter().any(|l| (l - target).norm() < 1e-6 * target.norm()));
 /// ```
 pub fn design_active(model: &CableRivuletModel) -> Result<ActiveDesign, RwivError> {
+    design_active_on(model, linearize(model, None)?)
+}
+
+/// [`design_active`] on a given linearisation of `model` (e.g.
+/// [`crate::linearize_cable_only`]).
+pub fn design_active_on(
+    model: &CableRivuletModel,
+    lin: StateSpace,
+) -> Result<ActiveDesign, RwivError> {
     let cp = &model.params().control;
-    let lin = linearize(model, None)?;
     let dec = decompose_state_space(&lin).map_err(ControlError::from)?;
     let modes = classify(&dec).map_err(ControlError::from)?;
     let t = targets(cp, select_modes(cp, &modes, dec.condition)?)?;

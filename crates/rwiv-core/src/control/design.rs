@@ -1,0 +1,421 @@
+//! The active controller of `Params::control`, designed whole: the gain row
+//! (modal pole placement, LQR or the user's), what it acts on (the state or a
+//! Kalman observer's estimate), where it was designed (at the running wind
+//! speed or a fixed design wind speed) and the actuator it drives.
+//!
+//! The linear closed loop of a design on any plant (the design's own, the
+//! plant linearised at another rivulet `sigma`, the cable at another wind
+//! speed) is [`ControllerDesign::closed_loop_matrix`]: states `[e, e_hat, f_a]`
+//! as present. On the design's own plant its eigenvalues are those of
+//! `A - b k` and `A - L C` together (the separation principle).
+
+use faer::Mat;
+use num_complex::Complex64;
+use serde::Serialize;
+
+use super::law::{ActiveController, Actuator, RunningObserver};
+use super::lqg::{
+    Kalman, Lqr, OutputEquation, kalman, lqr, lqr_weights, output_equation, place_sensors,
+};
+use super::modal::{ActiveDesign, design_active_on};
+use crate::error::{ControlError, ModalError, RwivError};
+use crate::linearize::{
+    LinearDynamics, StateSpace, linearize, linearize_at_sigma, linearize_cable_only,
+};
+use crate::params::{DesignMethod, Feedback, LinearModel};
+use crate::system::CableRivuletModel;
+
+/// A designed active controller and everything it was made from.
+#[derive(Debug, Clone)]
+pub struct ControllerDesign {
+    /// How the gain was made.
+    pub method: DesignMethod,
+    /// What it acts on.
+    pub feedback: Feedback,
+    /// The linear model it was designed on.
+    pub model: LinearModel,
+    /// The mean wind speed the design used \[m/s\] (the running one, or
+    /// `control.design_wind_speed_mps`).
+    pub design_wind_speed: f64,
+    /// The linearisation the design used.
+    pub state_space: StateSpace,
+    /// The gain row `k` (`f = -k e`).
+    pub gain: Vec<f64>,
+    /// The modal design, with `design = "modal"`.
+    pub modal: Option<ActiveDesign>,
+    /// The LQR design, with `design = "lqr"`.
+    pub lqr: Option<Lqr>,
+    /// The Kalman filter, with `feedback = "observer"`.
+    pub kalman: Option<Kalman>,
+    /// The controller the simulation runs.
+    pub controller: ActiveController,
+}
+
+/// Designs the active controller of `Params::control` for `model` (the plant at
+/// its wind speed `U0`). With `control.design_wind_speed_mps`, the gain and the
+/// observer are designed on the same cable at `U_d` and applied unchanged.
+///
+/// # Errors
+/// The design's ([`ControlError`]): a mode the modal design cannot find, no
+/// stabilizing Riccati solution, an undetectable or unstabilizable mode; and
+/// [`crate::ModelError`] for a design wind speed outside the tables.
+pub fn design_controller(model: &CableRivuletModel) -> Result<ControllerDesign, RwivError> {
+    let cp = &model.params().control;
+    let design_model;
+    let at = match cp.design_wind_speed_mps {
+        Some(u) if u != model.wind_speed() => {
+            design_model = model.at_wind_speed(u)?;
+            &design_model
+        }
+        _ => model,
+    };
+    let lin = match cp.model {
+        LinearModel::Full => linearize(at, None)?,
+        LinearModel::Cable => linearize_cable_only(at)?,
+    };
+    let (state_space, gain, modal, lqr_design) = match cp.design {
+        DesignMethod::Modal => {
+            let d = design_active_on(at, lin)?;
+            (
+                d.state_space.clone(),
+                d.placement.gain.clone(),
+                Some(d),
+                None,
+            )
+        }
+        DesignMethod::Lqr => {
+            let (q, r) = lqr_weights(at, &cp.lqr);
+            let l = lqr(&lin, q, r)?;
+            (lin, l.gain.clone(), None, Some(l))
+        }
+        DesignMethod::Given => {
+            let g = cp.gain.clone().ok_or_else(|| ControlError::BadGain {
+                what: "control.gain".to_owned(),
+                reason: "control.design = \"given\" needs a gain row".to_owned(),
+            })?;
+            (lin, g, None, None)
+        }
+    };
+    let kalman_design = match cp.feedback {
+        Feedback::State => None,
+        Feedback::Observer => {
+            let sensors = place_sensors(at, &cp.sensors)?;
+            Some(kalman(at, &state_space, sensors, &cp.observer)?)
+        }
+    };
+    let actuator = Actuator {
+        point: model.actuator_point()?,
+        force_limit_n: cp.force_limit_n,
+        time_constant_s: cp.actuator_time_constant_s,
+    };
+    let plant_static = model.static_state();
+    let observer = kalman_design.as_ref().map(|k| {
+        RunningObserver::new(
+            LinearDynamics::new(&state_space),
+            &k.gain,
+            k.sensors.clone(),
+            model.layout(),
+            &plant_static,
+        )
+    });
+    let description = describe(
+        cp.model,
+        cp.design,
+        modal.as_ref(),
+        kalman_design.as_ref(),
+        cp.design_wind_speed_mps,
+        &actuator,
+    );
+    let controller = ActiveController {
+        gain: gain.clone(),
+        static_state: plant_static,
+        layout: model.layout(),
+        actuator,
+        observer,
+        description,
+    };
+    Ok(ControllerDesign {
+        method: cp.design,
+        feedback: cp.feedback,
+        model: cp.model,
+        design_wind_speed: at.wind_speed(),
+        state_space,
+        gain,
+        modal,
+        lqr: lqr_design,
+        kalman: kalman_design,
+        controller,
+    })
+}
+
+fn describe(
+    model: LinearModel,
+    method: DesignMethod,
+    modal: Option<&ActiveDesign>,
+    kalman: Option<&Kalman>,
+    fixed_at: Option<f64>,
+    actuator: &Actuator,
+) -> String {
+    let law = match (method, modal) {
+        (DesignMethod::Modal, Some(d)) if d.controller.controlled.is_empty() => {
+            "modal controller (no force: every selected mode is already damped beyond its target)"
+                .to_owned()
+        }
+        (DesignMethod::Modal, Some(d)) => format!(
+            "modal controller ({})",
+            d.controller
+                .controlled
+                .iter()
+                .map(|m| format!("cable mode {} at {:.4} Hz", m.cable_mode, m.frequency_hz))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+        (DesignMethod::Lqr, _) => "LQR controller".to_owned(),
+        _ => "given-gain controller".to_owned(),
+    };
+    let fb = match kalman {
+        None => "full-state feedback".to_owned(),
+        Some(k) => format!(
+            "Kalman observer on {}",
+            k.sensors
+                .iter()
+                .map(|s| format!("{}@{:.3} m", s.quantity.name(), s.point.distance_m))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    };
+    let sched = match fixed_at {
+        Some(u) => format!("fixed gain designed at {u} m/s"),
+        None => "designed at this wind speed".to_owned(),
+    };
+    let mut act = String::new();
+    if let Some(f) = actuator.force_limit_n {
+        act.push_str(&format!(", force limit {f:.4e} N"));
+    }
+    if let Some(t) = actuator.time_constant_s {
+        act.push_str(&format!(", actuator lag {t} s"));
+    }
+    let on = match model {
+        LinearModel::Full => "",
+        LinearModel::Cable => " on the cable-only model",
+    };
+    format!(
+        "active {law}{on}, {fb}, {sched}{act}, at {}",
+        actuator.point.describe()
+    )
+}
+
+/// A linear closed loop's eigenvalues, with its unstable ones.
+#[derive(Debug, Clone, Serialize)]
+pub struct LinearClosedLoop {
+    /// Every eigenvalue `[re, im]` \[1/s\].
+    pub eigenvalues: Vec<[f64; 2]>,
+    /// The largest real part \[1/s\].
+    pub max_real_part: f64,
+}
+
+impl LinearClosedLoop {
+    fn of(m: &Mat<f64>) -> Result<Self, ModalError> {
+        let ev: Vec<Complex64> = m
+            .eigenvalues()
+            .map_err(|_| ModalError::NoConvergence { n: m.nrows() })?;
+        let max_real_part = ev.iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max);
+        Ok(LinearClosedLoop {
+            eigenvalues: ev.iter().map(|z| [z.re, z.im]).collect(),
+            max_real_part,
+        })
+    }
+}
+
+impl ControllerDesign {
+    /// The linear closed loop of this controller on the plant `plant` (any
+    /// linearisation of the same cable: at another sigma or wind speed), in
+    /// deviation coordinates, states `[e (plant), e_hat (observer), f_a (lag)]`
+    /// as present. The force limit is not part of a linear model.
+    pub fn closed_loop_matrix(&self, plant: &StateSpace) -> Mat<f64> {
+        let nz = plant.layout.dim();
+        let obs = self.kalman.as_ref();
+        let tau = self.controller.actuator.time_constant_s;
+        let dim = nz + obs.map_or(0, |_| nz) + usize::from(tau.is_some());
+        let mut m = Mat::<f64>::zeros(dim, dim);
+        // The coefficient of the applied force in each row.
+        let mut fcoef = vec![0.0; dim];
+        for i in 0..nz {
+            for j in 0..nz {
+                m[(i, j)] = plant.a[(i, j)];
+            }
+            fcoef[i] = plant.b[i];
+        }
+        // The feedback row: f_cmd = -kvec x.
+        let mut kvec = vec![0.0; dim];
+        if let Some(k) = obs {
+            let own = &self.state_space;
+            let plant_out = output_equation(plant, &k.sensors);
+            let OutputEquation { c, d } = &k.output;
+            let l = &k.gain;
+            let s = l.ncols();
+            for i in 0..nz {
+                for j in 0..nz {
+                    let mut lc_p = 0.0;
+                    let mut lc = 0.0;
+                    for r in 0..s {
+                        lc_p += l[(i, r)] * plant_out.c[(r, j)];
+                        lc += l[(i, r)] * c[(r, j)];
+                    }
+                    m[(nz + i, j)] = lc_p;
+                    m[(nz + i, nz + j)] = own.a[(i, j)] - lc;
+                }
+                let ld: f64 = (0..s).map(|r| l[(i, r)] * (plant_out.d[r] - d[r])).sum();
+                fcoef[nz + i] = own.b[i] + ld;
+                kvec[nz + i] = self.gain[i];
+            }
+        } else {
+            kvec[..nz].copy_from_slice(&self.gain);
+        }
+        match tau {
+            Some(tau) => {
+                let fa = dim - 1;
+                for (i, c) in fcoef.iter().enumerate().take(fa) {
+                    m[(i, fa)] += c;
+                }
+                for (j, k) in kvec.iter().enumerate() {
+                    m[(fa, j)] -= k / tau;
+                }
+                m[(fa, fa)] -= 1.0 / tau;
+            }
+            None => {
+                for (i, c) in fcoef.iter().enumerate() {
+                    if *c != 0.0 {
+                        for (j, k) in kvec.iter().enumerate() {
+                            m[(i, j)] -= c * k;
+                        }
+                    }
+                }
+            }
+        }
+        m
+    }
+
+    /// The regulator's matrix `A_d - b k` on the design model.
+    pub fn regulator_matrix(&self) -> Mat<f64> {
+        let own = &self.state_space;
+        let nz = own.layout.dim();
+        Mat::<f64>::from_fn(nz, nz, |i, j| own.a[(i, j)] - own.b[i] * self.gain[j])
+    }
+
+    /// The observer's error matrix `A_d - L C` on the design model (`None`
+    /// for full-state feedback).
+    pub fn observer_matrix(&self) -> Option<Mat<f64>> {
+        self.kalman
+            .as_ref()
+            .map(|k| &self.state_space.a - &k.gain * &k.output.c)
+    }
+
+    /// `eig(A_d - b k)` and, with the observer, `eig(A_d - L C)`: together, the
+    /// closed loop on the design model (the separation principle).
+    ///
+    /// # Errors
+    /// [`ModalError::NoConvergence`].
+    pub fn separated_poles(&self) -> Result<(Vec<Complex64>, Vec<Complex64>), ModalError> {
+        let eig = |m: Mat<f64>| {
+            m.eigenvalues()
+                .map_err(|_| ModalError::NoConvergence { n: m.nrows() })
+        };
+        let regulator = eig(self.regulator_matrix())?;
+        let observer = match self.observer_matrix() {
+            Some(m) => eig(m)?,
+            None => Vec::new(),
+        };
+        Ok((regulator, observer))
+    }
+
+    /// The closed loop on the design's own linearisation.
+    ///
+    /// # Errors
+    /// [`ModalError::NoConvergence`] if the eigenvalues do not converge.
+    pub fn closed_loop(&self) -> Result<LinearClosedLoop, ModalError> {
+        LinearClosedLoop::of(&self.closed_loop_matrix(&self.state_space))
+    }
+
+    /// The closed loop on `plant`.
+    ///
+    /// # Errors
+    /// As [`ControllerDesign::closed_loop`].
+    pub fn closed_loop_on(&self, plant: &StateSpace) -> Result<LinearClosedLoop, ModalError> {
+        LinearClosedLoop::of(&self.closed_loop_matrix(plant))
+    }
+}
+
+/// The default grid of the plant's rivulet `sigma` for robustness tables
+/// \[rad/s\]: 0 to 0.5.
+pub const SIGMA_GRID: [f64; 8] = [0.0, 0.001, 0.003, 0.01, 0.03, 0.1, 0.3, 0.5];
+
+/// One row of a robustness table.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct RobustnessRow {
+    /// The plant's rivulet velocity std \[rad/s\] or its wind speed \[m/s\].
+    pub at: f64,
+    /// The closed loop's largest real part \[1/s\] (positive: unstable).
+    pub max_real_part: f64,
+    /// The open loop's (no control) largest real part on the same plant \[1/s\].
+    pub open_loop_max_real_part: f64,
+}
+
+/// The closed loop's largest real part of `design` on the plant `model`
+/// linearised at each rivulet `sigma` of `sigmas` (the design keeps its own
+/// model and gains).
+///
+/// # Errors
+/// A linearisation or eigenvalue failure.
+pub fn sigma_robustness(
+    model: &CableRivuletModel,
+    design: &ControllerDesign,
+    sigmas: &[f64],
+) -> Result<Vec<RobustnessRow>, RwivError> {
+    sigmas
+        .iter()
+        .map(|&s| {
+            let plant = linearize_at_sigma(model, None, s)?;
+            robustness_row(s, design, &plant)
+        })
+        .collect()
+}
+
+fn robustness_row(
+    at: f64,
+    design: &ControllerDesign,
+    plant: &StateSpace,
+) -> Result<RobustnessRow, RwivError> {
+    let closed = design.closed_loop_on(plant).map_err(ControlError::from)?;
+    let open = plant
+        .a
+        .eigenvalues()
+        .map_err(|_| ControlError::from(ModalError::NoConvergence { n: plant.a.nrows() }))?
+        .iter()
+        .map(|z: &Complex64| z.re)
+        .fold(f64::NEG_INFINITY, f64::max);
+    Ok(RobustnessRow {
+        at,
+        max_real_part: closed.max_real_part,
+        open_loop_max_real_part: open,
+    })
+}
+
+/// The closed loop's largest real part of `design` (fixed: designed once) on
+/// the same cable at each mean wind speed of `speeds` \[m/s\].
+///
+/// # Errors
+/// A wind speed outside the tables, a linearisation or eigenvalue failure.
+pub fn wind_robustness(
+    model: &CableRivuletModel,
+    design: &ControllerDesign,
+    speeds: &[f64],
+) -> Result<Vec<RobustnessRow>, RwivError> {
+    speeds
+        .iter()
+        .map(|&u| {
+            let plant = linearize(&model.at_wind_speed(u)?, None)?;
+            robustness_row(u, design, &plant)
+        })
+        .collect()
+}
