@@ -1,14 +1,63 @@
-//! Criterion benches of the active modal controller: linearisation, the dense
-//! eigen-decomposition (faer), the whole design, and a 600 s nonlinear run with the
-//! designed controller. See benches/README.md.
+//! Criterion benches of the active controllers: linearisation, the dense
+//! eigen-decomposition (faer), the modal design, the LQR and Kalman designs (the
+//! Riccati equations), and 600 s nonlinear runs with full-state and
+//! observer-based feedback. See benches/README.md.
 
 use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use rwiv::control::design_active;
+use rwiv::control::{design_active, design_controller, kalman, lqr, lqr_weights, place_sensors};
 use rwiv::modal::decompose;
-use rwiv::{AeroData, CableRivuletModel, ControlCase, Params, Record, linearize, simulate};
+use rwiv::{
+    AeroData, CableRivuletModel, ControlCase, DesignMethod, Feedback, LinearModel, Params,
+    Quantity, Record, SensorParams, linearize, linearize_cable_only, simulate, simulate_with,
+};
+
+/// The observer-based LQR of the README's must-show: the cable-only model, a
+/// velocity sensor at the actuator and a displacement sensor at midspan.
+fn lqg_params(feedback: Feedback) -> Params {
+    let mut p = Params::default();
+    p.control.design = DesignMethod::Lqr;
+    p.control.model = LinearModel::Cable;
+    p.control.feedback = feedback;
+    p.control.sensors = vec![
+        SensorParams {
+            quantity: Quantity::Velocity,
+            position_m: 3.0,
+            noise_std: None,
+        },
+        SensorParams {
+            quantity: Quantity::Displacement,
+            position_m: 75.0,
+            noise_std: None,
+        },
+    ];
+    p
+}
+
+fn riccati(c: &mut Criterion) {
+    let p = lqg_params(Feedback::Observer);
+    let model = CableRivuletModel::assemble(&p, &AeroData::default(), 9.0).unwrap();
+    let mut g = c.benchmark_group("riccati_N50");
+    g.sample_size(10);
+    let cable = linearize_cable_only(&model).unwrap();
+    let full = linearize(&model, None).unwrap();
+    for (name, lin) in [("cable", &cable), ("full", &full)] {
+        let (q, r) = lqr_weights(&model, &p.control.lqr);
+        g.bench_function(format!("lqr_{name}"), |b| {
+            b.iter(|| lqr(black_box(lin), q.clone(), r).unwrap())
+        });
+        let sensors = place_sensors(&model, &p.control.sensors).unwrap();
+        g.bench_function(format!("kalman_{name}"), |b| {
+            b.iter(|| kalman(&model, black_box(lin), sensors.clone(), &p.control.observer).unwrap())
+        });
+    }
+    g.bench_function("design_controller_lqr_observer", |b| {
+        b.iter(|| design_controller(black_box(&model)).unwrap())
+    });
+    g.finish();
+}
 
 fn design(c: &mut Criterion) {
     let model = CableRivuletModel::assemble(&Params::default(), &AeroData::default(), 9.0).unwrap();
@@ -41,5 +90,28 @@ fn active_simulation(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, design, active_simulation);
+fn observer_simulation(c: &mut Criterion) {
+    let mut g = c.benchmark_group("simulate_600s_9mps");
+    g.sample_size(10).measurement_time(Duration::from_secs(30));
+    for (name, fb) in [
+        ("lqr_state_N50", Feedback::State),
+        ("lqr_observer_N50", Feedback::Observer),
+    ] {
+        let p = lqg_params(fb);
+        let model = CableRivuletModel::assemble(&p, &AeroData::default(), 9.0).unwrap();
+        let d = design_controller(&model).unwrap();
+        g.bench_function(name, |b| {
+            b.iter(|| simulate_with(&model, Some(&d.controller), Record::Midspan).unwrap())
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(
+    benches,
+    design,
+    riccati,
+    active_simulation,
+    observer_simulation
+);
 criterion_main!(benches);

@@ -403,6 +403,10 @@ struct PolesArgs {
     /// Also draw open- and closed-loop poles in the complex plane as SVG.
     #[arg(long, value_name = "FILE")]
     plot: Option<PathBuf>,
+    /// Also write the gain row k to FILE (one entry per line, full precision, with
+    /// its state label), for `--gain FILE` later: design once, run it fixed.
+    #[arg(long, value_name = "FILE")]
+    save_gain: Option<PathBuf>,
     /// Rivulet sigma values [rad/s] of the robustness table, comma-separated
     /// (default 0, 0.001, 0.003, 0.01, 0.03, 0.1, 0.3, 0.5).
     #[arg(long, value_delimiter = ',', value_name = "SIGMAS")]
@@ -888,7 +892,10 @@ fn run_sweep(a: &SweepArgs) -> Result<(), Failure> {
 
 fn run_poles(a: &PolesArgs) -> Result<(), Failure> {
     let (params, data) = resolve(&a.common, &Run::default(), &a.active)?;
-    check_outputs(&[("--plot", a.plot.as_deref())])?;
+    check_outputs(&[
+        ("--plot", a.plot.as_deref()),
+        ("--save-gain", a.save_gain.as_deref()),
+    ])?;
     let winds = a
         .wind_range
         .as_deref()
@@ -943,6 +950,9 @@ fn run_poles(a: &PolesArgs) -> Result<(), Failure> {
         wind_robustness,
         list_all: a.all,
     });
+    if let Some(path) = &a.save_gain {
+        output::write_atomic(path, |w| output::write_gain(w, &report)).map_err(write_failure)?;
+    }
     if let Some(path) = &a.plot {
         let svg = plot::poles_svg(&report).map_err(Failure::failed)?;
         output::write_atomic(path, |w| w.write_all(svg.as_bytes())).map_err(write_failure)?;

@@ -580,6 +580,26 @@ pub fn stability_table(d: &StabilityDiagram, elements: usize) -> String {
     s
 }
 
+/// The gain row as `--gain` reads it: one entry per line in full precision
+/// (shortest round-trip), each with its state label as a comment.
+pub fn write_gain(w: &mut dyn Write, r: &PolesReport) -> io::Result<()> {
+    writeln!(
+        w,
+        "# rwiv gain row k (f = -k (z - z_s)) [N per state unit], N = {}, U0 = {} m/s: {}",
+        r.elements,
+        Num(r.wind_speed_mps),
+        r.controller.description
+    )?;
+    writeln!(
+        w,
+        "# layout [u (N-1), theta (N), u' (N-1), theta' (N)]; use with --gain FILE"
+    )?;
+    for (g, label) in r.gain.iter().zip(&r.gain_labels) {
+        writeln!(w, "{g:?} # {label}")?;
+    }
+    Ok(())
+}
+
 /// A controller's figures next to the poles (every design).
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct ControllerSummary {

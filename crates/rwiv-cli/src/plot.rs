@@ -175,7 +175,7 @@ pub fn poles_svg(r: &PolesReport) -> PlotResult {
             .map_err(err)?;
         // Rays of constant damping ratio: Re = -zeta |lambda|, Im = sqrt(1 - zeta^2) |lambda|.
         let ray_color = RGBColor(120, 120, 200);
-        for zeta in [0.005f64, 0.01, 0.02, 0.05, 0.1] {
+        for (k, zeta) in [0.005f64, 0.01, 0.02, 0.05, 0.1].into_iter().enumerate() {
             let (dx, dy) = (-zeta, (1.0 - zeta * zeta).sqrt());
             // As far as the frame allows.
             let reach = (ymax * 1.1 / dy).min(if rx0 < 0.0 { -rx0 / zeta } else { 0.0 });
@@ -192,7 +192,11 @@ pub fn poles_svg(r: &PolesReport) -> PlotResult {
             chart
                 .draw_series(std::iter::once(Text::new(
                     format!("zeta {zeta}"),
-                    (end.0, end.1 * 0.97),
+                    // Staggered along the rays so that neighbours do not overlap.
+                    (
+                        end.0 * (0.95 - 0.1 * k as f64),
+                        end.1 * (0.95 - 0.1 * k as f64),
+                    ),
                     ("sans-serif", 12).into_font().color(&ray_color),
                 )))
                 .map_err(err)?;
