@@ -1,16 +1,18 @@
 """Active control a real cable could run, against the optimal damper: the
 steady midspan amplitude over 6-14 m/s for the bare cable, Krenk's damper, the
 paper's modal full-state controller, an observer-based LQR on three sensors
-(redesigned at every wind speed), and the same observer-based LQR with its
-gain fixed at 9 m/s. Prints the table and writes the figure.
+(redesigned at every wind speed), the same with its gain fixed at 9 m/s, and
+the observer-based LQR on the full model at sigma = 0.1 rad/s. Prints the table and writes the figure.
 
     .venv/bin/python examples/active_control.py [--out docs/figures] [--duration 600]
 
-The observer-based controller: LQR and a Kalman filter designed on the cable
+The observer-based controllers: LQR and a Kalman filter designed on the cable
 model without the rivulet (control.model = "cable"), so that neither trusts the
-amplitude-dependent rivulet damping; sensors: the actuator's own velocity at
-3 m and displacements at L/4 and L/2 (the quarter point sees mode 2, which has
-a node at midspan). The tables are rwiv's calibrated surrogates.
+amplitude-dependent rivulet damping (bounded in every case tried); and on the
+full model linearised at the rivulet sigma of the controlled response (0.1
+rad/s: the best, and fragile). Sensors: the actuator's own velocity at 3 m and
+displacements at L/4 and L/2 (the quarter point sees mode 2, which has a node
+at midspan). The tables are rwiv's calibrated surrogates.
 """
 
 import argparse
@@ -31,10 +33,13 @@ SENSORS = [
 ]
 
 
-def observer_lqr(p: rwiv.Params, fixed_at: float | None = None) -> rwiv.Params:
+def observer_lqr(
+    p: rwiv.Params, fixed_at: float | None = None, model: str = "cable", sigma: float = 0.01
+) -> rwiv.Params:
     q = p.copy()
     q.control.design = "lqr"
-    q.control.model = "cable"
+    q.control.model = model
+    q.control.rivulet_velocity_std = sigma
     q.control.feedback = "observer"
     q.control.sensors = SENSORS
     q.control.design_wind_speed_mps = fixed_at
@@ -67,8 +72,9 @@ def main() -> None:
             base.settled[rows],
         )
     for label, q in [
-        ("LQR + Kalman observer, 3 sensors", observer_lqr(p)),
-        ("LQR + observer, gain fixed at 9 m/s", observer_lqr(p, 9.0)),
+        ("LQR + Kalman observer, cable model, 3 sensors", observer_lqr(p)),
+        ("the same, gain fixed at 9 m/s", observer_lqr(p, 9.0)),
+        ("LQR + observer, full model at sigma 0.1", observer_lqr(p, model="full", sigma=0.1)),
     ]:
         r = rwiv.sweep(q, speeds, ["active"])
         curves[label] = (r.wind_speed_mps, r.steady_midspan_m, r.status, r.settled)
@@ -78,8 +84,8 @@ def main() -> None:
     for k, u in enumerate(speeds):
         print(f"{u:6.1f} " + " | ".join((f"{c[1][k]:.4f}" + ("" if c[3][k] else "*")) if c[2][k] == "ok" else c[2][k][:20] for c in curves.values()))
 
-    fig, ax = plt.subplots(figsize=(8, 4.8))
-    styles = ["-o", "-s", "-^", "-D", "--D"]
+    fig, ax = plt.subplots(figsize=(8, 5.8))
+    styles = ["-o", "-s", "-^", "-D", "--D", "-v"]
     floor = 1e-4
     for (label, (u, a, status, settled)), style in zip(curves.items(), styles):
         ok = status == "ok"
@@ -93,7 +99,7 @@ def main() -> None:
     ax.set_ylabel("steady midspan amplitude [m]")
     ax.set_title(f"Active control against the optimal damper (N = {p.cable.elements}, {args.duration:g} s)")
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8, loc="upper right")
+    ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2)
     fig.tight_layout()
     path = out / "active_control.png"
     fig.savefig(path, dpi=130)

@@ -426,6 +426,12 @@ fn bad_controller_input_is_named() {
     let mut p = lqg_params(10);
     p.control.sensors.push(p.control.sensors[0].clone());
     assert!(design_err(&p, 9.0).contains("repeats an earlier sensor"));
+    let mut p = params(10);
+    p.control.schedule = Some(rwiv::Schedule::Fixed);
+    assert!(design_err(&p, 9.0).contains("control.schedule"));
+    p.control.schedule = Some(rwiv::Schedule::PerWindSpeed);
+    p.control.design_wind_speed_mps = Some(9.0);
+    assert!(design_err(&p, 9.0).contains("contradicts control.design_wind_speed_mps = 9"));
 }
 
 #[test]

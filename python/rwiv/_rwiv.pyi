@@ -71,6 +71,7 @@ class ControlParams:
     feedback: str
     sensors: list[dict[str, Any]]
     observer: dict[str, float]
+    schedule: str | None
     design_wind_speed_mps: float | None
     force_limit_n: float | None
     actuator_time_constant_s: float | None

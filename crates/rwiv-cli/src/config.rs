@@ -81,6 +81,7 @@ model = "full"                # designed on "full" (cable + rivulet, Eq. 11) or 
                               # left out: an unknown force to the observer; robust to the rivulet model)
 feedback = "state"            # "state" (every state measured) or "observer" (Kalman filter on [[control.sensor]])
 # gain = [...]                # with design = "given": 4N - 2 entries, layout [u, theta, u', theta'] (or --gain FILE)
+# schedule = "fixed"         # "per-wind-speed" (redesign at every U0) or "fixed"; default: fixed iff U_d is given
 # design_wind_speed_mps = 9.0 # design once at U_d and keep the gain fixed; default: redesign at every U0
 # force_limit_n = 5000.0      # |f| <= f_max [N]; default: unlimited
 # actuator_time_constant_s = 0.05  # first-order actuator lag tau [s]; default: none

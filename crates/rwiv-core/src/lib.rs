@@ -108,8 +108,8 @@ pub use linearize::{
 pub use params::{
     CableParams, ControlParams, DamperCoefficient, DamperParams, DampingTarget, DesignMethod,
     Feedback, InitialParams, LinearModel, LqrParams, ModeSelection, ObserverParams, OptimalTag,
-    Params, Quantity, RivuletParams, SensorParams, SimulationParams, SolverParams, UnstableTag,
-    WindParams,
+    Params, Quantity, RivuletParams, Schedule, SensorParams, SimulationParams, SolverParams,
+    UnstableTag, WindParams,
 };
 pub use simulation::{
     Record, ResponseSummary, Simulation, check_record_size, output_times, simulate_with,

@@ -250,6 +250,11 @@ pub struct ControlParams {
     pub sensors: Vec<SensorParams>,
     /// The Kalman filter's noise model.
     pub observer: ObserverParams,
+    /// The gain schedule: `"per-wind-speed"` (a new design at every `U0`; it
+    /// needs `U0` measured) or `"fixed"` (designed once at
+    /// `design_wind_speed_mps`). Default: none, meaning `"fixed"` when
+    /// `design_wind_speed_mps` is given and `"per-wind-speed"` otherwise.
+    pub schedule: Option<Schedule>,
     /// `U_d` \[m/s\]: design the gain (and observer) once, at this mean wind
     /// speed, and apply it unchanged at every `U0` (a fixed gain). Default: none,
     /// meaning the per-wind-speed schedule: a new design at every `U0`, which
@@ -279,6 +284,7 @@ impl Default for ControlParams {
             feedback: Feedback::State,
             sensors: Vec::new(),
             observer: ObserverParams::default(),
+            schedule: None,
             design_wind_speed_mps: None,
             force_limit_n: None,
             actuator_time_constant_s: None,
@@ -307,6 +313,16 @@ impl DesignMethod {
             DesignMethod::Given => "given",
         }
     }
+}
+
+/// When the active controller is designed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Schedule {
+    /// A new design at every mean wind speed.
+    PerWindSpeed,
+    /// One design at `control.design_wind_speed_mps`, kept at every `U0`.
+    Fixed,
 }
 
 /// The linear model a controller is designed on.
@@ -900,6 +916,26 @@ impl ControlParams {
         )?;
         if let Some(u) = self.design_wind_speed_mps {
             positive("control.design_wind_speed_mps", u)?;
+        }
+        match (self.schedule, self.design_wind_speed_mps) {
+            (Some(Schedule::Fixed), None) => {
+                return Err(ParamError::new(
+                    "control.schedule",
+                    "\"fixed\"",
+                    "needs control.design_wind_speed_mps (or --design-wind U): the wind speed the fixed gain is designed at",
+                ));
+            }
+            (Some(Schedule::PerWindSpeed), Some(u)) => {
+                return Err(ParamError::new(
+                    "control.schedule",
+                    "\"per-wind-speed\"",
+                    &format!(
+                        "contradicts control.design_wind_speed_mps = {} (a fixed design wind speed): remove one",
+                        Num(u)
+                    ),
+                ));
+            }
+            _ => {}
         }
         if let Some(f) = self.force_limit_n {
             positive("control.force_limit_n", f)?;

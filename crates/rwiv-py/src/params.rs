@@ -326,6 +326,28 @@ macro_rules! serde_field {
 serde_field!(rwiv_core::DesignMethod, "\"modal\", \"lqr\" or \"given\"");
 serde_field!(rwiv_core::LinearModel, "\"full\" or \"cable\"");
 serde_field!(rwiv_core::Feedback, "\"state\" or \"observer\"");
+
+impl Field for Option<rwiv_core::Schedule> {
+    const EXPECTED: &'static str = "\"per-wind-speed\", \"fixed\" or None";
+    const ACCEPTS_NONE: bool = true;
+    fn to_object(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        match self {
+            Some(rwiv_core::Schedule::PerWindSpeed) => obj(py, "per-wind-speed"),
+            Some(rwiv_core::Schedule::Fixed) => obj(py, "fixed"),
+            None => Ok(py.None()),
+        }
+    }
+    fn extract_field(o: &Bound<'_, PyAny>) -> Option<Self> {
+        if o.is_none() {
+            return Some(None);
+        }
+        match o.extract::<String>().ok()?.as_str() {
+            "per-wind-speed" => Some(Some(rwiv_core::Schedule::PerWindSpeed)),
+            "fixed" => Some(Some(rwiv_core::Schedule::Fixed)),
+            _ => None,
+        }
+    }
+}
 serde_field!(
     rwiv_core::LqrParams,
     "a dict with force_weight, rivulet_weight, rivulet_rate_weight (numbers)"
@@ -503,6 +525,7 @@ section!(
         feedback / set_feedback,
         sensors / set_sensors,
         observer / set_observer,
+        schedule / set_schedule,
         design_wind_speed_mps / set_design_wind_speed_mps,
         force_limit_n / set_force_limit_n,
         actuator_time_constant_s / set_actuator_time_constant_s,
