@@ -8,8 +8,8 @@ use std::time::Duration;
 use criterion::{Criterion, criterion_group, criterion_main};
 use rwiv::exact::HarmonicOscillator;
 use rwiv::{
-    AeroData, CableRivuletModel, ControlCase, OdeSystem, Params, Record, SolverOptions, dopri5,
-    simulate, sweep, wind_speed_grid,
+    AeroData, CableRivuletModel, ControlCase, OdeSystem, Params, Record, SolverMethod,
+    SolverOptions, dopri5, simulate, sweep, wind_speed_grid,
 };
 
 /// A state on the 9 m/s limit cycle (after 300 s), so the loads see real motion.
@@ -63,15 +63,25 @@ fn integrator_overhead(c: &mut Criterion) {
     });
 }
 
+/// The integrator settings before issue 11 (DOPRI5 at rtol 1e-6) and now (the
+/// defaults: `solver.method = "auto"` at rtol 5e-5).
+fn settings() -> [(&'static str, Params); 2] {
+    let mut old = Params::default();
+    old.solver.method = SolverMethod::Dopri5;
+    old.solver.rtol = 1e-6;
+    [("old_dopri5", old), ("new_default", Params::default())]
+}
+
 fn simulation(c: &mut Criterion) {
     let mut g = c.benchmark_group("simulate_600s_9mps");
     g.sample_size(10).measurement_time(Duration::from_secs(20));
-    let p = Params::default();
-    let model = CableRivuletModel::assemble(&p, &AeroData::default(), 9.0).unwrap();
-    for case in [ControlCase::None, ControlCase::Passive] {
-        g.bench_function(format!("{case}_N50"), |b| {
-            b.iter(|| simulate(&model, case, Record::Midspan).unwrap())
-        });
+    for (name, p) in settings() {
+        let model = CableRivuletModel::assemble(&p, &AeroData::default(), 9.0).unwrap();
+        for case in ControlCase::ALL {
+            g.bench_function(format!("{case}_N50_{name}"), |b| {
+                b.iter(|| simulate(&model, case, Record::Midspan).unwrap())
+            });
+        }
     }
     g.finish();
 }
@@ -81,21 +91,22 @@ fn default_sweep(c: &mut Criterion) {
         return;
     }
     let mut g = c.benchmark_group("sweep");
-    g.sample_size(10).measurement_time(Duration::from_secs(400));
+    g.sample_size(10).measurement_time(Duration::from_secs(300));
     let speeds = wind_speed_grid(6.0, 14.0, 0.5).unwrap();
-    let cases = [ControlCase::None, ControlCase::Passive];
-    g.bench_function("default_17x2_N50", |b| {
-        b.iter(|| {
-            sweep(
-                &Params::default(),
-                &AeroData::default(),
-                &speeds,
-                &cases,
-                &|_| {},
-            )
-            .unwrap()
-        })
-    });
+    for (name, p) in settings() {
+        g.bench_function(format!("default_17x3_N50_{name}"), |b| {
+            b.iter(|| {
+                sweep(
+                    &p,
+                    &AeroData::default(),
+                    &speeds,
+                    &ControlCase::ALL,
+                    &|_| {},
+                )
+                .unwrap()
+            })
+        });
+    }
     g.finish();
 }
 

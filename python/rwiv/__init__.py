@@ -91,7 +91,9 @@ class Simulation:
     (the control law's force before the actuator's limit and lag); ``displacement``
     [m] (times x free nodes, minus static) and ``rivulet_angle`` [rad] (times x
     elements, relative to theta0), None with ``full=False``; ``final_state``;
-    the integrator's ``n_rhs``, ``n_accepted``, ``n_rejected``; ``controller``
+    the integrator's ``n_rhs``, ``n_accepted``, ``n_rejected``, ``n_solves``
+    (linear solves of ROS34PW2, 0 for DOPRI5) and ``method`` (the one used,
+    ``"dopri5"`` or ``"ros34pw2"``; ``params.solver.method`` chooses); ``controller``
     (its description, None for the bare cable); ``response`` (the figures of
     :meth:`summary`).
     """
@@ -106,6 +108,8 @@ class Simulation:
     n_rhs: int
     n_accepted: int
     n_rejected: int
+    n_solves: int
+    method: str
     controller: str | None
     response: dict[str, float] = field(repr=False)
 
@@ -122,6 +126,8 @@ class Simulation:
             n_rhs=d["n_rhs"],
             n_accepted=d["n_accepted"],
             n_rejected=d["n_rejected"],
+            n_solves=d["n_solves"],
+            method=d["method"],
             controller=d["controller"],
             response=d["summary"],
         )
@@ -151,8 +157,9 @@ class SweepResult:
     for a transient or a failed point), ``rms_force_n`` (applied force over
     the last 25 %) and ``peak_demand_n`` [N] (the control law's demand before
     the actuator's limit and lag), ``saturated_fraction`` (of the output
-    samples at which the demand exceeded ``control.force_limit_n``) and
-    ``status`` (``"ok"`` or the error;
+    samples at which the demand exceeded ``control.force_limit_n``),
+    ``method`` (the integrator of the point) and ``n_solves`` (its linear
+    solves), and ``status`` (``"ok"`` or the error;
     a failed point has NaN figures).
     ``result["case"]`` reads a column by name."""
 
@@ -170,6 +177,8 @@ class SweepResult:
     rms_force_n: np.ndarray
     peak_demand_n: np.ndarray
     saturated_fraction: np.ndarray
+    method: np.ndarray
+    n_solves: np.ndarray
     status: np.ndarray
 
     def __getitem__(self, column: str) -> np.ndarray:
@@ -497,6 +506,7 @@ def sweep(
     speeds = np.ascontiguousarray(wind_speeds, dtype=np.float64).ravel()
     d = _rwiv.sweep(params, speeds, list(cases), threads)
     d["case"] = np.asarray(d["case"])
+    d["method"] = np.asarray(d["method"])
     d["status"] = np.asarray(d["status"])
     return SweepResult(**d)
 

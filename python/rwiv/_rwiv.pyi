@@ -91,6 +91,7 @@ class InitialParams:
 
 class SolverParams:
     fields: ClassVar[list[str]]
+    method: str
     rtol: float
     atol: float
     max_steps: int

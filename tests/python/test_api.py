@@ -78,7 +78,17 @@ def test_simulation_result_shapes_and_units(small):
     assert r.midspan[0] == pytest.approx(0.005, abs=1e-12)
     # Midspan (N = 10: node 5) equals the displacement column.
     np.testing.assert_allclose(r.midspan, r.displacement[:, 4], rtol=0, atol=1e-15)
-    assert r.n_rhs == 6 * (r.n_accepted + r.n_rejected) + 2
+    # The damper runs on ROS34PW2 by default (solver.method = "auto"): one
+    # evaluation at the start, three more stages per step tried, f(y1) per
+    # accepted step; four linear solves per step tried.
+    assert r.method == "ros34pw2"
+    assert r.n_rhs == 1 + 3 * (r.n_accepted + r.n_rejected) + r.n_accepted
+    assert r.n_solves == 4 * (r.n_accepted + r.n_rejected)
+    explicit = small.copy()
+    explicit.solver.method = "dopri5"
+    d = rwiv.simulate(explicit, 9.0, control="passive", full=False)
+    assert d.method == "dopri5" and d.n_solves == 0
+    assert d.n_rhs == 6 * (d.n_accepted + d.n_rejected) + 2
     assert "node 1" in r.controller
     assert np.max(np.abs(r.force)) > 0
     lite = rwiv.simulate(small, 9.0, control="passive", full=False)

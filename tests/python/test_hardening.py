@@ -40,7 +40,8 @@ def _interrupt_after(seconds):
 
 @pytest.mark.parametrize("what", ["simulate", "sweep"])
 def test_ctrl_c_arrives_within_a_second(what):
-    p = rwiv.Params(simulation={"duration_s": 3000.0})
+    # DOPRI5: the uninterrupted calls take well over 10 s.
+    p = rwiv.Params(simulation={"duration_s": 3000.0}, solver={"method": "dopri5"})
     run = {
         "simulate": lambda: rwiv.simulate(p, 9.0, "passive", full=False),
         "sweep": lambda: rwiv.sweep(p, [8.0, 9.0, 10.0, 11.0]),

@@ -91,6 +91,10 @@ struct Run {
     /// Absolute tolerance of the integrator.
     #[arg(long)]
     atol: Option<f64>,
+    /// The integrator: auto (ROS34PW2 for the bare cable and the damper,
+    /// DOPRI5 for active control), dopri5 or ros34pw2.
+    #[arg(long, value_name = "auto|dopri5|ros34pw2")]
+    method: Option<rwiv_core::SolverMethod>,
 }
 
 /// The model's options, shared by every command; they override the config file.
@@ -480,6 +484,9 @@ fn resolve(common: &Common, run: &Run, control: &Control) -> Result<(Params, Aer
     set(&mut p.simulation.output_interval_s, run.output_interval);
     set(&mut p.solver.rtol, run.rtol);
     set(&mut p.solver.atol, run.atol);
+    if let Some(m) = run.method {
+        p.solver.method = m;
+    }
     set(&mut p.cable.tension, common.tension);
     set(&mut p.cable.length, common.length);
     set(&mut p.cable.mass_per_length, common.mass_per_length);
@@ -539,7 +546,7 @@ fn simulate_report(
     format!(
         "U0 = {} m/s, case {}, N = {}, {} s simulated in {:.2} s\n{}\
          peak midspan {:.4} m, steady (last 25 %) {:.4} m, RMS {:.4} m, peak force {:.1} N, RMS force (last 25 %) {:.1} N\n{}\
-         integrator: {} RHS evaluations, {} accepted and {} rejected steps\n{}",
+         integrator: {} (rtol {}), {} RHS evaluations, {} accepted and {} rejected steps{}\n{}",
         Num(a.wind),
         a.control,
         params.cable.elements,
@@ -569,9 +576,19 @@ fn simulate_report(
             }
             None => String::new(),
         },
+        sim.method.name(),
+        Num(params.solver.rtol),
         s.stats.n_rhs,
         s.stats.n_accepted,
         s.stats.n_rejected,
+        if s.stats.n_solves > 0 {
+            format!(
+                ", {} Jacobian preparations, {} linear solves",
+                s.stats.n_jacobians, s.stats.n_solves
+            )
+        } else {
+            String::new()
+        },
         if to_stderr {
             String::new()
         } else {

@@ -311,8 +311,10 @@ impl SweepRow {
                 row.push(format!("{:.6e}", s.rms_force_n));
                 row.push(format!("{:.6e}", s.peak_demand_n));
                 row.push(format!("{:.6}", s.saturated_fraction));
+                row.push(s.method.name().to_owned());
+                row.push(s.stats.n_solves.to_string());
             }
-            Err(_) => row.extend(std::iter::repeat_n(String::new(), 3)),
+            Err(_) => row.extend(std::iter::repeat_n(String::new(), 5)),
         }
         row.push(p.status());
         SweepRow(row)
@@ -321,7 +323,7 @@ impl SweepRow {
     /// A point that was not computed (its status `interrupted`).
     pub fn not_computed(wind: String, case: String) -> Self {
         let mut row = vec![wind, case];
-        row.extend(std::iter::repeat_n(String::new(), 12));
+        row.extend(std::iter::repeat_n(String::new(), 14));
         row.push("interrupted".to_owned());
         SweepRow(row)
     }
@@ -332,7 +334,7 @@ impl SweepRow {
     }
 
     pub fn status(&self) -> &str {
-        &self.0[14]
+        &self.0[16]
     }
 
     /// Column `col` as a number (`None` if empty).

@@ -124,7 +124,7 @@ fn sweep_writes_every_point_and_a_table() {
     let mut lines = csv.lines();
     assert_eq!(
         lines.next().unwrap(),
-        "wind_speed_mps,case,peak_midspan_m,steady_midspan_m,rms_midspan_m,peak_force_n,n_rhs,n_accepted,n_rejected,linear_max_real_part_per_s,settled,rms_force_n,peak_demand_n,saturated_fraction,status"
+        "wind_speed_mps,case,peak_midspan_m,steady_midspan_m,rms_midspan_m,peak_force_n,n_rhs,n_accepted,n_rejected,linear_max_real_part_per_s,settled,rms_force_n,peak_demand_n,saturated_fraction,method,n_solves,status"
     );
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
     // The default cases: none, passive, active for each speed.
@@ -133,7 +133,7 @@ fn sweep_writes_every_point_and_a_table() {
     assert_eq!((rows[4][0], rows[4][1]), ("9", "passive"));
     assert_eq!((rows[5][0], rows[5][1]), ("9", "active"));
     for r in &rows {
-        assert_eq!(r[14], "ok");
+        assert_eq!(r[16], "ok");
         // 10 s is far too short to settle at 9 m/s, where the cable gallops.
         assert!(r[10] == "true" || r[10] == "false", "{r:?}");
         let peak: f64 = r[2].parse().unwrap();
@@ -154,8 +154,13 @@ fn sweep_writes_every_point_and_a_table() {
 #[test]
 fn a_failed_point_is_reported_and_the_others_complete() {
     let dir = tempfile::tempdir().unwrap();
-    // The damped case needs ~4x the steps of the bare cable: with this budget only it fails.
-    std::fs::write(dir.path().join("c.toml"), "[solver]\nmax_steps = 2000\n").unwrap();
+    // With DOPRI5 the damped case needs ~4x the steps of the bare cable (the
+    // dashpot bounds its step): with this budget only it fails.
+    std::fs::write(
+        dir.path().join("c.toml"),
+        "[solver]\nmethod = \"dopri5\"\nmax_steps = 2000\n",
+    )
+    .unwrap();
     let out = rwiv(
         dir.path(),
         &[

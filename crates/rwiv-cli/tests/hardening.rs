@@ -174,10 +174,13 @@ fn case_12_an_interrupted_sweep_keeps_its_rows_and_resumes() {
         "200",
         "--threads",
         "1",
+        // DOPRI5 keeps the run long enough to be interrupted mid-way.
+        "--method",
+        "dopri5",
         "--out",
         "s.csv",
     ];
-    let reference = rwiv(dir.path(), &[&args[..11], &["--out", "ref.csv"]].concat());
+    let reference = rwiv(dir.path(), &[&args[..13], &["--out", "ref.csv"]].concat());
     assert!(reference.status.success(), "{}", text(&reference.stderr));
     let child = cmd(dir.path(), &args)
         .stdout(Stdio::null())

@@ -12,15 +12,16 @@
 //! |---|---|
 //! | [`error`] | every error enum, joined by [`RwivError`] |
 //! | [`layout`] | [`StateLayout`] (the one owner of `z = [u, theta, u', theta']`) and [`FreeNode`] (1-based for users, 0-based inside) |
-//! | [`integrate`] | the ODE trait, Dormand-Prince 5(4), its options (the one home of the solver defaults) and statistics |
+//! | [`integrate`] | the ODE trait, Dormand-Prince 5(4) and the Rosenbrock-W method ROS34PW2, their options (the one home of the solver defaults) and statistics |
 //! | [`params`] | the serde parameter structs, their defaults and their validation, section by section |
 //! | [`config`] | the TOML config text (parameters plus `[data]` paths) |
 //! | [`table`] | the CSV reader of the data tables and piecewise-linear interpolation |
 //! | [`cable`] | FE cable `M0`, `K0`, `C0` (Eq. 1), modes, [`cable::TautString`], device points |
 //! | [`rivulet`] | the rivulet oscillator terms (Eqs. 2-4) |
 //! | [`aero`] | `Cl, Cd(phi)` and `theta0(U0)` tables, wind geometry (Eq. 7), the load kernel (Eqs. 5-6) |
+//! | [`implicit`] | `I - g J` of the cable-rivulet system in O(N), for ROS34PW2; the controllers' [`LinearPart`] |
 //! | [`system`] | the assembled model at one wind speed, its RHS, the [`Controller`] input |
-//! | [`simulation`] | one nonlinear run with any controller: [`simulate_with`], [`Simulation`] |
+//! | [`simulation`] | one nonlinear run with any controller: [`simulate_with`], [`Simulation`]; the integrator `auto` picks |
 //! | [`linearize`](mod@linearize) | the equivalent linear system and `A` (Eqs. 8-11) |
 //! | [`modal`] | the complex eigen-decomposition (faer), left/right vectors, mode classification |
 //! | [`control`] | controllers built from the model and its linearisation: passive damper (Krenk), modal pole placement (Eq. 12), the closed-loop check |
@@ -80,6 +81,7 @@ pub mod control;
 pub mod damper_curve;
 pub mod error;
 pub mod exact;
+pub mod implicit;
 pub mod integrate;
 pub mod layout;
 pub mod linearize;
@@ -108,8 +110,8 @@ pub use linearize::{
 pub use params::{
     CableParams, ControlParams, DamperCoefficient, DamperParams, DampingTarget, DesignMethod,
     Feedback, InitialParams, LinearModel, LqrParams, ModeSelection, ObserverParams, OptimalTag,
-    Params, Quantity, RivuletParams, Schedule, SensorParams, SimulationParams, SolverParams,
-    UnstableTag, WindParams,
+    Params, Quantity, RivuletParams, Schedule, SensorParams, SimulationParams, SolverMethod,
+    SolverParams, UnstableTag, WindParams,
 };
 pub use simulation::{
     Record, ResponseSummary, Simulation, check_record_size, output_times, simulate_with,
@@ -119,4 +121,4 @@ pub use sweep::{
     SWEEP_COLUMNS, SweepPoint, check_threads, grid_points, simulate, simulate_stoppable, sweep,
     sweep_points, wind_speed_grid,
 };
-pub use system::{CableRivuletModel, CableRivuletSystem, Controller};
+pub use system::{CableRivuletModel, CableRivuletSystem, Controller, LinearPart};

@@ -533,7 +533,14 @@ impl Default for InitialParams {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SolverParams {
-    /// Relative tolerance \[-\]. Default 1e-6. Valid: 1e-13 <= rtol < 1.
+    /// The integrator: `"dopri5"` (explicit Dormand-Prince 5(4)),
+    /// `"ros34pw2"` (the linearly implicit Rosenbrock-W method of order 3, with
+    /// the cable's linear part implicit) or `"auto"`: ROS34PW2 for the bare
+    /// cable and the damper, DOPRI5 for an active controller that applies
+    /// force. Default `"auto"`.
+    pub method: SolverMethod,
+    /// Relative tolerance \[-\]. Default 5e-5 ([`DEFAULT_RTOL`]). Valid:
+    /// 1e-13 <= rtol < 1.
     pub rtol: f64,
     /// Absolute tolerance \[state units: m, rad, m/s, rad/s\]. Default 1e-9.
     /// Valid: 1e-15 <= atol <= 1.
@@ -551,10 +558,56 @@ impl Default for SolverParams {
     fn default() -> Self {
         let o = SolverOptions::default();
         SolverParams {
-            rtol: o.rtol,
+            method: SolverMethod::Auto,
+            rtol: DEFAULT_RTOL,
             atol: o.atol,
             max_steps: o.max_steps,
             max_step_s: o.max_step,
+        }
+    }
+}
+
+/// The default relative tolerance of a simulation: 5e-5. Against DOPRI5 at
+/// rtol 1e-9, the default sweep's peak and steady midspan amplitudes are then
+/// within 0.47 % (or 1 mm) and its peak forces within 0.15 % (the test
+/// `tests/sweep_accuracy.rs` and `benches/README.md`), inside the 1 % (or
+/// 1 mm) and 2 % that a design study needs, at a fifth of the work of 1e-6.
+pub const DEFAULT_RTOL: f64 = 5e-5;
+
+/// The time integrator.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SolverMethod {
+    /// The faster of the two for the run's controller (see
+    /// [`SolverMethod::resolve`]).
+    Auto,
+    /// Dormand-Prince 5(4), explicit.
+    Dopri5,
+    /// ROS34PW2, a linearly implicit Rosenbrock-W method of order 3(2).
+    Ros34pw2,
+}
+
+impl SolverMethod {
+    /// The name used in configs, flags and reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            SolverMethod::Auto => "auto",
+            SolverMethod::Dopri5 => "dopri5",
+            SolverMethod::Ros34pw2 => "ros34pw2",
+        }
+    }
+}
+
+impl std::str::FromStr for SolverMethod {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "auto" => Ok(SolverMethod::Auto),
+            "dopri5" => Ok(SolverMethod::Dopri5),
+            "ros34pw2" => Ok(SolverMethod::Ros34pw2),
+            other => Err(format!(
+                "unknown solver method `{other}`: expected auto, dopri5 or ros34pw2"
+            )),
         }
     }
 }

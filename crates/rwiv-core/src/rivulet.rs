@@ -75,6 +75,18 @@ impl Rivulet {
 
     /// `theta''` \[rad/s^2\] from the rivulet state and the element-midpoint cable
     /// acceleration `a_mid` \[m/s^2\] (Eq. 3).
+    /// `d/dtheta'` of [`Rivulet::damping_force`] \[1/s\]:
+    /// `2 zeta_r omega_r (alpha_r + 1) |theta'|^alpha_r`.
+    #[inline]
+    pub fn damping_derivative(&self, theta_dot: f64) -> f64 {
+        let g = match self.law {
+            DampingLaw::Viscous => 1.0,
+            DampingLaw::Fluid => 2.0 * theta_dot.abs(),
+            DampingLaw::Power(a) => (a + 1.0) * theta_dot.abs().powf(a),
+        };
+        self.two_zeta_omega * g
+    }
+
     #[inline]
     pub fn acceleration(&self, theta: f64, theta_dot: f64, a_mid: f64) -> f64 {
         -self.damping_force(theta_dot) - self.omega * self.omega * theta

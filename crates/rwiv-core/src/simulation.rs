@@ -5,9 +5,10 @@
 use std::sync::atomic::AtomicBool;
 
 use crate::error::{IntegrateError, ModelError, Num, RwivError};
-use crate::integrate::{Stats, dopri5};
+use crate::integrate::{Stats, dopri5, ros34pw2};
 use crate::layout::StateLayout;
-use crate::system::{CableRivuletModel, Controller};
+use crate::params::SolverMethod;
+use crate::system::{CableRivuletModel, Controller, LinearPart};
 
 /// What a simulation keeps at each output time.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -40,6 +41,8 @@ pub struct Simulation {
     pub rivulet_angle: Option<Vec<f64>>,
     /// Integrator work.
     pub stats: Stats,
+    /// The integrator used.
+    pub method: SolverMethod,
     /// The controller's description (`None` for the bare cable).
     pub controller: Option<String>,
     /// The final state `z(T)`.
@@ -77,6 +80,8 @@ pub struct ResponseSummary {
     pub settled: bool,
     /// Integrator work.
     pub stats: Stats,
+    /// The integrator used.
+    pub method: SolverMethod,
 }
 
 /// The largest relative change of the envelope between the last two quarters
@@ -100,6 +105,7 @@ impl Simulation {
             displacement: full.then(|| Vec::with_capacity(nt * layout.cable_dofs())),
             rivulet_angle: full.then(|| Vec::with_capacity(nt * layout.rivulet_dofs())),
             stats: Stats::default(),
+            method: SolverMethod::Dopri5,
             controller: None,
             final_state: Vec::new(),
             layout,
@@ -155,6 +161,7 @@ impl Simulation {
             envelope_ratio,
             settled,
             stats: self.stats,
+            method: self.method,
         }
     }
 }
@@ -303,6 +310,29 @@ impl<'a> ValidityGuard<'a> {
     }
 }
 
+/// The integrator `method` means for a run with `controller`: `auto` takes
+/// ROS34PW2 where an explicit method is bound by stability rather than
+/// accuracy (a dashpot, whose rate c / m_node is ~1200 1/s at N = 50, and the
+/// bare cable's highest FE modes at sweep tolerances) and DOPRI5 for an
+/// active controller that applies force: the modal gain's feedback on the
+/// rivulet angles at 9 m/s, a slowly growing response, is resolved by the
+/// order-3 method only at much tighter tolerances (19 % off at rtol 5e-5,
+/// where DOPRI5 is within 0.01 %; benches/README.md).
+pub fn resolve_method(method: SolverMethod, controller: Option<&dyn Controller>) -> SolverMethod {
+    match method {
+        SolverMethod::Auto => match controller.map(|c| c.linear_part()) {
+            None | Some(LinearPart::Dashpot { .. }) => SolverMethod::Ros34pw2,
+            // A controller that applies no force (every selected mode already
+            // damped beyond its target) leaves the bare cable.
+            Some(LinearPart::Feedback { gain, .. }) if gain.iter().all(|&k| k == 0.0) => {
+                SolverMethod::Ros34pw2
+            }
+            Some(_) => SolverMethod::Dopri5,
+        },
+        m => m,
+    }
+}
+
 /// Output times `0, dt, 2 dt, ..., T` (T included even if not a multiple of dt).
 pub fn output_times(duration: f64, dt: f64) -> Vec<f64> {
     let n = (duration / dt + 1e-9).floor() as usize;
@@ -367,27 +397,42 @@ pub fn simulate_with_stop(
     let mut system = model.system(controller).with_stop(stop);
     let mut guard = ValidityGuard::new(model);
     guard.check_static()?;
-    let stats = dopri5(
-        &mut system,
-        0.0,
-        &mut z,
-        sp.duration_s,
-        &times,
-        &model.solver_options(),
-        |t, zt| {
-            sim.t.push(t);
-            sim.midspan.push(model.midspan_dynamic(zt));
-            sim.force.push(controller.map_or(0.0, |c| c.force(t, zt)));
-            sim.demand.push(controller.map_or(0.0, |c| c.demand(t, zt)));
-            if let Some(d) = sim.displacement.as_mut() {
-                d.extend(zt[layout.u()].iter().zip(us).map(|(u, s)| u - s));
-            }
-            if let Some(r) = sim.rivulet_angle.as_mut() {
-                r.extend_from_slice(&zt[layout.theta()]);
-            }
-            guard.check(t, zt)
-        },
-    )?;
+    let mut observe = |t: f64, zt: &[f64]| {
+        sim.t.push(t);
+        sim.midspan.push(model.midspan_dynamic(zt));
+        sim.force.push(controller.map_or(0.0, |c| c.force(t, zt)));
+        sim.demand.push(controller.map_or(0.0, |c| c.demand(t, zt)));
+        if let Some(d) = sim.displacement.as_mut() {
+            d.extend(zt[layout.u()].iter().zip(us).map(|(u, s)| u - s));
+        }
+        if let Some(r) = sim.rivulet_angle.as_mut() {
+            r.extend_from_slice(&zt[layout.theta()]);
+        }
+        guard.check(t, zt)
+    };
+    let opts = model.solver_options();
+    let method = resolve_method(model.params().solver.method, controller);
+    let stats = match method {
+        SolverMethod::Dopri5 => dopri5(
+            &mut system,
+            0.0,
+            &mut z,
+            sp.duration_s,
+            &times,
+            &opts,
+            &mut observe,
+        ),
+        SolverMethod::Ros34pw2 | SolverMethod::Auto => ros34pw2(
+            &mut system,
+            0.0,
+            &mut z,
+            sp.duration_s,
+            &times,
+            &opts,
+            &mut observe,
+        ),
+    }?;
+    sim.method = method;
     sim.stats = stats;
     z.truncate(layout.dim());
     sim.final_state = z;

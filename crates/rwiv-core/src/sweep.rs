@@ -53,7 +53,7 @@ pub fn simulate_stoppable(
 }
 
 /// The columns of a sweep's table (the CLI's CSV, Python's `SweepResult`), in order.
-pub const SWEEP_COLUMNS: [&str; 15] = [
+pub const SWEEP_COLUMNS: [&str; 17] = [
     "wind_speed_mps",
     "case",
     "peak_midspan_m",
@@ -68,6 +68,8 @@ pub const SWEEP_COLUMNS: [&str; 15] = [
     "rms_force_n",
     "peak_demand_n",
     "saturated_fraction",
+    "method",
+    "n_solves",
     "status",
 ];
 

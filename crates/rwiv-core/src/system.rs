@@ -15,7 +15,9 @@ use crate::cable::{Cable, CablePoint, TridiagSolver};
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use crate::error::RwivError;
-use crate::integrate::{OdeSystem, SolverOptions};
+pub use crate::implicit::LinearPart;
+use crate::implicit::WOperator;
+use crate::integrate::{LinearlyImplicit, OdeSystem, SolverOptions};
 use crate::layout::StateLayout;
 use crate::params::Params;
 use crate::rivulet::Rivulet;
@@ -63,6 +65,11 @@ pub trait Controller: Send + Sync {
         _dx: &mut [f64],
         _scratch: &mut [f64],
     ) {
+    }
+    /// The force's linear part for an implicit integrator (default: none; the
+    /// force is then explicit).
+    fn linear_part(&self) -> LinearPart<'_> {
+        LinearPart::None
     }
     /// A one-line description for reports (law, node, distance, coefficient).
     fn describe(&self) -> String;
@@ -248,6 +255,7 @@ impl CableRivuletModel {
             accel: vec![0.0; self.layout.cable_dofs()],
             scratch: vec![0.0; self.layout.cable_dofs()],
             stop: None,
+            implicit: None,
         }
     }
 
@@ -314,6 +322,8 @@ pub struct CableRivuletSystem<'a> {
     /// The controller's scratch (one entry per free node).
     scratch: Vec<f64>,
     stop: Option<&'a AtomicBool>,
+    /// `I - g J` for the Rosenbrock-W method, built at its first use.
+    implicit: Option<WOperator>,
 }
 
 impl<'a> CableRivuletSystem<'a> {
@@ -389,6 +399,27 @@ impl OdeSystem for CableRivuletSystem<'_> {
         if let Some(c) = self.controller.filter(|c| c.states() > 0) {
             let n = layout.dim();
             c.state_derivative(t, z, a, force, &mut dz[n..], &mut self.scratch);
+        }
+    }
+}
+
+impl LinearlyImplicit for CableRivuletSystem<'_> {
+    fn prepare(&mut self, _t: f64, y: &[f64], g: f64) {
+        let (model, controller) = (self.model, self.controller);
+        let w = self.implicit.get_or_insert_with(|| {
+            WOperator::new(
+                &model.cable,
+                &model.load,
+                &model.rivulet,
+                controller.map_or(LinearPart::None, |c| c.linear_part()),
+            )
+        });
+        w.prepare(y, g);
+    }
+
+    fn solve(&mut self, x: &mut [f64]) {
+        if let Some(w) = self.implicit.as_mut() {
+            w.solve(x);
         }
     }
 }

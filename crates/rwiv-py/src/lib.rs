@@ -903,6 +903,7 @@ fn simulation_to_py<'py>(
     s.set_item("peak_demand_n", summary.peak_demand_n)?;
     s.set_item("saturated_fraction", summary.saturated_fraction)?;
     s.set_item("envelope_ratio", summary.envelope_ratio)?;
+    s.set_item("method", summary.method.name())?;
     s.set_item("settled", summary.settled)?;
     d.set_item("summary", s)?;
     let (nt, layout) = (sim.t.len(), sim.layout);
@@ -929,6 +930,8 @@ fn simulation_to_py<'py>(
     d.set_item("n_rhs", sim.stats.n_rhs)?;
     d.set_item("n_accepted", sim.stats.n_accepted)?;
     d.set_item("n_rejected", sim.stats.n_rejected)?;
+    d.set_item("n_solves", sim.stats.n_solves)?;
+    d.set_item("method", sim.method.name())?;
     d.set_item("controller", sim.controller)?;
     Ok(d)
 }
@@ -1054,6 +1057,12 @@ fn sweep_to_py<'py>(
         "saturated_fraction",
         PyArray1::from_vec(py, col(&|s| s.saturated_fraction)),
     )?;
+    let method: Vec<&str> = points
+        .iter()
+        .map(|p| p.result.as_ref().map_or("", |s| s.method.name()))
+        .collect();
+    d.set_item("method", method)?;
+    d.set_item("n_solves", PyArray1::from_vec(py, count(&|s| s.n_solves)))?;
     let status: Vec<String> = points.iter().map(|p| p.status()).collect();
     d.set_item("status", status)?;
     Ok(d)

@@ -326,6 +326,10 @@ macro_rules! serde_field {
 serde_field!(rwiv_core::DesignMethod, "\"modal\", \"lqr\" or \"given\"");
 serde_field!(rwiv_core::LinearModel, "\"full\" or \"cable\"");
 serde_field!(rwiv_core::Feedback, "\"state\" or \"observer\"");
+serde_field!(
+    rwiv_core::SolverMethod,
+    "\"auto\", \"dopri5\" or \"ros34pw2\""
+);
 
 impl Field for Option<rwiv_core::Schedule> {
     const EXPECTED: &'static str = "\"per-wind-speed\", \"fixed\" or None";
@@ -549,6 +553,7 @@ section!(
     "SolverParams",
     "solver",
     [
+        method / set_method,
         rtol / set_rtol,
         atol / set_atol,
         max_steps / set_max_steps,

@@ -190,6 +190,20 @@ impl Controller for ActiveController {
         }
     }
 
+    /// Full-state feedback without a lag is linear (a force limit is not:
+    /// a W-method tolerates the difference); an observer's or a lag's force is
+    /// left explicit.
+    fn linear_part(&self) -> crate::system::LinearPart<'_> {
+        if self.observer.is_none() && self.actuator.time_constant_s.is_none() {
+            crate::system::LinearPart::Feedback {
+                gain: &self.gain,
+                point: &self.actuator.point,
+            }
+        } else {
+            crate::system::LinearPart::None
+        }
+    }
+
     fn describe(&self) -> String {
         self.description.clone()
     }

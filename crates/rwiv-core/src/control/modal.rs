@@ -185,6 +185,13 @@ impl Controller for StateFeedback {
         -s
     }
 
+    fn linear_part(&self) -> crate::system::LinearPart<'_> {
+        crate::system::LinearPart::Feedback {
+            gain: &self.gain,
+            point: &self.actuator,
+        }
+    }
+
     fn describe(&self) -> String {
         let what = if self.controlled.is_empty() {
             "no force: every selected mode is already damped beyond its target".to_owned()

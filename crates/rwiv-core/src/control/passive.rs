@@ -96,6 +96,13 @@ impl Controller for PassiveDamper {
         -self.dashpot.coefficient * (a * z[i] + b * z[j])
     }
 
+    fn linear_part(&self) -> crate::system::LinearPart<'_> {
+        crate::system::LinearPart::Dashpot {
+            point: &self.dashpot.point,
+            coefficient: self.dashpot.coefficient,
+        }
+    }
+
     fn describe(&self) -> String {
         let how = match self.optimal_for_mode {
             Some(n) => format!(" (Krenk optimum for mode {n})"),

@@ -248,7 +248,7 @@ impl Controller {
 /// Refuses a step that cannot be taken: too many steps (spent, or projected from
 /// the average step so far), or a step below what floating point resolves at
 /// `x` (a blow-up if it shrank on non-finite trials).
-fn check_step(
+pub(super) fn check_step(
     (t0, t_end): (f64, f64),
     x: f64,
     h: f64,
@@ -443,7 +443,7 @@ where
     }
 }
 
-fn check_request(
+pub(super) fn check_request(
     n: usize,
     t0: f64,
     y: &[f64],

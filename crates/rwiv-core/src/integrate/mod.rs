@@ -1,12 +1,19 @@
 //! Explicit time integration: the problem ([`OdeSystem`]), the options
 //! ([`SolverOptions`]) and the outcome ([`Stats`] or an [`IntegrateError`]).
 //!
-//! The one method is Dormand-Prince 5(4) with FSAL, Hairer's step-size controller
-//! and the 4th-order dense output ([`dopri5`]).
+//! Two methods: Dormand-Prince 5(4) with FSAL, Hairer's step-size controller
+//! and the 4th-order dense output ([`dopri5`]), and the linearly implicit
+//! Rosenbrock-W method ROS34PW2 ([`ros34pw2`]) for systems that can solve with
+//! `I - gamma h J` ([`LinearlyImplicit`]).
 
 mod dopri5;
+mod rosenbrock;
 
 pub use dopri5::{TABLEAU, Tableau, dopri5};
+pub use rosenbrock::{
+    LinearlyImplicit, ROS34PW2_ALPHA, ROS34PW2_B, ROS34PW2_BHAT, ROS34PW2_GAMMA, ROS34PW2_GAMMAS,
+    Ros34pw2, ros34pw2,
+};
 
 pub use crate::error::IntegrateError;
 
@@ -117,4 +124,8 @@ pub struct Stats {
     /// Rejected steps (not counting rejections before the first accepted step, as in
     /// Hairer's code).
     pub n_rejected: u64,
+    /// Preparations of `I - gamma h J` (ROS34PW2: one per step; 0 for DOPRI5).
+    pub n_jacobians: u64,
+    /// Linear solves with `I - gamma h J` (ROS34PW2: four per step).
+    pub n_solves: u64,
 }

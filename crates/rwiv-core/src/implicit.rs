@@ -1,0 +1,252 @@
+//! `I - g J` of the cable-rivulet system in O(N), for the Rosenbrock-W method
+//! ([`crate::integrate::ros34pw2`]).
+//!
+//! `J` is the linear part of the right-hand side: the cable's `M0`, `C0`,
+//! `K0`, the quasi-steady aerodynamic damping and stiffness and the rivulet
+//! coupling at the static state (Eq. 8), the rivulet oscillators with the
+//! *current* damping derivative of each element (`d/dtheta'` of
+//! `2 zeta_r omega_r |theta'|^alpha theta'`, refreshed at every step), and the
+//! controller's linear part: a dashpot (in `C`) or a state-feedback force
+//! (rank one, `-b k^T`, by Sherman-Morrison). Controller states (an observer,
+//! an actuator lag) stay explicit (`J = 0` there); a W-method keeps its order
+//! with such a `J`.
+//!
+//! With `w = [u, theta]`, `x = [x_w, x_v]`, `(I - g J) x = r` reduces to
+//! `(M + g C + g^2 K) x_v = M r_v - g K r_w`, `x_w = r_w + g x_v`. The rivulet
+//! block of `M + g C + g^2 K` is diagonal, so eliminating it leaves one
+//! symmetric tridiagonal system on the cable's free nodes: two sweeps.
+
+use crate::aero::ElementLoad;
+use crate::cable::{Cable, CablePoint, SymTridiag};
+use crate::layout::StateLayout;
+use crate::rivulet::Rivulet;
+
+/// The linear part of a controller's force, for an implicit method's `J`.
+#[derive(Debug, Clone, Copy)]
+pub enum LinearPart<'a> {
+    /// Nothing linear to treat implicitly (or nothing at all).
+    None,
+    /// A dashpot `f = -c w^T u'` at `point`.
+    Dashpot {
+        point: &'a CablePoint,
+        coefficient: f64,
+    },
+    /// Full-state feedback `f = -k (z - z_s)` at `point`.
+    Feedback {
+        gain: &'a [f64],
+        point: &'a CablePoint,
+    },
+}
+
+/// The prepared `I - g J` of one model with one controller.
+#[derive(Debug, Clone)]
+pub struct WOperator {
+    layout: StateLayout,
+    m0: SymTridiag,
+    /// `C0 + C_a (+ dashpot)` on the free nodes.
+    cu: SymTridiag,
+    k0: SymTridiag,
+    /// `K_a = ka G^T`-like: `(K_a y)_k = ka (y_k + y_{k+1}) / 2` (`ka = -p_theta h`).
+    ka: f64,
+    /// `(Mr a)_e = mr (a_{e-1} + a_e) / 2` (`mr = sin(theta0) / R`).
+    mr: f64,
+    rivulet: Rivulet,
+    /// State feedback `f = -k (z - z_s)`: the gain and the unit-force input `b`.
+    feedback: Option<(Vec<f64>, Vec<f64>)>,
+    // Prepared for `g`:
+    g: f64,
+    /// `d_e = 1 + g c_e + g^2 omega_r^2` per element.
+    d: Vec<f64>,
+    /// Thomas factors of the reduced tridiagonal: `1 / pivot` and the
+    /// super-diagonal divided by the pivot.
+    inv_pivot: Vec<f64>,
+    upper: Vec<f64>,
+    /// Its sub-diagonal.
+    lower: Vec<f64>,
+    /// `q = W0^-1 b` and `g k.q`, with feedback.
+    q: Vec<f64>,
+    gkq: f64,
+    bu: Vec<f64>,
+    bt: Vec<f64>,
+}
+
+impl WOperator {
+    /// The operator of a model (its cable, element load and rivulet) with a
+    /// controller whose linear part is `part`.
+    pub fn new(cable: &Cable, load: &ElementLoad, riv: &Rivulet, part: LinearPart<'_>) -> Self {
+        let layout = StateLayout::new(cable.elements);
+        let (nu, ne) = (layout.cable_dofs(), layout.rivulet_dofs());
+        let h = cable.element_length();
+        let (_, p_v, p_theta) = load.eval_with_derivatives(0.0, 0.0);
+        let mut cu = cable.damping.clone();
+        // C_a = -p_v h S^T S: 0.5 h on the diagonal, 0.25 h off it.
+        for v in cu.diag.iter_mut() {
+            *v += -p_v * 0.5 * h;
+        }
+        for v in cu.off.iter_mut() {
+            *v += -p_v * 0.25 * h;
+        }
+        let mut feedback = None;
+        match part {
+            LinearPart::None => {}
+            LinearPart::Dashpot { point, coefficient } => add_dashpot(&mut cu, point, coefficient),
+            LinearPart::Feedback { gain, point } => {
+                // b = [0; M^-1 e]: the state input of a unit force at the point.
+                let mut unit = vec![0.0; nu];
+                point.spread(1.0, &mut unit);
+                cable.mass.factor().solve_in_place(&mut unit);
+                let mut b = vec![0.0; layout.dim()];
+                b[layout.u_dot()].copy_from_slice(&unit);
+                let mr = riv.theta0.sin() / riv.radius;
+                for (e, bt) in b[layout.theta_dot()].iter_mut().enumerate() {
+                    let left = if e > 0 { unit[e - 1] } else { 0.0 };
+                    let right = unit.get(e).copied().unwrap_or(0.0);
+                    *bt = mr * 0.5 * (left + right);
+                }
+                feedback = Some((gain.to_vec(), b));
+            }
+        }
+        let riv = *riv;
+        WOperator {
+            layout,
+            m0: cable.mass.clone(),
+            cu,
+            k0: cable.stiffness.clone(),
+            ka: -p_theta * h,
+            mr: riv.theta0.sin() / riv.radius,
+            rivulet: riv,
+            feedback,
+            g: 0.0,
+            d: vec![1.0; ne],
+            inv_pivot: vec![0.0; nu],
+            upper: vec![0.0; nu.saturating_sub(1)],
+            lower: vec![0.0; nu.saturating_sub(1)],
+            q: vec![0.0; layout.dim()],
+            gkq: 0.0,
+            bu: vec![0.0; nu],
+            bt: vec![0.0; ne],
+        }
+    }
+
+    /// Prepares `I - g J` at state `z` (the rivulet damping derivative is taken
+    /// at each element's current `theta'`).
+    pub fn prepare(&mut self, z: &[f64], g: f64) {
+        let layout = self.layout;
+        let nu = layout.cable_dofs();
+        self.g = g;
+        let w2 = self.rivulet.omega * self.rivulet.omega;
+        for (d, &td) in self.d.iter_mut().zip(&z[layout.theta_dot()]) {
+            *d = 1.0 + g * self.rivulet.damping_derivative(td) + g * g * w2;
+        }
+        // T = M0 + g Cu + g^2 K0 + g^2 ka mr S^T D^-1 S.
+        let g2 = g * g;
+        let km = g2 * self.ka * self.mr * 0.25;
+        let diag = |k: usize| {
+            self.m0.diag[k]
+                + g * self.cu.diag[k]
+                + g2 * self.k0.diag[k]
+                + km * (1.0 / self.d[k] + 1.0 / self.d[k + 1])
+        };
+        let off = |k: usize| {
+            self.m0.off[k] + g * self.cu.off[k] + g2 * self.k0.off[k] + km / self.d[k + 1]
+        };
+        // Thomas: pivots and the normalised super-diagonal.
+        let mut pivot = diag(0);
+        self.inv_pivot[0] = 1.0 / pivot;
+        for k in 1..nu {
+            let o = off(k - 1);
+            self.lower[k - 1] = o;
+            self.upper[k - 1] = o / pivot;
+            pivot = diag(k) - o * self.upper[k - 1];
+            self.inv_pivot[k] = 1.0 / pivot;
+        }
+        if let Some((gain, b)) = self.feedback.take() {
+            self.q.copy_from_slice(&b);
+            let mut q = std::mem::take(&mut self.q);
+            self.solve_plant(&mut q);
+            let kq: f64 = gain.iter().zip(&q).map(|(k, v)| k * v).sum();
+            self.gkq = g * kq;
+            self.q = q;
+            self.feedback = Some((gain, b));
+        }
+    }
+
+    /// `x <- (I - g J)^-1 x` (the plant's part; controller states unchanged).
+    pub fn solve(&mut self, x: &mut [f64]) {
+        let nz = self.layout.dim();
+        self.solve_plant(&mut x[..nz]);
+        if let Some((gain, _)) = &self.feedback {
+            let ky: f64 = gain.iter().zip(&x[..nz]).map(|(k, v)| k * v).sum();
+            let s = self.g * ky / (1.0 + self.gkq);
+            for (xi, qi) in x[..nz].iter_mut().zip(&self.q) {
+                *xi -= s * qi;
+            }
+        }
+    }
+
+    fn solve_plant(&mut self, x: &mut [f64]) {
+        let layout = self.layout;
+        let (nu, ne) = (layout.cable_dofs(), layout.rivulet_dofs());
+        let g = self.g;
+        let w2 = self.rivulet.omega * self.rivulet.omega;
+        let (rw, rv) = x.split_at_mut(layout.dofs());
+        let (rwu, rwt) = rw.split_at_mut(nu);
+        let (rvu, rvt) = rv.split_at_mut(nu);
+        // b_u = M0 r_vu - g (K0 r_wu + K_a r_wt); b_t = -Mr r_vu + r_vt - g w2 r_wt.
+        self.m0.mul(rvu, &mut self.bu);
+        for k in 0..nu {
+            let mut ku = self.k0.diag[k] * rwu[k] + self.ka * 0.5 * (rwt[k] + rwt[k + 1]);
+            if k > 0 {
+                ku += self.k0.off[k - 1] * rwu[k - 1];
+            }
+            if k + 1 < nu {
+                ku += self.k0.off[k] * rwu[k + 1];
+            }
+            self.bu[k] -= g * ku;
+        }
+        for e in 0..ne {
+            let left = if e > 0 { rvu[e - 1] } else { 0.0 };
+            let right = if e < nu { rvu[e] } else { 0.0 };
+            self.bt[e] = -self.mr * 0.5 * (left + right) + rvt[e] - g * w2 * rwt[e];
+        }
+        // Reduced right-hand side: b_u - g^2 K_a D^-1 b_t.
+        let g2ka = g * g * self.ka * 0.5;
+        for k in 0..nu {
+            self.bu[k] -= g2ka * (self.bt[k] / self.d[k] + self.bt[k + 1] / self.d[k + 1]);
+        }
+        // Thomas sweeps: a_u into bu.
+        self.bu[0] *= self.inv_pivot[0];
+        for k in 1..nu {
+            self.bu[k] = (self.bu[k] - self.lower[k - 1] * self.bu[k - 1]) * self.inv_pivot[k];
+        }
+        for k in (0..nu.saturating_sub(1)).rev() {
+            self.bu[k] -= self.upper[k] * self.bu[k + 1];
+        }
+        // a_t = (b_t + Mr a_u) / d; x_v = a; x_w = r_w + g x_v.
+        for e in 0..ne {
+            let left = if e > 0 { self.bu[e - 1] } else { 0.0 };
+            let right = if e < nu { self.bu[e] } else { 0.0 };
+            let at = (self.bt[e] + self.mr * 0.5 * (left + right)) / self.d[e];
+            rvt[e] = at;
+            rwt[e] += g * at;
+        }
+        rvu.copy_from_slice(&self.bu);
+        for (w, a) in rwu.iter_mut().zip(&self.bu) {
+            *w += g * a;
+        }
+    }
+}
+
+/// `c w w^T` of a dashpot at `point` added to the free-node matrix `c0`.
+fn add_dashpot(c0: &mut SymTridiag, point: &CablePoint, coefficient: f64) {
+    for (i, wi) in point.weights() {
+        for (j, wj) in point.weights() {
+            let (a, b) = (i.index(), j.index());
+            if a == b {
+                c0.diag[a] += coefficient * wi * wj;
+            } else if a + 1 == b {
+                c0.off[a] += coefficient * wi * wj;
+            }
+        }
+    }
+}

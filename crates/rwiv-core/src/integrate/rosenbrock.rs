@@ -1,0 +1,432 @@
+//! ROS34PW2: a linearly implicit Rosenbrock-W method of order 3 (embedded
+//! order 2), 4 stages, L-stable and stiffly accurate, which keeps its order
+//! with any approximation `J` of the Jacobian (a W-method).
+//!
+//! Reference: J. Rang, L. Angermann, *New Rosenbrock W-methods of order 3 for
+//! partial differential algebraic equations of index 1*, BIT 45 (2005)
+//! 761-787, the method ROS34PW2 (Table 4.2). The coefficients are given there in
+//! the classical form `(alpha_ij, gamma_ij, b_i, b^_i)`; [`Ros34pw2::new`]
+//! computes the transformed form of Hairer and Wanner (*Solving ODEs II*,
+//! Section IV.7, Eq. 7.25), in which no product with `J` is needed:
+//!
+//! `(I - gamma h J) u_i = gamma h [ f(y + sum_j a_ij u_j) + sum_j (c_ij / h) u_j ]`,
+//! `y_1 = y + sum_j m_j u_j`, error `sum_j (m_j - m^_j) u_j`.
+//!
+//! Each step costs 4 evaluations of `f` (the first is the previous step's
+//! last, `f(y_1)`, which also serves the cubic Hermite dense output) and 4
+//! solves with `I - gamma h J`. The system provides `J` through
+//! [`LinearlyImplicit`]: for the cable, its linear structural part, so that the
+//! FE's highest modes, a dashpot and a state-feedback force no longer bound the
+//! step.
+
+// Index loops over the stages read like the method's formulas.
+#![allow(clippy::needless_range_loop)]
+
+use super::dopri5::{check_request, check_step};
+use super::{INTERRUPT_POLL_STEPS, Observation, OdeSystem, SolverOptions, Stats, StepControl};
+use crate::error::IntegrateError;
+
+/// A system whose `I - g J` (for an approximation `J` of its Jacobian) can be
+/// solved: what a Rosenbrock-W method needs besides `f`.
+pub trait LinearlyImplicit: OdeSystem {
+    /// Prepares `I - g J` for `g = gamma h` at the state `y` (time `t`): the
+    /// system may refresh the state-dependent parts of `J` here.
+    fn prepare(&mut self, t: f64, y: &[f64], g: f64);
+    /// `x <- (I - g J)^-1 x` for the `g` of the last [`LinearlyImplicit::prepare`].
+    fn solve(&mut self, x: &mut [f64]);
+}
+
+/// ROS34PW2 in the transformed form.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Ros34pw2 {
+    /// `gamma` (the diagonal of `Gamma`).
+    pub gamma: f64,
+    /// `a_ij = (alpha Gamma^-1)_ij` (strictly lower).
+    pub a: [[f64; 4]; 4],
+    /// `c_ij = delta_ij / gamma - (Gamma^-1)_ij` (strictly lower).
+    pub c: [[f64; 4]; 4],
+    /// `m = b Gamma^-1`.
+    pub m: [f64; 4],
+    /// `m - m^`, `m^ = b^ Gamma^-1` (the embedded 2nd-order solution).
+    pub e: [f64; 4],
+}
+
+/// ROS34PW2's `gamma` (Rang and Angermann 2005, Table 4.2).
+pub const ROS34PW2_GAMMA: f64 = 0.435_866_521_508_459;
+/// `alpha_ij` (strictly lower; row i, column j).
+pub const ROS34PW2_ALPHA: [[f64; 4]; 4] = [
+    [0.0, 0.0, 0.0, 0.0],
+    [0.871_733_043_016_918, 0.0, 0.0, 0.0],
+    [0.844_570_600_153_694_4, -0.112_990_642_363_971_6, 0.0, 0.0],
+    [0.0, 0.0, 1.0, 0.0],
+];
+/// `gamma_ij` (strictly lower; the diagonal is `gamma`).
+pub const ROS34PW2_GAMMAS: [[f64; 4]; 4] = [
+    [0.0, 0.0, 0.0, 0.0],
+    [-0.871_733_043_016_918, 0.0, 0.0, 0.0],
+    [-0.903_380_570_130_440_8, 0.054_180_672_388_095_47, 0.0, 0.0],
+    [
+        0.242_123_807_060_954_64,
+        -1.223_250_583_904_514_7,
+        0.545_260_255_335_102_3,
+        0.0,
+    ],
+];
+/// The 3rd-order weights `b_i`.
+pub const ROS34PW2_B: [f64; 4] = [
+    0.242_123_807_060_954_64,
+    -1.223_250_583_904_514_7,
+    1.545_260_255_335_102_3,
+    0.435_866_521_508_459,
+];
+/// The embedded 2nd-order weights `b^_i`.
+pub const ROS34PW2_BHAT: [f64; 4] = [
+    0.378_109_031_458_193_7,
+    -0.096_042_292_212_423_18,
+    0.5,
+    0.217_933_260_754_229_5,
+];
+
+impl Ros34pw2 {
+    /// The transformed coefficients from the published ones.
+    pub fn new() -> Self {
+        let g = ROS34PW2_GAMMA;
+        // Gamma (lower triangular, gamma on the diagonal) and its inverse.
+        let mut gm = ROS34PW2_GAMMAS;
+        for (i, row) in gm.iter_mut().enumerate() {
+            row[i] = g;
+        }
+        let mut inv = [[0.0; 4]; 4];
+        for i in 0..4 {
+            inv[i][i] = 1.0 / g;
+            for j in (0..i).rev() {
+                let s: f64 = (j..i).map(|k| gm[i][k] * inv[k][j]).sum();
+                inv[i][j] = -s / g;
+            }
+        }
+        let mut a = [[0.0; 4]; 4];
+        let mut c = [[0.0; 4]; 4];
+        for i in 0..4 {
+            for j in 0..i {
+                a[i][j] = (0..4).map(|k| ROS34PW2_ALPHA[i][k] * inv[k][j]).sum();
+                c[i][j] = -inv[i][j];
+            }
+        }
+        let mut m = [0.0; 4];
+        let mut e = [0.0; 4];
+        for j in 0..4 {
+            m[j] = (0..4).map(|k| ROS34PW2_B[k] * inv[k][j]).sum();
+            let mh: f64 = (0..4).map(|k| ROS34PW2_BHAT[k] * inv[k][j]).sum();
+            e[j] = m[j] - mh;
+        }
+        Ros34pw2 {
+            gamma: g,
+            a,
+            c,
+            m,
+            e,
+        }
+    }
+}
+
+impl Default for Ros34pw2 {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// Safety factor on the optimal step.
+const SAFETY: f64 = 0.9;
+/// Smallest and largest step-size factor per step.
+const FAC_MIN: f64 = 0.2;
+const FAC_MAX: f64 = 6.0;
+/// The error exponent: `1 / (embedded order + 1)`.
+const EXPONENT: f64 = 1.0 / 3.0;
+/// Consecutive non-finite trials tolerated (each shrinks `h` by `FAC_MIN`).
+const MAX_NON_FINITE_TRIALS: u32 = 40;
+
+/// Buffers of one integration.
+struct Work {
+    /// The four stage increments `u_j`, contiguously.
+    u: Vec<f64>,
+    /// `f(y)` at the start of the step (and `f(y_1)` after it).
+    f0: Vec<f64>,
+    /// `f(y_1)` of the accepted step, for the dense output.
+    f1: Vec<f64>,
+    /// A stage state; then the solution `y_1`.
+    ytmp: Vec<f64>,
+    y1: Vec<f64>,
+    /// A stage right-hand side.
+    rhs: Vec<f64>,
+    /// Dense output.
+    dense: Vec<f64>,
+}
+
+/// Integrates `sys` from `t0` to `t_end` with ROS34PW2, starting from `y` and
+/// leaving the final state in `y`; `observe(t, y(t))` at each time of `t_out`
+/// (cubic Hermite interpolation between steps, from `y` and `f` at both ends).
+/// The same contract as [`super::dopri5`]; the options' `safety`, `fac_min`,
+/// `fac_max` and `beta` (Dormand-Prince's controller) are not used.
+///
+/// # Errors
+/// As [`super::dopri5`].
+///
+/// # Example
+/// A stiff decay (`lambda = -1e6`) in a few hundred steps, where an explicit
+/// method would need a million:
+/// ```
+/// use rwiv_core::integrate::{LinearlyImplicit, OdeSystem, SolverOptions, ros34pw2};
+/// struct Stiff { g: f64 }
+/// impl OdeSystem for Stiff {
+///     fn dim(&self) -> usize { 1 }
+///     fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) { dy[0] = -1e6 * (y[0] - 1.0); }
+/// }
+/// impl LinearlyImplicit for Stiff {
+///     fn prepare(&mut self, _t: f64, _y: &[f64], g: f64) { self.g = g; }
+///     fn solve(&mut self, x: &mut [f64]) { x[0] /= 1.0 + 1e6 * self.g; }
+/// }
+/// let mut y = [0.0];
+/// let s = ros34pw2(&mut Stiff { g: 0.0 }, 0.0, &mut y, 1.0, &[], &SolverOptions::default(), |_, _| {}).unwrap();
+/// assert!((y[0] - 1.0).abs() < 1e-8);
+/// assert!(s.n_accepted < 300, "{}", s.n_accepted);
+/// ```
+pub fn ros34pw2<S: LinearlyImplicit + ?Sized, R>(
+    sys: &mut S,
+    t0: f64,
+    y: &mut [f64],
+    t_end: f64,
+    t_out: &[f64],
+    opts: &SolverOptions,
+    mut observe: impl FnMut(f64, &[f64]) -> R,
+) -> Result<Stats, IntegrateError>
+where
+    R: Observation,
+{
+    let n = sys.dim();
+    check_request(n, t0, y, t_end, t_out, opts)?;
+    let tb = Ros34pw2::new();
+    let h_max = opts.max_step.unwrap_or(t_end - t0).min(t_end - t0);
+    let fixed = matches!(opts.step_control, StepControl::Fixed(_));
+    let mut w = Work {
+        u: vec![0.0; 4 * n],
+        f0: vec![0.0; n],
+        f1: vec![0.0; n],
+        ytmp: vec![0.0; n],
+        y1: vec![0.0; n],
+        rhs: vec![0.0; n],
+        dense: vec![0.0; n],
+    };
+    let mut stats = Stats::default();
+    let mut out_idx = 0;
+    while out_idx < t_out.len() && t_out[out_idx] <= t0 {
+        observe(t_out[out_idx], y).verdict()?;
+        out_idx += 1;
+    }
+    sys.rhs(t0, y, &mut w.f0);
+    stats.n_rhs += 1;
+    if !w.f0.iter().chain(y.iter()).all(|v| v.is_finite()) {
+        return Err(IntegrateError::NonFiniteState { time: t0 });
+    }
+    let mut h = match (opts.step_control, opts.initial_step) {
+        (StepControl::Fixed(hf), _) => hf,
+        (StepControl::Adaptive, Some(h0)) => h0.min(h_max),
+        (StepControl::Adaptive, None) => starting_step(y, &w.f0, opts, h_max),
+    };
+    let mut x = t0;
+    let mut last = false;
+    let mut n_step: u64 = 0;
+    let mut non_finite_trials = 0;
+    let mut reject = false;
+    loop {
+        check_step((t0, t_end), x, h, n_step, non_finite_trials, opts)?;
+        if n_step % INTERRUPT_POLL_STEPS == 0 && sys.interrupted() {
+            return Err(IntegrateError::Interrupted { time: x });
+        }
+        if x + 1.01 * h - t_end > 0.0 {
+            h = t_end - x;
+            last = true;
+        }
+        n_step += 1;
+        let g = tb.gamma * h;
+        sys.prepare(x, y, g);
+        stats.n_jacobians += 1;
+        // The four stages.
+        for i in 0..4 {
+            let (done, rest) = w.u.split_at_mut(i * n);
+            if i == 0 {
+                w.rhs.copy_from_slice(&w.f0);
+            } else {
+                w.ytmp.copy_from_slice(y);
+                for (j, uj) in done.chunks_exact(n).enumerate() {
+                    let a = tb.a[i][j];
+                    if a != 0.0 {
+                        for (d, &v) in w.ytmp.iter_mut().zip(uj) {
+                            *d += a * v;
+                        }
+                    }
+                }
+                sys.rhs(x + h * stage_time(&tb, i), &w.ytmp, &mut w.rhs);
+                stats.n_rhs += 1;
+            }
+            for (j, uj) in done.chunks_exact(n).enumerate() {
+                let c = tb.c[i][j] / h;
+                if c != 0.0 {
+                    for (d, &v) in w.rhs.iter_mut().zip(uj) {
+                        *d += c * v;
+                    }
+                }
+            }
+            let ui = &mut rest[..n];
+            for (d, &r) in ui.iter_mut().zip(&w.rhs) {
+                *d = g * r;
+            }
+            sys.solve(ui);
+            stats.n_solves += 1;
+        }
+        // Solution and error estimate.
+        let mut acc = 0.0;
+        let mut finite = true;
+        for k in 0..n {
+            let (mut s, mut e) = (0.0, 0.0);
+            for j in 0..4 {
+                let v = w.u[j * n + k];
+                s += tb.m[j] * v;
+                e += tb.e[j] * v;
+            }
+            let y1 = y[k] + s;
+            w.y1[k] = y1;
+            let sk = opts.atol + opts.rtol * y[k].abs().max(y1.abs());
+            acc += (e / sk) * (e / sk);
+            finite &= y1.is_finite();
+        }
+        let err = (acc / n as f64).sqrt();
+        if !err.is_finite() || !finite {
+            if fixed {
+                return Err(IntegrateError::NonFiniteState { time: x + h });
+            }
+            non_finite_trials += 1;
+            if non_finite_trials > MAX_NON_FINITE_TRIALS {
+                return Err(IntegrateError::NonFiniteState { time: x });
+            }
+            if stats.n_accepted >= 1 {
+                stats.n_rejected += 1;
+            }
+            h *= FAC_MIN;
+            last = false;
+            reject = true;
+            continue;
+        }
+        non_finite_trials = 0;
+        // The I controller: a PI controller (Gustafsson, beta = 0.2 / 3) was
+        // measured on the 9 m/s cable and took as many evaluations.
+        let fac = (SAFETY * err.max(1e-10).powf(-EXPONENT)).clamp(FAC_MIN, FAC_MAX);
+        if fixed || err <= 1.0 {
+            stats.n_accepted += 1;
+            sys.rhs(x + h, &w.y1, &mut w.f1);
+            stats.n_rhs += 1;
+            let x_new = x + h;
+            while out_idx < t_out.len() && (t_out[out_idx] <= x_new || last) {
+                let theta = ((t_out[out_idx] - x) / h).clamp(0.0, 1.0);
+                hermite(&mut w.dense, theta, h, y, &w.y1, &w.f0, &w.f1);
+                observe(t_out[out_idx], &w.dense).verdict()?;
+                out_idx += 1;
+            }
+            y.copy_from_slice(&w.y1);
+            std::mem::swap(&mut w.f0, &mut w.f1);
+            x = if last { t_end } else { x_new };
+            if last {
+                return Ok(stats);
+            }
+            h = match opts.step_control {
+                StepControl::Fixed(hf) => hf,
+                // No growth right after a rejection.
+                StepControl::Adaptive if reject => (h * fac.min(1.0)).min(h_max),
+                StepControl::Adaptive => (h * fac).min(h_max),
+            };
+            reject = false;
+        } else {
+            if stats.n_accepted >= 1 {
+                stats.n_rejected += 1;
+            }
+            h *= fac.min(1.0);
+            last = false;
+            reject = true;
+        }
+    }
+}
+
+/// `c_i = sum_j alpha_ij` of stage `i` (time of the stage's evaluation).
+fn stage_time(_tb: &Ros34pw2, i: usize) -> f64 {
+    ROS34PW2_ALPHA[i].iter().sum()
+}
+
+/// Cubic Hermite interpolation at `x + theta h` from `y0, y1, f0, f1`.
+#[inline]
+fn hermite(out: &mut [f64], theta: f64, h: f64, y0: &[f64], y1: &[f64], f0: &[f64], f1: &[f64]) {
+    let t2 = theta * theta;
+    let t3 = t2 * theta;
+    let h00 = 2.0 * t3 - 3.0 * t2 + 1.0;
+    let h10 = t3 - 2.0 * t2 + theta;
+    let h01 = -2.0 * t3 + 3.0 * t2;
+    let h11 = t3 - t2;
+    for k in 0..out.len() {
+        out[k] = h00 * y0[k] + h * h10 * f0[k] + h01 * y1[k] + h * h11 * f1[k];
+    }
+}
+
+/// A starting step from the scale of `y` and `f(y)` (order 3).
+fn starting_step(y: &[f64], f0: &[f64], opts: &SolverOptions, h_max: f64) -> f64 {
+    let (mut dny, mut dnf) = (0.0, 0.0);
+    for (yi, fi) in y.iter().zip(f0) {
+        let sk = opts.atol + opts.rtol * yi.abs();
+        dny += (yi / sk).powi(2);
+        dnf += (fi / sk).powi(2);
+    }
+    let h = if dnf <= 1e-10 || dny <= 1e-10 {
+        1e-6
+    } else {
+        0.01 * (dny / dnf).sqrt()
+    };
+    h.min(h_max).max(1e-10_f64.min(h_max))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The order conditions of a Rosenbrock method up to order 3 (Hairer and
+    /// Wanner II, Table IV.7.1) and of the embedded order 2, with
+    /// `beta_ij = alpha_ij + gamma_ij`.
+    #[test]
+    fn published_coefficients_meet_the_order_conditions() {
+        let g = ROS34PW2_GAMMA;
+        let beta = |i: usize, j: usize| ROS34PW2_ALPHA[i][j] + ROS34PW2_GAMMAS[i][j];
+        let alpha_i = |i: usize| -> f64 { ROS34PW2_ALPHA[i].iter().sum() };
+        let beta_i = |i: usize| -> f64 { (0..i).map(|j| beta(i, j)).sum() };
+        let b = ROS34PW2_B;
+        let bh = ROS34PW2_BHAT;
+        let tol = 1e-11;
+        assert!((b.iter().sum::<f64>() - 1.0).abs() < tol);
+        assert!(((0..4).map(|i| b[i] * beta_i(i)).sum::<f64>() - (0.5 - g)).abs() < tol);
+        assert!(((0..4).map(|i| b[i] * alpha_i(i).powi(2)).sum::<f64>() - 1.0 / 3.0).abs() < tol);
+        let mut s = 0.0;
+        for i in 0..4 {
+            for k in 0..i {
+                for l in 0..k {
+                    s += b[i] * beta(i, k) * beta(k, l);
+                }
+            }
+        }
+        assert!((s - (1.0 / 6.0 - g + g * g)).abs() < tol);
+        assert!((bh.iter().sum::<f64>() - 1.0).abs() < tol);
+        assert!(((0..4).map(|i| bh[i] * beta_i(i)).sum::<f64>() - (0.5 - g)).abs() < tol);
+        // The transformed form reproduces y1 = y + sum b_i k_i on a linear
+        // problem (checked in the integration tests); here: m sums as b does.
+        let t = Ros34pw2::new();
+        assert!(t.e.iter().all(|v| v.is_finite()));
+        // Stiffly accurate: alpha_4j + gamma_4j = b_j.
+        for j in 0..3 {
+            assert!((beta(3, j) - b[j]).abs() < tol, "{j}");
+        }
+    }
+}

@@ -1,0 +1,223 @@
+//! The Rosenbrock-W method (ROS34PW2) and the cable's `I - g J`: the operator
+//! against the dense linearisation, the order of convergence, stiff stability,
+//! and agreement with DOPRI5.
+
+use rwiv::control::{PassiveDamper, design_active};
+use rwiv::faer::Mat;
+use rwiv::integrate::LinearlyImplicit;
+use rwiv::{AeroData, CableRivuletModel, Controller, Params, linearize};
+
+fn viscous(n: usize) -> Params {
+    let mut p = Params::default();
+    p.cable.elements = n;
+    // alpha_r = 0: the rivulet damping is linear, so J is exactly A.
+    p.rivulet.damping_exponent = 0.0;
+    p
+}
+
+/// `(I - g A) x` for a dense `A`.
+fn apply(a: &Mat<f64>, g: f64, x: &[f64]) -> Vec<f64> {
+    (0..x.len())
+        .map(|i| x[i] - g * (0..x.len()).map(|j| a[(i, j)] * x[j]).sum::<f64>())
+        .collect()
+}
+
+fn check_inverse(
+    model: &CableRivuletModel,
+    controller: Option<&dyn Controller>,
+    a: &Mat<f64>,
+    g: f64,
+) {
+    let nz = a.nrows();
+    let mut sys = model.system(controller);
+    let z = model.static_state();
+    sys.prepare(0.0, &z, g);
+    let r: Vec<f64> = (0..nz)
+        .map(|i| ((i * 37) % 11) as f64 / 11.0 - 0.5)
+        .collect();
+    let mut x = r.clone();
+    sys.solve(&mut x);
+    let back = apply(a, g, &x);
+    let scale = r.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    for i in 0..nz {
+        assert!(
+            (back[i] - r[i]).abs() <= 1e-9 * scale,
+            "g = {g}: row {i}: (I - gA) x = {} vs r = {}",
+            back[i],
+            r[i]
+        );
+    }
+}
+
+#[test]
+fn the_structured_solve_inverts_i_minus_g_a() {
+    for n in [4, 10, 30] {
+        let p = viscous(n);
+        let model = CableRivuletModel::assemble(&p, &AeroData::default(), 9.0).unwrap();
+        let lin = linearize(&model, None).unwrap();
+        for g in [1e-4, 1e-2, 0.3] {
+            check_inverse(&model, None, &lin.a, g);
+        }
+        let damper = PassiveDamper::design(&model).unwrap();
+        let with = linearize(&model, Some(&damper.dashpot)).unwrap();
+        for g in [1e-4, 1e-2, 0.3] {
+            check_inverse(&model, Some(&damper), &with.a, g);
+        }
+        let d = design_active(&model).unwrap();
+        let closed = d.closed_loop_matrix();
+        for g in [1e-4, 1e-2, 0.3] {
+            check_inverse(&model, Some(&d.controller), &closed, g);
+        }
+    }
+}
+
+use rwiv::integrate::{OdeSystem, SolverOptions, StepControl, ros34pw2};
+use rwiv::{ControlCase, DamperCoefficient, IntegrateError, Record, SolverMethod, simulate};
+
+/// `y'' = -w^2 y` as a first-order system, with `J` a fraction of the exact
+/// Jacobian (a W-method keeps its order with any `J`).
+struct Oscillator {
+    w: f64,
+    j_scale: f64,
+    g: f64,
+}
+
+impl OdeSystem for Oscillator {
+    fn dim(&self) -> usize {
+        2
+    }
+    fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) {
+        dy[0] = y[1];
+        dy[1] = -self.w * self.w * y[0];
+    }
+}
+
+impl LinearlyImplicit for Oscillator {
+    fn prepare(&mut self, _t: f64, _y: &[f64], g: f64) {
+        self.g = g;
+    }
+    fn solve(&mut self, x: &mut [f64]) {
+        // (I - g s J) with J = [[0, 1], [-w^2, 0]]: det = 1 + (g s w)^2.
+        let (gs, w2) = (self.g * self.j_scale, self.w * self.w);
+        let det = 1.0 + gs * gs * w2;
+        let (a, b) = (x[0], x[1]);
+        x[0] = (a + gs * b) / det;
+        x[1] = (b - gs * w2 * a) / det;
+    }
+}
+
+fn oscillator_error(h: f64, j_scale: f64) -> f64 {
+    let mut sys = Oscillator {
+        w: 2.0,
+        j_scale,
+        g: 0.0,
+    };
+    let mut y = [1.0, 0.0];
+    let opts = SolverOptions {
+        step_control: StepControl::Fixed(h),
+        ..SolverOptions::default()
+    };
+    ros34pw2(&mut sys, 0.0, &mut y, 5.0, &[], &opts, |_, _| {}).unwrap();
+    let exact = [(10.0f64).cos(), -2.0 * (10.0f64).sin()];
+    ((y[0] - exact[0]).powi(2) + (y[1] - exact[1]).powi(2)).sqrt()
+}
+
+#[test]
+fn ros34pw2_converges_with_order_3_with_exact_and_approximate_jacobians() {
+    for j_scale in [1.0, 0.5, 0.0] {
+        let e: Vec<f64> = [0.02, 0.01, 0.005]
+            .iter()
+            .map(|&h| oscillator_error(h, j_scale))
+            .collect();
+        for k in 0..2 {
+            let order = (e[k] / e[k + 1]).log2();
+            assert!(
+                (order - 3.0).abs() < 0.15,
+                "J = {j_scale} x exact: observed order {order:.3} ({e:?})"
+            );
+        }
+    }
+}
+
+#[test]
+fn a_stiff_damper_is_integrated_in_few_steps_where_dopri5_cannot() {
+    // c = 1e8 N s/m at node 1 (3 m, N = 50): c over the nodal mass is ~1e6 1/s.
+    let mut p = Params::default();
+    p.simulation.duration_s = 10.0;
+    p.damper.coefficient = DamperCoefficient::Value(1e8);
+    p.solver.method = SolverMethod::Ros34pw2;
+    let model = CableRivuletModel::assemble(&p, &AeroData::default(), 9.0).unwrap();
+    let sim = simulate(&model, ControlCase::Passive, Record::Midspan).unwrap();
+    assert!(sim.stats.n_accepted < 5_000, "{:?}", sim.stats);
+    assert_eq!(
+        sim.stats.n_solves,
+        4 * (sim.stats.n_accepted + sim.stats.n_rejected)
+    );
+    // The damper all but pins its point (|v| = |f| / c) while the cable
+    // still gallops over its remaining length.
+    let s = sim.summary();
+    assert!(s.peak_force_n / 1e8 < 2e-4, "{s:?}");
+    assert!(
+        s.peak_midspan_m > 0.05 && s.peak_midspan_m.is_finite(),
+        "{s:?}"
+    );
+    // DOPRI5 would need millions of steps: the projection refuses at once.
+    p.solver.method = SolverMethod::Dopri5;
+    p.solver.max_steps = 1_000_000;
+    let model = CableRivuletModel::assemble(&p, &AeroData::default(), 9.0).unwrap();
+    match simulate(&model, ControlCase::Passive, Record::Midspan) {
+        Err(rwiv::RwivError::Integrate(IntegrateError::StepCollapse { projected, .. })) => {
+            assert!(projected > 1e6, "{projected}")
+        }
+        other => panic!(
+            "expected DOPRI5's step collapse, got {:?}",
+            other.map(|s| s.stats)
+        ),
+    }
+}
+
+#[test]
+fn ros34pw2_agrees_with_dopri5_on_the_three_cases() {
+    // 60 s at 9 m/s (the galloping speed), both methods at tight tolerance.
+    for case in [ControlCase::None, ControlCase::Passive, ControlCase::Active] {
+        let run = |m: SolverMethod| {
+            let mut p = Params::default();
+            p.cable.elements = 20;
+            p.simulation.duration_s = 60.0;
+            p.solver.method = m;
+            p.solver.rtol = 1e-8;
+            p.solver.atol = 1e-11;
+            let model = CableRivuletModel::assemble(&p, &AeroData::default(), 9.0).unwrap();
+            simulate(&model, case, Record::Midspan).unwrap()
+        };
+        let (a, b) = (run(SolverMethod::Dopri5), run(SolverMethod::Ros34pw2));
+        let scale = a.midspan.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let worst = a
+            .midspan
+            .iter()
+            .zip(&b.midspan)
+            .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+        assert!(
+            worst < 1e-4 * scale,
+            "{case}: max difference {worst:e} of {scale:e}"
+        );
+        assert_eq!(b.method, SolverMethod::Ros34pw2);
+    }
+}
+
+#[test]
+fn auto_picks_the_implicit_method_where_the_explicit_one_is_stability_bound() {
+    let mut p = Params::default();
+    p.cable.elements = 10;
+    p.simulation.duration_s = 2.0;
+    let model = CableRivuletModel::assemble(&p, &AeroData::default(), 9.0).unwrap();
+    let m = |c| simulate(&model, c, Record::Midspan).unwrap().method;
+    assert_eq!(m(ControlCase::None), SolverMethod::Ros34pw2);
+    assert_eq!(m(ControlCase::Passive), SolverMethod::Ros34pw2);
+    // At 9 m/s the modal controller applies force: DOPRI5.
+    assert_eq!(m(ControlCase::Active), SolverMethod::Dopri5);
+    // At 7 m/s every mode is already damped: no force, the bare cable.
+    let calm = CableRivuletModel::assemble(&p, &AeroData::default(), 7.0).unwrap();
+    let sim = simulate(&calm, ControlCase::Active, Record::Midspan).unwrap();
+    assert_eq!(sim.method, SolverMethod::Ros34pw2);
+}
