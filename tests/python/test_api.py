@@ -168,3 +168,17 @@ def test_simulation_summary_is_the_sweep_row(small):
         assert v == row[k][0], k
     assert s["settled"] == bool(row["settled"][0])
     assert s["peak_midspan_m"] >= s["steady_midspan_m"] >= s["rms_midspan_m"] > 0
+
+
+def test_python_uses_the_same_integrator_as_the_cli(small):
+    # The defaults: ROS34PW2 for the bare cable and the damper, DOPRI5 for an
+    # active controller that applies force (solver.method = "auto").
+    assert small.solver.method == "auto" and small.solver.rtol == 5e-5
+    r = rwiv.sweep(small, [9.0])
+    assert list(r.method) == ["ros34pw2", "ros34pw2", "dopri5"]
+    assert r.n_solves[0] == 4 * (r.n_accepted[0] + r.n_rejected[0]) and r.n_solves[2] == 0
+    small.solver.method = "dopri5"
+    assert list(rwiv.sweep(small, [9.0]).method) == ["dopri5"] * 3
+    with pytest.raises(TypeError, match="solver.method"):
+        small.solver.method = "euler"
+

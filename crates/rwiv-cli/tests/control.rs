@@ -250,3 +250,47 @@ fn bad_controller_input_is_named_and_writes_nothing() {
         text(&out.stderr)
     );
 }
+
+#[test]
+fn simulate_reports_the_integrator_and_its_work() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = [
+        "simulate",
+        "--wind",
+        "9",
+        "--duration",
+        "5",
+        "--elements",
+        "10",
+    ];
+    let run = |extra: &[&str]| {
+        let o = rwiv(dir.path(), &args(&base, extra));
+        assert!(o.status.success(), "{}", text(&o.stderr));
+        text(&o.stdout)
+    };
+    let t = run(&["--control", "passive"]);
+    assert!(t.contains("integrator: ros34pw2 (rtol 5e-5)"), "{t}");
+    assert!(
+        t.contains("Jacobian preparations") && t.contains("linear solves"),
+        "{t}"
+    );
+    let t = run(&[
+        "--control",
+        "passive",
+        "--method",
+        "dopri5",
+        "--rtol",
+        "1e-6",
+    ]);
+    assert!(t.contains("integrator: dopri5 (rtol 1e-6)"), "{t}");
+    assert!(!t.contains("linear solves"), "{t}");
+    let t = run(&["--control", "active"]);
+    assert!(t.contains("integrator: dopri5"), "{t}");
+    let o = rwiv(dir.path(), &args(&base, &["--method", "euler"]));
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        text(&o.stderr).contains("unknown solver method `euler`"),
+        "{}",
+        text(&o.stderr)
+    );
+}
