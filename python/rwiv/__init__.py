@@ -88,14 +88,21 @@ class Simulation:
 
     ``t`` [s]; ``midspan`` [m] (displacement minus static); ``force`` [N] (the
     damper's or actuator's force on the cable, 0 without one); ``demand`` [N]
-    (the control law's force before the actuator's limit and lag); ``displacement``
-    [m] (times x free nodes, minus static) and ``rivulet_angle`` [rad] (times x
-    elements, relative to theta0), None with ``full=False``; ``final_state``;
-    the integrator's ``n_rhs``, ``n_accepted``, ``n_rejected``, ``n_solves``
-    (linear solves of ROS34PW2, 0 for DOPRI5) and ``method`` (the one used,
-    ``"dopri5"`` or ``"ros34pw2"``; ``params.solver.method`` chooses); ``controller``
-    (its description, None for the bare cable); ``response`` (the figures of
-    :meth:`summary`).
+    (the control law's force before the actuator's limit and lag);
+    ``displacement`` [m] (times x free nodes, minus static), ``velocity``
+    [m/s] (times x free nodes), ``rivulet_angle`` [rad] (times x elements,
+    relative to theta0) and ``rivulet_rate`` [rad/s], None with
+    ``full=False``; ``final_state``; the integrator's ``n_rhs``,
+    ``n_accepted``, ``n_rejected``, ``n_solves`` (linear solves of ROS34PW2, 0
+    for DOPRI5) and ``method`` (the one used, ``"dopri5"`` or ``"ros34pw2"``;
+    ``params.solver.method`` chooses); ``controller`` (its description, None
+    for the bare cable); ``response`` (the figures of :meth:`summary`).
+
+    Like scipy's ``OdeResult``: ``status`` (0: reached the end time; a run
+    that fails raises instead), ``success`` and ``message`` (which also says
+    when the response has not settled). ``wind_speed`` [m/s], ``case``,
+    ``params``, ``node_x`` and ``element_x`` [m] (positions from the lower
+    support) label the record; :meth:`to_xarray` makes a Dataset of it.
     """
 
     t: np.ndarray
@@ -104,6 +111,8 @@ class Simulation:
     demand: np.ndarray
     displacement: np.ndarray | None
     rivulet_angle: np.ndarray | None
+    velocity: np.ndarray | None
+    rivulet_rate: np.ndarray | None
     final_state: np.ndarray
     n_rhs: int
     n_accepted: int
@@ -112,9 +121,38 @@ class Simulation:
     method: str
     controller: str | None
     response: dict[str, float] = field(repr=False)
+    wind_speed: float | None = None
+    case: str | None = None
+    params: "Params | None" = field(default=None, repr=False)
+    node_x: np.ndarray | None = field(default=None, repr=False)
+    element_x: np.ndarray | None = field(default=None, repr=False)
+    status: int = 0
+    message: str = ""
+
+    @property
+    def success(self) -> bool:
+        return self.status >= 0
 
     @classmethod
-    def _from(cls, d: dict[str, Any]) -> "Simulation":
+    def _from(
+        cls,
+        d: dict[str, Any],
+        params: "Params | None" = None,
+        wind_speed: float | None = None,
+        case: str | None = None,
+        node_x: np.ndarray | None = None,
+    ) -> "Simulation":
+        summary = d["summary"]
+        message = f"The simulation reached its end time, t = {d['t'][-1]:g} s ({d['method']})."
+        if not summary["settled"]:
+            message += (
+                f" The response has not settled: the envelope of the last 25 % is "
+                f"{summary['envelope_ratio']:.3f} times that of the 25 % before; simulate longer."
+            )
+        element_x = None
+        if node_x is not None and params is not None:
+            h = params.cable.length / params.cable.elements
+            element_x = (np.arange(params.cable.elements) + 0.5) * h
         return cls(
             t=d["t"],
             midspan=d["midspan"],
@@ -122,6 +160,8 @@ class Simulation:
             demand=d["demand"],
             displacement=d.get("displacement"),
             rivulet_angle=d.get("rivulet_angle"),
+            velocity=d.get("velocity"),
+            rivulet_rate=d.get("rivulet_rate"),
             final_state=d["final_state"],
             n_rhs=d["n_rhs"],
             n_accepted=d["n_accepted"],
@@ -129,8 +169,77 @@ class Simulation:
             n_solves=d["n_solves"],
             method=d["method"],
             controller=d["controller"],
-            response=d["summary"],
+            response=summary,
+            wind_speed=wind_speed,
+            case=case,
+            params=params,
+            node_x=node_x,
+            element_x=element_x,
+            status=0,
+            message=message,
         )
+
+    def to_xarray(self) -> Any:
+        """The record as an ``xarray.Dataset``: coordinates ``time`` [s],
+        ``node_x`` and ``element_x`` [m]; variables ``midspan``, ``force``,
+        ``demand`` and (with a full record) ``displacement``, ``velocity``,
+        ``rivulet_angle``, ``rivulet_rate``, each with its unit; attributes:
+        every parameter (``cable.tension``, ...), the wind speed, the case,
+        the integrator and its statistics, the settling verdict and the rwiv
+        version. Save it with ``ds.to_netcdf(path)``."""
+        try:
+            import xarray as xr
+        except ImportError as e:
+            raise ImportError(
+                "Simulation.to_xarray needs xarray: pip install rwiv[xarray] (or pip install xarray)"
+            ) from e
+        data = {
+            "midspan": (("time",), self.midspan, {"units": "m", "long_name": "midspan displacement minus static"}),
+            "force": (("time",), self.force, {"units": "N", "long_name": "force of the damper or actuator on the cable"}),
+            "demand": (("time",), self.demand, {"units": "N", "long_name": "control law's force before the actuator's limit and lag"}),
+        }
+        full = {
+            "displacement": ("node_x", "m", "nodal displacement minus static"),
+            "velocity": ("node_x", "m/s", "nodal velocity"),
+            "rivulet_angle": ("element_x", "rad", "rivulet angle relative to theta0"),
+            "rivulet_rate": ("element_x", "rad/s", "rivulet angular velocity"),
+        }
+        for name, (dim, unit, long_name) in full.items():
+            v = getattr(self, name)
+            if v is not None:
+                data[name] = (("time", dim), v, {"units": unit, "long_name": long_name})
+        coords: dict[str, Any] = {"time": ("time", self.t, {"units": "s"})}
+        if self.node_x is not None:
+            coords["node_x"] = ("node_x", self.node_x, {"units": "m", "long_name": "free node from the lower support"})
+        if self.element_x is not None:
+            coords["element_x"] = ("element_x", self.element_x, {"units": "m", "long_name": "element midpoint from the lower support"})
+        attrs: dict[str, Any] = {
+            "rwiv_version": __version__,
+            "wind_speed_mps": float("nan") if self.wind_speed is None else float(self.wind_speed),
+            "case": self.case or "",
+            "controller": self.controller or "",
+            "method": self.method,
+            "n_rhs": int(self.n_rhs),
+            "n_accepted": int(self.n_accepted),
+            "n_rejected": int(self.n_rejected),
+            "n_solves": int(self.n_solves),
+            "status": int(self.status),
+            "message": self.message,
+        }
+        for k, v in self.response.items():
+            attrs[f"summary.{k}"] = int(v) if isinstance(v, bool) else v
+        if self.params is not None:
+            for section, fields in self.params.to_dict().items():
+                for k, v in fields.items():
+                    # netCDF attributes are numbers or strings.
+                    if v is None:
+                        v = "none"
+                    elif isinstance(v, bool):
+                        v = int(v)
+                    elif not isinstance(v, (int, float, str)):
+                        v = repr(v)
+                    attrs[f"{section}.{k}"] = v
+        return xr.Dataset(data, coords=coords, attrs=attrs)
 
     def summary(self) -> dict[str, float]:
         """Peak, steady (last 25 %) and RMS (last 25 %) midspan response [m],
@@ -188,6 +297,42 @@ class SweepResult:
 
     def keys(self) -> tuple[str, ...]:
         return SWEEP_COLUMNS
+
+    @property
+    def success(self) -> np.ndarray:
+        """Per row: True where ``status`` is ``"ok"``."""
+        return self.status == "ok"
+
+    def to_pandas(self) -> Any:
+        """The table as a ``pandas.DataFrame`` (columns as in ``rwiv sweep``'s
+        CSV) with proper dtypes: ``case`` and ``method`` categorical, the
+        counters as nullable ``Int64`` (``<NA>`` for a failed point, not -1),
+        ``settled`` as nullable ``boolean``, the figures as float64 (NaN for a
+        failed point) and ``status`` as string."""
+        try:
+            import pandas as pd
+        except ImportError as e:
+            raise ImportError(
+                "SweepResult.to_pandas needs pandas: pip install rwiv[pandas] (or pip install pandas)"
+            ) from e
+        ok = self.status == "ok"
+        cols: dict[str, Any] = {}
+        for name in SWEEP_COLUMNS:
+            v = getattr(self, name)
+            if name in ("case", "method"):
+                cols[name] = pd.Categorical(np.where(ok, v, None) if name == "method" else v)
+            elif name in ("n_rhs", "n_accepted", "n_rejected", "n_solves"):
+                cols[name] = pd.array(np.where(ok, v, 0), dtype="Int64")
+                cols[name][~ok] = pd.NA
+            elif name == "settled":
+                s = pd.array(v.astype(bool), dtype="boolean")
+                s[~ok] = pd.NA
+                cols[name] = s
+            elif name == "status":
+                cols[name] = pd.array(v, dtype="string")
+            else:
+                cols[name] = np.asarray(v, dtype=np.float64)
+        return pd.DataFrame(cols)
 
     def __iter__(self) -> Iterator[str]:
         return iter(SWEEP_COLUMNS)
@@ -391,7 +536,13 @@ class Model:
     def simulate(self, full: bool = True) -> Simulation:
         """Integrates the nonlinear model for ``params.simulation.duration_s``;
         ``full=False`` keeps only the midspan and the force."""
-        return Simulation._from(self._m.simulate(full))
+        return Simulation._from(
+            self._m.simulate(full),
+            params=self._params,
+            wind_speed=self.wind_speed,
+            case=self.control,
+            node_x=self.node_x,
+        )
 
     def linearize(
         self, include_passive_damper: bool = False, sensors: list[dict[str, Any]] | None = None
@@ -490,21 +641,78 @@ def simulate(
     return Model(params, wind_speed, control).simulate(full)
 
 
+def _interactive() -> bool:
+    """A terminal on stderr, or a Jupyter kernel."""
+    import sys
+
+    if "ipykernel" in sys.modules:
+        return True
+    try:
+        return sys.stderr.isatty()
+    except (AttributeError, ValueError):
+        return False
+
+
+class _Bar:
+    """A tqdm bar driven by ``(done, total)`` reports."""
+
+    def __init__(self, desc: str):
+        try:
+            from tqdm.auto import tqdm
+        except ImportError as e:  # pragma: no cover - the message is the point
+            raise ImportError(
+                "progress=True needs tqdm: pip install tqdm (or pip install rwiv[progress])"
+            ) from e
+        self._tqdm = tqdm
+        self._bar = None
+        self._desc = desc
+
+    def __call__(self, done: int, total: int) -> None:
+        if self._bar is None:
+            self._bar = self._tqdm(total=total, desc=self._desc, unit="point")
+        self._bar.update(done - self._bar.n)
+        if done >= total:
+            self._bar.close()
+
+
+def _progress(progress: Any, desc: str) -> Any:
+    """The progress callback for ``progress``: None (a bar when interactive and
+    tqdm is installed), False, True (a bar) or a callable ``(done, total)``."""
+    if progress is False:
+        return None
+    if callable(progress):
+        return progress
+    if progress is True:
+        return _Bar(desc)
+    if progress is None and _interactive():
+        try:
+            return _Bar(desc)
+        except ImportError:
+            return None
+    return None
+
+
 def sweep(
     params: Params,
     wind_speeds: Iterable[float],
     cases: Sequence[str] = CASES,
     threads: int | None = None,
+    progress: Any = None,
 ) -> SweepResult:
     """Runs every (wind speed [m/s], case) in parallel inside Rust; one row per
     point, in the order wind speed, then case. ``threads`` bounds the worker
     threads (default: all cores; at most 4 x the cores). A point that fails or
     leaves the model's validity has NaN numbers and says why in ``status``
-    (``diverged: ...``, ``error: ...``); Ctrl-C raises ``KeyboardInterrupt``."""
+    (``diverged: ...``, ``error: ...``); Ctrl-C raises ``KeyboardInterrupt``.
+    ``progress``: None (the default) shows a progress bar (tqdm) on a terminal
+    or in Jupyter when tqdm is installed, and nothing otherwise; False never;
+    True always (tqdm needed); a callable is called as ``progress(done,
+    total)`` on the calling thread as points finish (an exception from it stops
+    the sweep and is raised)."""
     if not isinstance(wind_speeds, np.ndarray):
         wind_speeds = list(wind_speeds)
     speeds = np.ascontiguousarray(wind_speeds, dtype=np.float64).ravel()
-    d = _rwiv.sweep(params, speeds, list(cases), threads)
+    d = _rwiv.sweep(params, speeds, list(cases), threads, _progress(progress, "rwiv sweep"))
     d["case"] = np.asarray(d["case"])
     d["method"] = np.asarray(d["method"])
     d["status"] = np.asarray(d["status"])

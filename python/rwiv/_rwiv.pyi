@@ -212,7 +212,11 @@ class Model:
     def node_x(self) -> FloatArray: ...
 
 def sweep(
-    params: Params, wind_speeds: FloatArray, cases: list[str], threads: int | None = None
+    params: Params,
+    wind_speeds: FloatArray,
+    cases: list[str],
+    threads: int | None = None,
+    progress: Any = None,
 ) -> dict[str, Any]: ...
 def modal(a: LinearSystem | FloatArray) -> dict[str, Any]: ...
 def stability(

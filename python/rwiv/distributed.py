@@ -2,27 +2,106 @@
 
 A bridge has 100-200 stay cables; a design study is cables x wind speeds x yaw
 angles x damper options. :func:`sweep` sends chunks of that grid to Dask
-workers (one :func:`rwiv.sweep` per task, parallel inside each worker) and
-gathers one table::
+workers (one :func:`rwiv.sweep` per task) and gathers one table, or streams
+it to a CSV file::
 
     from dask.distributed import Client
     client = Client("tcp://scheduler:8786")      # or LocalCluster() for one machine
     table = rwiv.distributed.sweep(client, [p1, p2, p3], [8, 9, 10], ["none", "passive"])
+
+Every point comes back as a row: one that fails (a wind speed outside the
+tables, a divergence, a task lost with its worker after ``retries``) has NaN
+figures and says why in ``status``; the others are kept.
 """
 
 from __future__ import annotations
 
-from typing import Any, Iterable, Sequence
+import csv
+import os
+import pathlib
+import tempfile
+from typing import Any, Callable, Iterable, Sequence
 
 import numpy as np
 
 import rwiv
 
-def _run_chunk(params: rwiv.Params, index: int, wind_speeds: list[float], cases: list[str]) -> dict[str, Any]:
-    r = rwiv.sweep(params, wind_speeds, cases)
-    d = {k: r[k] for k in r.keys()}
-    d["params_index"] = np.full(len(r), index, dtype=np.int64)
+_INT_COLUMNS = ("n_rhs", "n_accepted", "n_rejected", "n_solves")
+_STR_COLUMNS = ("case", "method", "status")
+
+
+def _error_rows(index: int, wind_speeds: Sequence[float], cases: Sequence[str], why: str) -> dict[str, Any]:
+    """Rows for points that did not run: NaN figures, -1 counters, ``why``."""
+    n = len(wind_speeds) * len(cases)
+    d: dict[str, Any] = {}
+    for col in rwiv.SWEEP_COLUMNS:
+        if col == "wind_speed_mps":
+            d[col] = np.repeat(np.asarray(wind_speeds, dtype=np.float64), len(cases))
+        elif col == "case":
+            d[col] = np.array(list(cases) * len(wind_speeds), dtype=object)
+        elif col == "status":
+            d[col] = np.array([why] * n, dtype=object)
+        elif col == "method":
+            d[col] = np.array([""] * n, dtype=object)
+        elif col in _INT_COLUMNS:
+            d[col] = np.full(n, -1, dtype=np.int64)
+        elif col == "settled":
+            d[col] = np.zeros(n, dtype=bool)
+        else:
+            d[col] = np.full(n, np.nan)
+    d["params_index"] = np.full(n, index, dtype=np.int64)
     return d
+
+
+def _run_chunk(
+    params: rwiv.Params, index: int, wind_speeds: list[float], cases: list[str], threads: int | None
+) -> dict[str, Any]:
+    """One task: a sweep over a few wind speeds; a point that cannot even start
+    (it raised) becomes an error row instead of failing the task."""
+    try:
+        r = rwiv.sweep(params, wind_speeds, cases, threads=threads, progress=False)
+        d = {k: np.asarray(r[k]) for k in r.keys()}
+        d["params_index"] = np.full(len(r), index, dtype=np.int64)
+        return d
+    except (ValueError, RuntimeError, MemoryError) as e:
+        if len(wind_speeds) == 1:
+            return _error_rows(index, wind_speeds, cases, f"error: {e}")
+        parts = [_run_chunk(params, index, [u], cases, threads) for u in wind_speeds]
+        return {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
+
+
+def _as_data(p: rwiv.Params) -> rwiv.Params:
+    """A copy whose tables are data, read here once (a path would be opened on
+    every worker and must exist there)."""
+    q = p.copy()
+    for name in ("aero", "rivulet_equilibrium"):
+        t = getattr(q, name)
+        if isinstance(t, (str, os.PathLike)) and not (isinstance(t, str) and "\n" in t):
+            setattr(q, name, pathlib.Path(t).read_text(encoding="utf-8-sig"))
+    return q
+
+
+def _check_point(p: rwiv.Params, u: float) -> str | None:
+    """What the worker would refuse at wind speed ``u`` (None: nothing)."""
+    try:
+        rwiv.Model(p, u)
+    except (ValueError, MemoryError) as e:
+        return f"error: {e}"
+    return None
+
+
+def _reporter(progress: Any, total: int) -> Callable[[int], None] | None:
+    if progress is False or (progress is None and not rwiv._interactive()):
+        return None
+    if callable(progress):
+        return lambda done: progress(done, total)
+    try:
+        bar = rwiv._Bar("rwiv distributed sweep")
+    except ImportError:
+        if progress is True:
+            raise
+        return None
+    return lambda done: bar(done, total)
 
 
 def sweep(
@@ -31,27 +110,139 @@ def sweep(
     wind_speeds: Iterable[float],
     cases: Sequence[str] = rwiv.CASES,
     chunk: int = 8,
+    threads: int | None = 1,
+    retries: int = 1,
+    progress: Any = None,
+    out: str | os.PathLike[str] | None = None,
 ) -> dict[str, np.ndarray]:
     """Runs every (params, wind speed, case) on the cluster behind ``client``.
 
     The wind speeds of each ``Params`` are split into chunks of ``chunk``
-    speeds; each chunk is one task. Returns the columns of :func:`rwiv.sweep`
-    plus ``params_index`` (the position in ``params_list``), ordered by
-    params, then wind speed, then case: the same table as running
-    :func:`rwiv.sweep` for each ``Params`` in turn.
+    speeds; each chunk is one task running :func:`rwiv.sweep` with ``threads``
+    compute threads (default 1: a worker started with ``--nthreads k`` then
+    runs k tasks at once on k cores, not k x cores threads). Failed tasks are
+    retried ``retries`` times. Points are checked on the client first (the
+    parameters, the wind speed against the tables): a bad point is an error
+    row and is never sent. Tables given as paths are read once, here.
+    ``progress`` as in :func:`rwiv.sweep`, counted in points as tasks finish.
+
+    Returns the columns of :func:`rwiv.sweep` plus ``params_index`` (the
+    position in ``params_list``), ordered by params, then wind speed, then
+    case: the same table as running :func:`rwiv.sweep` for each ``Params`` in
+    turn, with failed points as rows. With ``out``, rows are instead written to
+    that CSV as tasks finish (in completion order, so memory stays bounded),
+    the file is renamed into place when every row is in, and the return value
+    counts the rows by status (``{"rows": n, "ok": k, "path": out}``).
     """
+    from dask.distributed import as_completed
+
     if chunk < 1:
         raise ValueError(f"chunk = {chunk}: must be >= 1")
+    if threads is not None and not (isinstance(threads, int) and threads >= 1):
+        raise ValueError(f"threads = {threads!r}: must be an int >= 1 or None")
     speeds = [float(u) for u in wind_speeds]
     cases = list(cases)
+    for c in cases:
+        if c not in rwiv.CASES:
+            raise ValueError(f"unknown control case {c!r}: expected one of {', '.join(rwiv.CASES)}")
+    prepared = []
     for p in params_list:
         p.validate()
-    futures = []
-    for i, p in enumerate(params_list):
-        for start in range(0, len(speeds), chunk):
-            futures.append(client.submit(_run_chunk, p, i, speeds[start : start + chunk], cases, pure=False))
-    parts = client.gather(futures)
+        prepared.append(_as_data(p))
+    total = len(prepared) * len(speeds) * len(cases)
+    report = _reporter(progress, total)
+    parts: dict[tuple[int, int], dict[str, Any]] = {}
+    futures = {}
+    for i, p in enumerate(prepared):
+        good = []
+        for k, u in enumerate(speeds):
+            why = _check_point(p, u)
+            if why is None:
+                good.append((k, u))
+            else:
+                parts[(i, k)] = _error_rows(i, [u], cases, why)
+        for start in range(0, len(good), chunk):
+            block = good[start : start + chunk]
+            f = client.submit(
+                _run_chunk, p, i, [u for _, u in block], cases, threads, pure=False, retries=retries
+            )
+            futures[f] = (i, block)
+    done = sum(len(v["case"]) for v in parts.values())
+    writer = _Stream(out) if out is not None else None
+    try:
+        if writer is not None:
+            for v in parts.values():
+                writer.write(v)
+        if report is not None:
+            report(done)
+        for f in as_completed(list(futures)):
+            i, block = futures[f]
+            try:
+                d = f.result()
+            except Exception as e:  # a task lost after its retries: its points fail, the rest stay
+                d = _error_rows(i, [u for _, u in block], cases, f"error: task failed: {type(e).__name__}: {e}")
+            f.release()
+            if writer is not None:
+                writer.write(d)
+            else:
+                # One part per wind speed, so that points refused on the
+                # client fall in place between them.
+                nc = len(cases)
+                for j, (k, _) in enumerate(block):
+                    parts[(i, k)] = {c: np.asarray(v)[j * nc : (j + 1) * nc] for c, v in d.items()}
+            done += len(d["case"])
+            if report is not None:
+                report(done)
+        if writer is not None:
+            return writer.finish()
+    except BaseException:
+        if writer is not None:
+            writer.abandon()
+        raise
     if not parts:
         return {}
-    # The columns are those of rwiv.sweep (and so of the CLI's CSV) plus params_index.
-    return {k: np.concatenate([np.asarray(part[k]) for part in parts]) for k in parts[0]}
+    ordered = [parts[key] for key in sorted(parts)]
+    return {k: np.concatenate([np.asarray(part[k]) for part in ordered]) for k in ordered[0]}
+
+
+class _Stream:
+    """Rows appended to a temporary next to ``out`` and renamed into place at
+    the end: the file is whole or absent."""
+
+    def __init__(self, out: str | os.PathLike[str]):
+        self.path = pathlib.Path(out)
+        fd, tmp = tempfile.mkstemp(prefix=f".{self.path.name}.", suffix=".tmp", dir=self.path.parent or ".")
+        self.tmp = pathlib.Path(tmp)
+        self.file = os.fdopen(fd, "w", newline="")
+        self.columns = ["params_index", *rwiv.SWEEP_COLUMNS]
+        self.csv = csv.writer(self.file)
+        self.csv.writerow(self.columns)
+        self.rows = 0
+        self.ok = 0
+
+    def write(self, d: dict[str, Any]) -> None:
+        n = len(d["case"])
+        for r in range(n):
+            row = []
+            for c in self.columns:
+                v = d[c][r]
+                if isinstance(v, float) and np.isnan(v):
+                    v = ""
+                elif c in _INT_COLUMNS and int(v) < 0:
+                    v = ""
+                elif isinstance(v, (bool, np.bool_)):
+                    v = "true" if v else "false"
+                row.append(v)
+            self.csv.writerow(row)
+        self.rows += n
+        self.ok += int(np.sum(np.asarray(d["status"]) == "ok"))
+        self.file.flush()
+
+    def finish(self) -> dict[str, Any]:
+        self.file.close()
+        os.replace(self.tmp, self.path)
+        return {"rows": self.rows, "ok": self.ok, "path": str(self.path)}
+
+    def abandon(self) -> None:
+        self.file.close()
+        self.tmp.unlink(missing_ok=True)

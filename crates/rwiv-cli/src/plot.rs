@@ -36,73 +36,98 @@ fn padded(lo: f64, hi: f64) -> (f64, f64) {
     (lo - 0.05 * span, hi + 0.05 * span)
 }
 
-/// Peak midspan displacement against wind speed, one curve per case (paper Fig. 3a).
+/// Peak (top, the paper's Fig. 3a) and steady (bottom: the last 25 % of each
+/// record) midspan displacement against wind speed, one curve per case.
 pub fn sweep_svg(rows: &[SweepRow], passive_optimal: bool) -> PlotResult {
     let mut svg = String::new();
     {
-        let root = SVGBackend::with_string(&mut svg, (900, 560)).into_drawing_area();
+        let root = SVGBackend::with_string(&mut svg, (900, 900)).into_drawing_area();
         root.fill(&WHITE).map_err(err)?;
-        let ok: Vec<(f64, ControlCase, f64)> = rows
-            .iter()
-            .filter(|r| r.status() == "ok")
-            .filter_map(|r| Some((r.number(0)?, r.0[1].parse().ok()?, r.number(2)?)))
-            .collect();
-        let (x0, x1) = ok
-            .iter()
-            .fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.0), b.max(p.0)));
-        let ymax = ok.iter().fold(0.0f64, |m, p| m.max(p.2));
-        let (x0, x1) = if ok.is_empty() {
-            (0.0, 1.0)
-        } else {
-            padded(x0, x1)
-        };
-        let mut chart = ChartBuilder::on(&root)
-            .caption(
+        let (top, bottom) = root.split_vertically(450);
+        for (area, col, caption, y_desc) in [
+            (
+                &top,
+                2,
                 "Peak midspan response vs mean wind speed",
-                ("sans-serif", 22),
-            )
-            .margin(15)
-            .x_label_area_size(45)
-            .y_label_area_size(70)
-            .build_cartesian_2d(x0..x1, 0.0..(ymax * 1.1).max(0.01))
-            .map_err(err)?;
-        chart
-            .configure_mesh()
-            .x_desc("mean wind speed U0 [m/s]")
-            .y_desc("peak midspan displacement [m]")
-            .draw()
-            .map_err(err)?;
-        for case in ControlCase::ALL {
-            let pts: Vec<(f64, f64)> = ok
-                .iter()
-                .filter(|p| p.1 == case)
-                .map(|p| (p.0, p.2))
-                .collect();
-            if pts.is_empty() {
-                continue;
-            }
-            let c = case_color(case);
-            chart
-                .draw_series(LineSeries::new(pts.clone(), c.stroke_width(2)))
-                .map_err(err)?
-                .label(case_label(case, passive_optimal))
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
-                });
-            chart
-                .draw_series(pts.iter().map(|&p| Circle::new(p, 3, c.filled())))
-                .map_err(err)?;
+                "peak midspan displacement [m]",
+            ),
+            (
+                &bottom,
+                3,
+                "Steady midspan response (last 25 % of each record)",
+                "steady midspan displacement [m]",
+            ),
+        ] {
+            sweep_panel(area, rows, col, caption, y_desc, passive_optimal)?;
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()
-            .map_err(err)?;
         root.present().map_err(err)?;
     }
     Ok(svg)
+}
+
+/// One panel of [`sweep_svg`]: column `col` of the rows against wind speed.
+fn sweep_panel(
+    area: &DrawingArea<SVGBackend, plotters::coord::Shift>,
+    rows: &[SweepRow],
+    col: usize,
+    caption: &str,
+    y_desc: &str,
+    passive_optimal: bool,
+) -> Result<(), String> {
+    let ok: Vec<(f64, ControlCase, f64)> = rows
+        .iter()
+        .filter(|r| r.status() == "ok")
+        .filter_map(|r| Some((r.number(0)?, r.0[1].parse().ok()?, r.number(col)?)))
+        .collect();
+    let (x0, x1) = ok
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.0), b.max(p.0)));
+    let ymax = ok.iter().fold(0.0f64, |m, p| m.max(p.2));
+    let (x0, x1) = if ok.is_empty() {
+        (0.0, 1.0)
+    } else {
+        padded(x0, x1)
+    };
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, ("sans-serif", 22))
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(70)
+        .build_cartesian_2d(x0..x1, 0.0..(ymax * 1.1).max(0.01))
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc("mean wind speed U0 [m/s]")
+        .y_desc(y_desc)
+        .draw()
+        .map_err(err)?;
+    for case in ControlCase::ALL {
+        let pts: Vec<(f64, f64)> = ok
+            .iter()
+            .filter(|p| p.1 == case)
+            .map(|p| (p.0, p.2))
+            .collect();
+        if pts.is_empty() {
+            continue;
+        }
+        let c = case_color(case);
+        chart
+            .draw_series(LineSeries::new(pts.clone(), c.stroke_width(2)))
+            .map_err(err)?
+            .label(case_label(case, passive_optimal))
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+        chart
+            .draw_series(pts.iter().map(|&p| Circle::new(p, 3, c.filled())))
+            .map_err(err)?;
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()
+        .map_err(err)?;
+    Ok(())
 }
 
 /// Open- and closed-loop poles in the complex plane (paper Fig. 3b): every

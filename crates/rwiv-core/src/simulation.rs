@@ -15,7 +15,7 @@ use crate::system::{CableRivuletModel, Controller, LinearPart};
 pub enum Record {
     /// Midspan displacement and control force only.
     Midspan,
-    /// Also every nodal displacement and every rivulet angle.
+    /// Also every nodal displacement and velocity and every rivulet angle and rate.
     Full,
 }
 
@@ -39,6 +39,10 @@ pub struct Simulation {
     /// With [`Record::Full`]: rivulet angles `theta` \[rad\] (relative to theta0),
     /// row-major `t.len() x N`.
     pub rivulet_angle: Option<Vec<f64>>,
+    /// With [`Record::Full`]: nodal velocities `u'` \[m/s\], `t.len() x (N-1)`.
+    pub velocity: Option<Vec<f64>>,
+    /// With [`Record::Full`]: rivulet rates `theta'` \[rad/s\], `t.len() x N`.
+    pub rivulet_rate: Option<Vec<f64>>,
     /// Integrator work.
     pub stats: Stats,
     /// The integrator used.
@@ -104,6 +108,8 @@ impl Simulation {
             force_limit_n: None,
             displacement: full.then(|| Vec::with_capacity(nt * layout.cable_dofs())),
             rivulet_angle: full.then(|| Vec::with_capacity(nt * layout.rivulet_dofs())),
+            velocity: full.then(|| Vec::with_capacity(nt * layout.cable_dofs())),
+            rivulet_rate: full.then(|| Vec::with_capacity(nt * layout.rivulet_dofs())),
             stats: Stats::default(),
             method: SolverMethod::Dopri5,
             controller: None,
@@ -168,11 +174,12 @@ impl Simulation {
 
 impl Record {
     /// Values kept per output sample for a layout (t, midspan, force, demanded
-    /// force, and with [`Record::Full`] every displacement and rivulet angle).
+    /// force, and with [`Record::Full`] every displacement, velocity, rivulet
+    /// angle and rivulet rate).
     pub fn columns(self, layout: &StateLayout) -> usize {
         match self {
             Record::Midspan => 4,
-            Record::Full => 4 + layout.cable_dofs() + layout.rivulet_dofs(),
+            Record::Full => 4 + 2 * (layout.cable_dofs() + layout.rivulet_dofs()),
         }
     }
 }
@@ -407,6 +414,12 @@ pub fn simulate_with_stop(
         }
         if let Some(r) = sim.rivulet_angle.as_mut() {
             r.extend_from_slice(&zt[layout.theta()]);
+        }
+        if let Some(v) = sim.velocity.as_mut() {
+            v.extend_from_slice(&zt[layout.u_dot()]);
+        }
+        if let Some(r) = sim.rivulet_rate.as_mut() {
+            r.extend_from_slice(&zt[layout.theta_dot()]);
         }
         guard.check(t, zt)
     };

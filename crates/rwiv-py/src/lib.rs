@@ -36,6 +36,17 @@ fn interruptible<T: Send>(
     py: Python<'_>,
     work: impl FnOnce(&AtomicBool) -> T + Send,
 ) -> PyResult<T> {
+    interruptible_with(py, work, || Ok(()))
+}
+
+/// [`interruptible`] that also calls `tick` on this (the main) thread, with the
+/// GIL, at every poll: a progress report. An error from `tick` stops the work
+/// like Ctrl-C and is raised.
+fn interruptible_with<T: Send>(
+    py: Python<'_>,
+    work: impl FnOnce(&AtomicBool) -> T + Send,
+    mut tick: impl FnMut() -> PyResult<()>,
+) -> PyResult<T> {
     let stop = AtomicBool::new(false);
     let mut signal: Option<PyErr> = None;
     let result = std::thread::scope(|s| {
@@ -58,10 +69,16 @@ fn interruptible<T: Send>(
                 break;
             }
             if signal.is_none() {
-                if let Err(e) = py.check_signals() {
+                if let Err(e) = py.check_signals().and_then(|_| tick()) {
                     stop.store(true, Ordering::Relaxed);
                     signal = Some(e);
                 }
+            }
+        }
+        if signal.is_none() {
+            // The last report, once the work is done.
+            if let Err(e) = tick() {
+                signal = Some(e);
             }
         }
         handle.join()
@@ -922,6 +939,19 @@ fn simulation_to_py<'py>(
             matrix(r, layout.rivulet_dofs()).map_err(value_error)?,
         )?;
     }
+    if let Some(v) = sim.velocity {
+        d.set_item(
+            "velocity",
+            matrix(v, layout.cable_dofs()).map_err(value_error)?,
+        )?;
+    }
+    if let Some(r) = sim.rivulet_rate {
+        d.set_item(
+            "rivulet_rate",
+            matrix(r, layout.rivulet_dofs()).map_err(value_error)?,
+        )?;
+    }
+    d.set_item("n_jacobians", sim.stats.n_jacobians)?;
     d.set_item("t", PyArray1::from_vec(py, sim.t))?;
     d.set_item("midspan", PyArray1::from_vec(py, sim.midspan))?;
     d.set_item("force", PyArray1::from_vec(py, sim.force))?;
@@ -939,13 +969,14 @@ fn simulation_to_py<'py>(
 /// A sweep over wind speeds x cases, in parallel inside Rust (rayon); the
 /// columns of `rwiv sweep`'s CSV.
 #[pyfunction]
-#[pyo3(signature = (params, wind_speeds, cases, threads=None))]
+#[pyo3(signature = (params, wind_speeds, cases, threads=None, progress=None))]
 fn sweep<'py>(
     py: Python<'py>,
     params: &PyParams,
     wind_speeds: PyReadonlyArray1<'py, f64>,
     cases: Vec<String>,
     threads: Option<usize>,
+    progress: Option<Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (params, data) = params.study(py)?;
     let speeds: Vec<f64> = wind_speeds.as_array().iter().copied().collect();
@@ -966,14 +997,31 @@ fn sweep<'py>(
         ),
         None => None,
     };
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let total = pairs.len();
     let run = |stop: &AtomicBool| {
-        let go = || sweep_points(&params, &data, &pairs, &|_| {}, stop);
+        let on_done = |_: &rwiv_core::SweepPoint| {
+            done.fetch_add(1, Ordering::Relaxed);
+        };
+        let go = || sweep_points(&params, &data, &pairs, &on_done, stop);
         match &pool {
             Some(p) => p.install(go),
             None => go(),
         }
     };
-    let points = interruptible(py, run)?.map_err(to_py_err)?;
+    // `progress(done, total)` on the main thread whenever a point has finished.
+    let mut reported = usize::MAX;
+    let tick = || -> PyResult<()> {
+        let now = done.load(Ordering::Relaxed);
+        if let Some(cb) = &progress {
+            if now != reported {
+                reported = now;
+                cb.call1((now, total))?;
+            }
+        }
+        Ok(())
+    };
+    let points = interruptible_with(py, run, tick)?.map_err(to_py_err)?;
     if let Some(p) = points
         .iter()
         .find(|p| p.result.as_ref().is_err_and(|e| e.is_interrupted()))

@@ -1,0 +1,111 @@
+"""rwiv.distributed.sweep on a real cluster: a scheduler and two workers
+started as processes (`dask scheduler`, `dask worker`) over TCP, with a bad
+point in the grid, streaming to a file, progress, and tables given as paths."""
+
+import csv
+import os
+import socket
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+import rwiv
+
+pytest.importorskip("dask.distributed")
+
+
+def _free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture(scope="module")
+def cluster_address():
+    dask = os.path.join(os.path.dirname(sys.executable), "dask")
+    port = _free_port()
+    address = f"tcp://127.0.0.1:{port}"
+    env = dict(os.environ, PYTHONWARNINGS="ignore")
+    procs = [
+        subprocess.Popen(
+            [dask, "scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"],
+            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env,
+        )
+    ]
+    try:
+        for _ in range(2):
+            procs.append(
+                subprocess.Popen(
+                    [dask, "worker", address, "--nthreads", "1", "--nworkers", "1", "--no-dashboard",
+                     "--memory-limit", "0"],
+                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env,
+                )
+            )
+        yield address
+    finally:
+        for p in reversed(procs):
+            p.terminate()
+        for p in procs:
+            try:
+                p.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                p.kill()
+
+
+def _client(address):
+    from dask.distributed import Client
+
+    client = Client(address, timeout=60)
+    client.wait_for_workers(2, timeout=120)
+    return client
+
+
+def test_a_real_cluster_equals_the_in_process_sweep_with_a_bad_point(cluster_address, tmp_path):
+    import rwiv.distributed
+
+    # The second cable's aero table given as a path: read on the client, sent as data.
+    table = tmp_path / "aero.csv"
+    phi = np.linspace(-180.0, 180.0, 73)
+    table.write_text("phi_deg,cl,cd\n" + "".join(f"{a},{0.3 * np.sin(np.radians(2 * a))},{1.2}\n" for a in phi))
+    params = [rwiv.Params(cable={"elements": 12}, simulation={"duration_s": 10.0}) for _ in range(2)]
+    params[1].cable.tension = 1.3e6
+    params[1].aero = str(table)
+    speeds = [8.5, 9.0, 30.0, 9.5]  # 30 m/s is outside the rivulet-equilibrium table
+    cases = ["none", "passive"]
+    seen = []
+    with _client(cluster_address) as client:
+        got = rwiv.distributed.sweep(
+            client, params, speeds, cases, chunk=2, threads=1, retries=1,
+            progress=lambda d, n: seen.append((d, n)),
+        )
+        streamed = rwiv.distributed.sweep(client, params, speeds, cases, chunk=3, out=tmp_path / "s.csv")
+    n = len(speeds) * len(cases)
+    assert len(got["case"]) == 2 * n
+    np.testing.assert_array_equal(got["params_index"], np.repeat([0, 1], n))
+    np.testing.assert_array_equal(got["wind_speed_mps"], np.tile(np.repeat(speeds, 2), 2))
+    bad = got["wind_speed_mps"] == 30.0
+    assert all(s.startswith("error: wind speed 30 m/s is outside") for s in got["status"][bad])
+    assert np.all(np.isnan(got["peak_midspan_m"][bad])) and np.all(got["n_rhs"][bad] == -1)
+    good = [u for u in speeds if u != 30.0]
+    for i, p in enumerate(params):
+        expected = rwiv.sweep(p, good, cases, progress=False)
+        rows = (got["params_index"] == i) & ~bad
+        for k in ("wind_speed_mps", "peak_midspan_m", "steady_midspan_m", "peak_force_n", "n_rhs"):
+            np.testing.assert_array_equal(got[k][rows], expected[k], err_msg=k)
+        assert list(got["status"][rows]) == ["ok"] * len(expected)
+    assert seen[-1] == (2 * n, 2 * n)
+    # Streamed: every row once (in completion order), the file renamed into place.
+    assert streamed == {"rows": 2 * n, "ok": 2 * n - 4, "path": str(tmp_path / "s.csv")}
+    rows = list(csv.DictReader((tmp_path / "s.csv").open()))
+    assert len(rows) == 2 * n
+    key = lambda r: (int(r["params_index"]), float(r["wind_speed_mps"]), r["case"])  # noqa: E731
+    by_key = {key(r): r for r in rows}
+    for j in range(2 * n):
+        k = (int(got["params_index"][j]), float(got["wind_speed_mps"][j]), str(got["case"][j]))
+        assert by_key[k]["status"] == got["status"][j]
+        if got["status"][j] == "ok":
+            assert float(by_key[k]["peak_midspan_m"]) == pytest.approx(got["peak_midspan_m"][j], rel=1e-12)
+    assert not [f for f in os.listdir(tmp_path) if f.endswith(".tmp")]
