@@ -109,3 +109,16 @@ def test_a_tqdm_bar_when_asked(small, capsys):
     rwiv.sweep(small, [9.0], ["none", "passive"], progress=True)
     err = capsys.readouterr().err
     assert "rwiv sweep" in err and "2/2" in err
+
+
+def test_the_notebook_example_runs(tmp_path, monkeypatch):
+    pytest.importorskip("xarray")
+    pytest.importorskip("matplotlib")
+    import runpy
+
+    from conftest import ROOT
+
+    monkeypatch.setattr(sys, "argv", ["labelled_results.py", "--out", str(tmp_path)])
+    runpy.run_path(str(ROOT / "examples/labelled_results.py"), run_name="__main__")
+    assert (tmp_path / "passive_9mps.nc").stat().st_size > 100_000
+    assert (tmp_path / "labelled_results.png").exists()

@@ -268,9 +268,11 @@ struct SimulateArgs {
     /// Mean wind speed U0 [m/s].
     #[arg(long)]
     wind: f64,
-    /// Control: none, passive or active.
-    #[arg(long, default_value = "none")]
-    control: ControlCase,
+    /// Control: none, passive or active; several, comma-separated
+    /// (`none,passive,active`), run one after the other into one CSV and one
+    /// overlaid plot.
+    #[arg(long, value_delimiter = ',', default_value = "none")]
+    control: Vec<ControlCase>,
     /// Also draw the midspan displacement and the force as SVG.
     #[arg(long, value_name = "FILE")]
     plot: Option<PathBuf>,
@@ -537,6 +539,7 @@ fn write_failure(message: String) -> Failure {
 /// The report of `simulate`: the case, the response and the integrator's work.
 fn simulate_report(
     a: &SimulateArgs,
+    case: ControlCase,
     params: &Params,
     sim: &rwiv_core::Simulation,
     elapsed: std::time::Duration,
@@ -548,7 +551,7 @@ fn simulate_report(
          peak midspan {:.4} m, steady (last 25 %) {:.4} m, RMS {:.4} m, peak force {:.1} N, RMS force (last 25 %) {:.1} N\n{}\
          integrator: {} (rtol {}), {} RHS evaluations, {} accepted and {} rejected steps{}\n{}",
         Num(a.wind),
-        a.control,
+        case,
         params.cable.elements,
         Num(params.simulation.duration_s),
         elapsed.as_secs_f64(),
@@ -599,6 +602,22 @@ fn simulate_report(
 
 fn run_simulate(a: &SimulateArgs) -> Result<(), Failure> {
     let (params, data) = resolve(&a.common, &a.run, &a.active)?;
+    if let Some((k, c)) = a
+        .control
+        .iter()
+        .enumerate()
+        .find(|(k, c)| a.control[..*k].contains(c))
+    {
+        return Err(Failure::input(format!(
+            "--control lists `{c}` twice (entry {})",
+            k + 1
+        )));
+    }
+    if a.full && a.control.len() > 1 {
+        return Err(Failure::input(
+            "--full writes every node of one run: give one --control case with it".to_owned(),
+        ));
+    }
     check_outputs(&[("--out", Some(&a.out)), ("--plot", a.plot.as_deref())])?;
     let model = CableRivuletModel::assemble(&params, &data, a.wind)?;
     let record = if a.full {
@@ -606,23 +625,40 @@ fn run_simulate(a: &SimulateArgs) -> Result<(), Failure> {
     } else {
         Record::Midspan
     };
-    let started = std::time::Instant::now();
-    let sim = simulate_stoppable(&model, a.control, record, &interrupt::STOP).map_err(|e| {
-        let mut f = Failure::from(e);
-        if f.code == EXIT_INTERRUPTED {
-            f.message.push_str("; nothing was written");
-        }
-        f
-    })?;
-    let elapsed = started.elapsed();
+    let mut sims = Vec::with_capacity(a.control.len());
+    for &case in &a.control {
+        let started = std::time::Instant::now();
+        let sim = simulate_stoppable(&model, case, record, &interrupt::STOP).map_err(|e| {
+            let mut f = Failure::from(e);
+            f.message = format!("{case}: {}", f.message);
+            if f.code == EXIT_INTERRUPTED {
+                f.message.push_str("; nothing was written");
+            }
+            f
+        })?;
+        sims.push((case, sim, started.elapsed()));
+    }
+    let title = format!("U0 = {} m/s", Num(a.wind));
     let svg = match &a.plot {
-        Some(_) => Some(
-            plot::timeseries_svg(&sim, &format!("U0 = {} m/s, {}", Num(a.wind), a.control))
+        Some(_) if sims.len() == 1 => Some(
+            plot::timeseries_svg(&sims[0].1, &format!("{title}, {}", sims[0].0))
                 .map_err(Failure::failed)?,
         ),
+        Some(_) => {
+            let runs: Vec<(ControlCase, &rwiv_core::Simulation)> =
+                sims.iter().map(|(c, s, _)| (*c, s)).collect();
+            Some(plot::timeseries_cases_svg(&runs, &title).map_err(Failure::failed)?)
+        }
         None => None,
     };
-    output::write_atomic(&a.out, |w| output::write_timeseries(w, &sim)).map_err(write_failure)?;
+    let written = if sims.len() == 1 {
+        output::write_atomic(&a.out, |w| output::write_timeseries(w, &sims[0].1))
+    } else {
+        let runs: Vec<(ControlCase, &rwiv_core::Simulation)> =
+            sims.iter().map(|(c, s, _)| (*c, s)).collect();
+        output::write_atomic(&a.out, |w| output::write_timeseries_cases(w, &runs))
+    };
+    written.map_err(write_failure)?;
     if let (Some(path), Some(svg)) = (&a.plot, &svg) {
         if let Err(e) = output::write_atomic(path, |w| w.write_all(svg.as_bytes())) {
             // Both or neither: the CSV must not stay without its plot.
@@ -633,14 +669,25 @@ fn run_simulate(a: &SimulateArgs) -> Result<(), Failure> {
         }
     }
     let to_stderr = a.out == Path::new("-");
-    let mut report = simulate_report(a, &params, &sim, elapsed, to_stderr);
-    let s = sim.summary();
-    if !s.settled {
-        report.push_str(&format!(
-            "warning: the response has not settled: the envelope of the last 25 % is {:.3} times that of the 25 % before ({}); the steady and RMS figures describe a transient, simulate longer (--duration)\n",
-            s.envelope_ratio,
-            if s.envelope_ratio > 1.0 { "still growing" } else { "still decaying" }
+    let mut report = String::new();
+    for (k, (case, sim, elapsed)) in sims.iter().enumerate() {
+        let last = k + 1 == sims.len();
+        report.push_str(&simulate_report(
+            a,
+            *case,
+            &params,
+            sim,
+            *elapsed,
+            to_stderr || !last,
         ));
+        let s = sim.summary();
+        if !s.settled {
+            report.push_str(&format!(
+                "warning: the response has not settled: the envelope of the last 25 % is {:.3} times that of the 25 % before ({}); the steady and RMS figures describe a transient, simulate longer (--duration)\n",
+                s.envelope_ratio,
+                if s.envelope_ratio > 1.0 { "still growing" } else { "still decaying" }
+            ));
+        }
     }
     if to_stderr {
         err_out(&report);

@@ -189,6 +189,37 @@ fn csv_err(e: csv::Error) -> io::Error {
     io::Error::other(e)
 }
 
+/// Several runs at the same output times side by side:
+/// `t_s,midspan_m_<case>,force_n_<case>,demand_n_<case>,...`.
+pub fn write_timeseries_cases(
+    w: &mut dyn Write,
+    runs: &[(rwiv_core::ControlCase, &Simulation)],
+) -> io::Result<()> {
+    let mut out = csv::Writer::from_writer(w);
+    let mut header = vec!["t_s".to_owned()];
+    for (c, _) in runs {
+        header.extend([
+            format!("midspan_m_{c}"),
+            format!("force_n_{c}"),
+            format!("demand_n_{c}"),
+        ]);
+    }
+    out.write_record(&header).map_err(csv_err)?;
+    let nt = runs.first().map_or(0, |r| r.1.t.len());
+    let mut row: Vec<String> = Vec::with_capacity(header.len());
+    for i in 0..nt {
+        row.clear();
+        row.push(format!("{:.6}", runs[0].1.t[i]));
+        for (_, s) in runs {
+            row.push(format!("{:.9e}", s.midspan[i]));
+            row.push(format!("{:.6e}", s.force[i]));
+            row.push(format!("{:.6e}", s.demand[i]));
+        }
+        out.write_record(&row).map_err(csv_err)?;
+    }
+    out.flush()
+}
+
 /// `t_s,midspan_m,force_n,demand_n` (the applied force and the control law's
 /// demand before the actuator's limit and lag), and with a full record
 /// `u_1_m..` and `theta_1_rad..`.

@@ -298,29 +298,8 @@ pub fn timeseries_svg(sim: &Simulation, title: &str) -> PlotResult {
                 .y_desc(ydesc)
                 .draw()
                 .map_err(err)?;
-            // At most ~4000 points per curve: min/max per bin keeps the envelope.
-            let n = sim.t.len();
-            let bin = n.div_ceil(2000).max(1);
-            let mut pts = Vec::with_capacity(2 * n / bin + 2);
-            for (tc, yc) in sim.t.chunks(bin).zip(y.chunks(bin)) {
-                let (imin, imax) = (0..yc.len()).fold((0, 0), |(a, b), i| {
-                    (
-                        if yc[i] < yc[a] { i } else { a },
-                        if yc[i] > yc[b] { i } else { b },
-                    )
-                });
-                let (i0, i1) = if imin <= imax {
-                    (imin, imax)
-                } else {
-                    (imax, imin)
-                };
-                pts.push((tc[i0], yc[i0]));
-                if i1 != i0 {
-                    pts.push((tc[i1], yc[i1]));
-                }
-            }
             chart
-                .draw_series(LineSeries::new(pts, color))
+                .draw_series(LineSeries::new(decimated(&sim.t, y), color))
                 .map_err(err)?;
             Ok(())
         };
@@ -338,6 +317,110 @@ pub fn timeseries_svg(sim: &Simulation, title: &str) -> PlotResult {
             "force [N]",
             RGBColor(200, 30, 30),
         )?;
+        root.present().map_err(err)?;
+    }
+    Ok(svg)
+}
+
+/// Min/max per bin: at most ~4000 points per curve, the envelope kept.
+fn decimated(t: &[f64], y: &[f64]) -> Vec<(f64, f64)> {
+    let n = t.len();
+    let bin = n.div_ceil(2000).max(1);
+    let mut pts = Vec::with_capacity(2 * n / bin + 2);
+    for (tc, yc) in t.chunks(bin).zip(y.chunks(bin)) {
+        let (imin, imax) = (0..yc.len()).fold((0, 0), |(a, b), i| {
+            (
+                if yc[i] < yc[a] { i } else { a },
+                if yc[i] > yc[b] { i } else { b },
+            )
+        });
+        let (i0, i1) = if imin <= imax {
+            (imin, imax)
+        } else {
+            (imax, imin)
+        };
+        pts.push((tc[i0], yc[i0]));
+        if i1 != i0 {
+            pts.push((tc[i1], yc[i1]));
+        }
+    }
+    pts
+}
+
+/// A panel of [`timeseries_cases_svg`]: where, what, the axis label and the
+/// series it reads.
+type Panel<'a, 'b> = (
+    &'a DrawingArea<SVGBackend<'b>, plotters::coord::Shift>,
+    &'a str,
+    &'a str,
+    &'a dyn Fn(&Simulation) -> &[f64],
+);
+
+/// Midspan displacement and force against time for several cases at one wind
+/// speed, overlaid (one colour per case).
+pub fn timeseries_cases_svg(runs: &[(ControlCase, &Simulation)], title: &str) -> PlotResult {
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (900, 760)).into_drawing_area();
+        root.fill(&WHITE).map_err(err)?;
+        let (top, bottom) = root.split_vertically(390);
+        let t1 = runs
+            .iter()
+            .filter_map(|(_, s)| s.t.last().copied())
+            .fold(1e-9, f64::max);
+        let absmax = |f: &dyn Fn(&Simulation) -> &[f64]| {
+            runs.iter()
+                .flat_map(|(_, s)| f(s).iter())
+                .fold(0.0f64, |m, x| m.max(x.abs()))
+                .max(1e-9)
+        };
+        let panels: [Panel<'_, '_>; 2] = [
+            (
+                &top,
+                "midspan displacement",
+                "u(L/2) - u_static [m]",
+                &|s: &Simulation| &s.midspan[..],
+            ),
+            (
+                &bottom,
+                "force on the cable",
+                "force [N]",
+                &|s: &Simulation| &s.force[..],
+            ),
+        ];
+        for (area, what, ydesc, get) in panels {
+            let ym = absmax(get) * 1.1;
+            let mut chart = ChartBuilder::on(area)
+                .caption(format!("{title}: {what}"), ("sans-serif", 20))
+                .margin(12)
+                .x_label_area_size(40)
+                .y_label_area_size(75)
+                .build_cartesian_2d(0.0..t1, -ym..ym)
+                .map_err(err)?;
+            chart
+                .configure_mesh()
+                .x_desc("time [s]")
+                .y_desc(ydesc)
+                .draw()
+                .map_err(err)?;
+            for (case, sim) in runs {
+                let c = case_color(*case);
+                chart
+                    .draw_series(LineSeries::new(decimated(&sim.t, get(sim)), c))
+                    .map_err(err)?
+                    .label(case.name())
+                    .legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
+                    });
+            }
+            chart
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK)
+                .position(SeriesLabelPosition::UpperRight)
+                .draw()
+                .map_err(err)?;
+        }
         root.present().map_err(err)?;
     }
     Ok(svg)

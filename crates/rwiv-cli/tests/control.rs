@@ -294,3 +294,49 @@ fn simulate_reports_the_integrator_and_its_work() {
         text(&o.stderr)
     );
 }
+
+#[test]
+fn simulate_overlays_several_cases() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = [
+        "simulate",
+        "--wind",
+        "9",
+        "--duration",
+        "5",
+        "--elements",
+        "10",
+    ];
+    let o = rwiv(
+        dir.path(),
+        &args(
+            &base,
+            &["--control", "none,passive,active", "--plot", "ts.svg"],
+        ),
+    );
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let t = text(&o.stdout);
+    assert_eq!(t.matches("U0 = 9 m/s, case").count(), 3, "{t}");
+    assert_eq!(t.matches("wrote ts.csv").count(), 1, "{t}");
+    let csv = std::fs::read_to_string(dir.path().join("ts.csv")).unwrap();
+    assert_eq!(
+        csv.lines().next().unwrap(),
+        "t_s,midspan_m_none,force_n_none,demand_n_none,midspan_m_passive,force_n_passive,demand_n_passive,midspan_m_active,force_n_active,demand_n_active"
+    );
+    assert_eq!(csv.lines().count(), 1 + 251);
+    let svg = std::fs::read_to_string(dir.path().join("ts.svg")).unwrap();
+    assert!(svg.contains("passive") && svg.contains("active"));
+    for (extra, message) in [
+        (&["--control", "none,none"][..], "lists `none` twice"),
+        (
+            &["--control", "none,passive", "--full"][..],
+            "give one --control case",
+        ),
+    ] {
+        let d = tempfile::tempdir().unwrap();
+        let o = rwiv(d.path(), &args(&base, extra));
+        assert_eq!(o.status.code(), Some(2), "{extra:?}");
+        assert!(text(&o.stderr).contains(message), "{}", text(&o.stderr));
+        assert!(files(d.path()).is_empty());
+    }
+}
