@@ -340,3 +340,31 @@ fn simulate_overlays_several_cases() {
         assert!(files(d.path()).is_empty());
     }
 }
+
+#[test]
+fn the_stability_diagram_names_what_it_cannot_track() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = rwiv(
+        dir.path(),
+        &args(
+            &[
+                "stability",
+                "--from",
+                "9",
+                "--to",
+                "9.2",
+                "--step",
+                "0.1",
+                "--control",
+                "active",
+            ],
+            &LQG,
+        ),
+    );
+    assert_ne!(o.status.code(), Some(0));
+    let e = text(&o.stderr);
+    assert!(
+        e.contains("adds 38 states of its own") && e.contains("--wind-range"),
+        "{e}"
+    );
+}

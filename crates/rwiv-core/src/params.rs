@@ -554,7 +554,8 @@ pub struct SolverParams {
 }
 
 impl Default for SolverParams {
-    /// The integrator's own defaults ([`SolverOptions::default`]).
+    /// `auto` at [`DEFAULT_RTOL`]; the absolute tolerance and the step limits
+    /// are the integrator's own defaults ([`SolverOptions::default`]).
     fn default() -> Self {
         let o = SolverOptions::default();
         SolverParams {

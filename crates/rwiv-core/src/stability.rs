@@ -121,6 +121,17 @@ fn candidates_at(
     n_modes: usize,
 ) -> Result<Candidates, RwivError> {
     let a = case_state_matrix(model, case)?;
+    if a.nrows() != model.layout().dim() {
+        return Err(crate::error::ControlError::BadMatrix {
+            what: "the stability diagram".to_owned(),
+            reason: format!(
+                "tracks the cable modes of the plant's {} states, but this active controller adds {} states of its own (an observer's estimate or an actuator lag): use `rwiv poles --wind U --wind-range FROM:TO:STEP` for its closed loop over wind speed, or state feedback without a lag here",
+                model.layout().dim(),
+                a.nrows() - model.layout().dim()
+            ),
+        }
+        .into());
+    }
     let mut dec = decompose(a.as_ref())?;
     dec.layout = Some(model.layout());
     let modes = classify(&dec)?;
