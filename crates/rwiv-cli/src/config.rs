@@ -167,10 +167,10 @@ fn read_npy(bytes: &[u8]) -> Result<Vec<f64>, String> {
     let short = || "truncated .npy header".to_owned();
     let major = *bytes.get(6).ok_or_else(short)?;
     let (len, start) = match major {
-        1 => (
-            u16::from_le_bytes([bytes[8], *bytes.get(9).ok_or_else(short)?]) as usize,
-            10,
-        ),
+        1 => {
+            let b = bytes.get(8..10).ok_or_else(short)?;
+            (u16::from_le_bytes([b[0], b[1]]) as usize, 10)
+        }
         2 | 3 => {
             let b = bytes.get(8..12).ok_or_else(short)?;
             (u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize, 12)
@@ -283,6 +283,11 @@ mod tests {
         assert_eq!(read_gain(&t).unwrap(), vec![1.5, -2.0, 3.25]);
         std::fs::write(&t, "1.5, x\n").unwrap();
         assert!(read_gain(&t).unwrap_err().contains("`x` is not a number"));
+        // A truncated .npy is an error, not a panic.
+        for cut in [6, 8, 9, 20] {
+            std::fs::write(&p, &npy[..cut]).unwrap();
+            assert!(read_gain(&p).is_err(), "{cut}");
+        }
         let s = parse_sensor("velocity@3").unwrap();
         assert_eq!(
             (s.quantity, s.position_m, s.noise_std),
