@@ -427,6 +427,9 @@ fn bad_controller_input_is_named() {
     p.control.sensors.push(p.control.sensors[0].clone());
     assert!(design_err(&p, 9.0).contains("repeats an earlier sensor"));
     let mut p = params(10);
+    p.control.actuator_time_constant_s = Some(1e-300);
+    assert!(design_err(&p, 9.0).contains("control.actuator_time_constant_s"));
+    let mut p = params(10);
     p.control.schedule = Some(rwiv::Schedule::Fixed);
     assert!(design_err(&p, 9.0).contains("control.schedule"));
     p.control.schedule = Some(rwiv::Schedule::PerWindSpeed);

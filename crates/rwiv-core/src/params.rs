@@ -264,7 +264,7 @@ pub struct ControlParams {
     /// Default: none (unlimited). Valid: > 0.
     pub force_limit_n: Option<f64>,
     /// `tau` \[s\]: first-order actuator lag, `tau f' = f_cmd - f`. Default: none
-    /// (instantaneous). Valid: > 0.
+    /// (instantaneous). Valid: 1e-5 to 1000.
     pub actuator_time_constant_s: Option<f64>,
 }
 
@@ -995,7 +995,8 @@ impl ControlParams {
             positive("control.force_limit_n", f)?;
         }
         if let Some(t) = self.actuator_time_constant_s {
-            positive("control.actuator_time_constant_s", t)?;
+            // Below 10 us a lag is no lag, and its rate would overflow the state.
+            within("control.actuator_time_constant_s", t, 1e-5, 1e3)?;
         }
         Ok(())
     }
