@@ -147,7 +147,7 @@ struct Common {
 struct Control {
     /// How the gain is made: modal (Eq. 12), lqr, or given (with --gain).
     #[arg(long, value_name = "modal|lqr|given")]
-    design: Option<String>,
+    design: Option<rwiv_core::DesignMethod>,
     /// A gain row k (f = -k (z - z_s)) from a file: .npy (float64) or text, 4N - 2
     /// entries in the layout [u, theta, u', theta']; implies --design given.
     #[arg(long, value_name = "FILE")]
@@ -155,7 +155,7 @@ struct Control {
     /// The linear model the gain and observer are designed on: full (cable and
     /// rivulet) or cable (the rivulet's load left out, treated as unknown).
     #[arg(long, value_name = "full|cable")]
-    model: Option<String>,
+    model: Option<rwiv_core::LinearModel>,
     /// Feed back a Kalman observer's estimate from the --sensor outputs instead of
     /// the full state.
     #[arg(long)]
@@ -209,28 +209,11 @@ impl Control {
         if self.actuator_position.is_some() {
             c.actuator_position_m = self.actuator_position;
         }
-        if let Some(d) = &self.design {
-            c.design = match d.trim().to_ascii_lowercase().as_str() {
-                "modal" => rwiv_core::DesignMethod::Modal,
-                "lqr" => rwiv_core::DesignMethod::Lqr,
-                "given" => rwiv_core::DesignMethod::Given,
-                other => {
-                    return Err(Failure::input(format!(
-                        "--design `{other}`: expected modal, lqr or given"
-                    )));
-                }
-            };
+        if let Some(d) = self.design {
+            c.design = d;
         }
-        if let Some(m) = &self.model {
-            c.model = match m.trim().to_ascii_lowercase().as_str() {
-                "full" => rwiv_core::LinearModel::Full,
-                "cable" => rwiv_core::LinearModel::Cable,
-                other => {
-                    return Err(Failure::input(format!(
-                        "--model `{other}`: expected full or cable"
-                    )));
-                }
-            };
+        if let Some(m) = self.model {
+            c.model = m;
         }
         if let Some(path) = &self.gain {
             c.gain = Some(config::read_gain(path).map_err(Failure::input)?);

@@ -192,7 +192,10 @@ fn bad_controller_input_is_named_and_writes_nothing() {
             "control.sensor[1].position_m",
         ),
         (&["--observer"], "needs at least one sensor"),
-        (&["--design", "pid"], "--design `pid`"),
+        (
+            &["--design", "pid"],
+            "control.design `pid`: expected modal, lqr or given",
+        ),
         (&["--gain", "short.txt"], "control.gain"),
         (&["--gain", "missing.txt"], "cannot read --gain"),
         (&["--force-limit", "-5"], "control.force_limit_n"),

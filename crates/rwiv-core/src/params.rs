@@ -345,6 +345,31 @@ impl LinearModel {
     }
 }
 
+impl std::str::FromStr for DesignMethod {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "modal" => Ok(DesignMethod::Modal),
+            "lqr" => Ok(DesignMethod::Lqr),
+            "given" => Ok(DesignMethod::Given),
+            other => Err(format!(
+                "control.design `{other}`: expected modal, lqr or given"
+            )),
+        }
+    }
+}
+
+impl std::str::FromStr for LinearModel {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "full" => Ok(LinearModel::Full),
+            "cable" => Ok(LinearModel::Cable),
+            other => Err(format!("control.model `{other}`: expected full or cable")),
+        }
+    }
+}
+
 /// What the active gain acts on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
