@@ -51,7 +51,8 @@ pub struct WOperator {
     /// `(Mr a)_e = mr (a_{e-1} + a_e) / 2` (`mr = sin(theta0) / R`).
     mr: f64,
     rivulet: Rivulet,
-    /// State feedback `f = -k (z - z_s)`: the gain and the unit-force input `b`.
+    /// State feedback `f = -k (z - z_s)`: the gain and the unit force `e` at
+    /// the actuator's point on the free nodes.
     feedback: Option<(Vec<f64>, Vec<f64>)>,
     // Prepared for `g`:
     g: f64,
@@ -91,19 +92,11 @@ impl WOperator {
             LinearPart::None => {}
             LinearPart::Dashpot { point, coefficient } => add_dashpot(&mut cu, point, coefficient),
             LinearPart::Feedback { gain, point } => {
-                // b = [0; M^-1 e]: the state input of a unit force at the point.
+                // The unit force at the point on the free nodes, `e`; the
+                // state input `b = [0; M^-1 e]` is never formed (see `prepare`).
                 let mut unit = vec![0.0; nu];
                 point.spread(1.0, &mut unit);
-                cable.mass.factor().solve_in_place(&mut unit);
-                let mut b = vec![0.0; layout.dim()];
-                b[layout.u_dot()].copy_from_slice(&unit);
-                let mr = riv.theta0.sin() / riv.radius;
-                for (e, bt) in b[layout.theta_dot()].iter_mut().enumerate() {
-                    let left = if e > 0 { unit[e - 1] } else { 0.0 };
-                    let right = unit.get(e).copied().unwrap_or(0.0);
-                    *bt = mr * 0.5 * (left + right);
-                }
-                feedback = Some((gain.to_vec(), b));
+                feedback = Some((gain.to_vec(), unit));
             }
         }
         let riv = *riv;
@@ -160,14 +153,18 @@ impl WOperator {
             pivot = diag(k) - o * self.upper[k - 1];
             self.inv_pivot[k] = 1.0 / pivot;
         }
-        if let Some((gain, b)) = self.feedback.take() {
-            self.q.copy_from_slice(&b);
+        if let Some((gain, unit)) = self.feedback.take() {
+            // q = W0^-1 b for b = [0; M^-1 e]: its reduced right-hand side is
+            // simply b_u = M0 (M0^-1 e) = e, b_t = 0 (the coupling cancels).
             let mut q = std::mem::take(&mut self.q);
-            self.solve_plant(&mut q);
+            q.fill(0.0);
+            self.bu.copy_from_slice(&unit);
+            self.bt.fill(0.0);
+            self.finish_solve(&mut q);
             let kq: f64 = gain.iter().zip(&q).map(|(k, v)| k * v).sum();
             self.gkq = g * kq;
             self.q = q;
-            self.feedback = Some((gain, b));
+            self.feedback = Some((gain, unit));
         }
     }
 
@@ -209,6 +206,18 @@ impl WOperator {
             let right = if e < nu { rvu[e] } else { 0.0 };
             self.bt[e] = -self.mr * 0.5 * (left + right) + rvt[e] - g * w2 * rwt[e];
         }
+        self.finish_solve(x);
+    }
+
+    /// `S a = b` for the `b_u`, `b_t` in `bu`, `bt`; then `x_v = a` and
+    /// `x_w += g x_v` (`x_w` holds `r_w`).
+    fn finish_solve(&mut self, x: &mut [f64]) {
+        let layout = self.layout;
+        let (nu, ne) = (layout.cable_dofs(), layout.rivulet_dofs());
+        let g = self.g;
+        let (rw, rv) = x.split_at_mut(layout.dofs());
+        let (rwu, rwt) = rw.split_at_mut(nu);
+        let (rvu, rvt) = rv.split_at_mut(nu);
         // Reduced right-hand side: b_u - g^2 K_a D^-1 b_t.
         let g2ka = g * g * self.ka * 0.5;
         for k in 0..nu {

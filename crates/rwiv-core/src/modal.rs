@@ -319,6 +319,19 @@ pub struct ModeInfo {
     pub mac: f64,
 }
 
+/// `p_j = Psi_j^T b` of mode `j` and its size relative to `|Psi_j| |b|`: how
+/// much an input `b` moves the mode (0: uncontrollable from it).
+pub fn input_participation(dec: &ModalDecomposition, j: usize, b: &[f64]) -> (Complex64, f64) {
+    let n = dec.eigenvalues.len();
+    let p: Complex64 = (0..n).map(|i| dec.left[(i, j)] * b[i]).sum();
+    let psi = (0..n)
+        .map(|i| dec.left[(i, j)].norm_sqr())
+        .sum::<f64>()
+        .sqrt();
+    let b_norm = b.iter().map(|v| v * v).sum::<f64>().sqrt();
+    (p, p.norm() / (psi * b_norm).max(f64::MIN_POSITIVE))
+}
+
 /// Relative tolerance below which an imaginary part counts as zero.
 const REAL_TOL: f64 = 1e-9;
 

@@ -21,7 +21,7 @@ use super::riccati::{CareSolution, solve_care};
 use crate::cable::CablePoint;
 use crate::error::{ControlError, RwivError};
 use crate::linearize::StateSpace;
-use crate::modal::{classify, decompose_state_space};
+use crate::modal::{classify, decompose_state_space, input_participation};
 use crate::params::{LqrParams, ObserverParams, Quantity, SensorParams};
 use crate::system::CableRivuletModel;
 
@@ -307,36 +307,16 @@ const PBH_TOLERANCE: f64 = 1e-8;
 
 /// After a failed LQR: the unstable mode the actuator cannot move, if one is.
 fn diagnose_stabilizability(lin: &StateSpace, err: ControlError) -> ControlError {
-    if !matches!(err, ControlError::NoStabilizingSolution { .. }) {
-        return err;
+    let found = unstable_mode_below(lin, &err, |dec, j| input_participation(dec, j, &lin.b).1);
+    match found {
+        Some((lam, cable_mode, relative)) => ControlError::Unstabilizable {
+            eigenvalue: fmt_c(lam),
+            cable_mode,
+            position: lin.actuator.describe(),
+            relative,
+        },
+        None => err,
     }
-    let Ok(dec) = decompose_state_space(lin) else {
-        return err;
-    };
-    let modes = classify(&dec).unwrap_or_default();
-    let n = dec.eigenvalues.len();
-    let b_norm = lin.b.iter().map(|v| v * v).sum::<f64>().sqrt();
-    for j in 0..n {
-        let lam = dec.eigenvalues[j];
-        if lam.re < 0.0 {
-            continue;
-        }
-        let p: Complex64 = (0..n).map(|i| dec.left[(i, j)] * lin.b[i]).sum();
-        let psi = (0..n)
-            .map(|i| dec.left[(i, j)].norm_sqr())
-            .sum::<f64>()
-            .sqrt();
-        let relative = p.norm() / (psi * b_norm).max(f64::MIN_POSITIVE);
-        if relative < PBH_TOLERANCE {
-            return ControlError::Unstabilizable {
-                eigenvalue: fmt_c(lam),
-                cable_mode: cable_mode_of(&modes, j),
-                position: lin.actuator.describe(),
-                relative,
-            };
-        }
-    }
-    err
 }
 
 /// After a failed Kalman design: the unstable mode no sensor sees, if one is.
@@ -345,20 +325,9 @@ fn diagnose_detectability(
     out: &OutputEquation,
     err: ControlError,
 ) -> ControlError {
-    if !matches!(err, ControlError::NoStabilizingSolution { .. }) {
-        return err;
-    }
-    let Ok(dec) = decompose_state_space(lin) else {
-        return err;
-    };
-    let modes = classify(&dec).unwrap_or_default();
-    let n = dec.eigenvalues.len();
     let c_norm = out.c.norm_l2();
-    for j in 0..n {
-        let lam = dec.eigenvalues[j];
-        if lam.re < 0.0 {
-            continue;
-        }
+    let found = unstable_mode_below(lin, &err, |dec, j| {
+        let n = dec.eigenvalues.len();
         let phi = (0..n)
             .map(|i| dec.right[(i, j)].norm_sqr())
             .sum::<f64>()
@@ -372,16 +341,36 @@ fn diagnose_detectability(
             })
             .sum::<f64>()
             .sqrt();
-        let relative = seen / (phi * c_norm).max(f64::MIN_POSITIVE);
-        if relative < PBH_TOLERANCE {
-            return ControlError::Undetectable {
-                eigenvalue: fmt_c(lam),
-                cable_mode: cable_mode_of(&modes, j),
-                relative,
-            };
-        }
+        seen / (phi * c_norm).max(f64::MIN_POSITIVE)
+    });
+    match found {
+        Some((lam, cable_mode, relative)) => ControlError::Undetectable {
+            eigenvalue: fmt_c(lam),
+            cable_mode,
+            relative,
+        },
+        None => err,
     }
-    err
+}
+
+/// After `err` from a Riccati solve: the first mode with `Re >= 0` whose
+/// relative projection (`relative(dec, j)`: on the input or the outputs) is
+/// below [`PBH_TOLERANCE`] (the PBH test), with its cable mode number.
+fn unstable_mode_below(
+    lin: &StateSpace,
+    err: &ControlError,
+    relative: impl Fn(&crate::modal::ModalDecomposition, usize) -> f64,
+) -> Option<(Complex64, usize, f64)> {
+    if !matches!(err, ControlError::NoStabilizingSolution { .. }) {
+        return None;
+    }
+    let dec = decompose_state_space(lin).ok()?;
+    let modes = classify(&dec).unwrap_or_default();
+    (0..dec.eigenvalues.len())
+        .filter(|&j| dec.eigenvalues[j].re >= 0.0)
+        .map(|j| (j, relative(&dec, j)))
+        .find(|&(_, r)| r < PBH_TOLERANCE)
+        .map(|(j, r)| (dec.eigenvalues[j], cable_mode_of(&modes, j), r))
 }
 
 fn cable_mode_of(modes: &[crate::modal::ModeInfo], index: usize) -> usize {

@@ -17,7 +17,7 @@ use crate::layout::{FreeNode, StateLayout};
 use crate::linearize::{StateSpace, linearize};
 use crate::modal::{
     CLASSIFY_CONDITION, ModalDecomposition, ModeInfo, classify, decompose_state_space,
-    find_cable_mode,
+    find_cable_mode, input_participation,
 };
 use crate::params::{ControlParams, DampingTarget, ModeSelection};
 use crate::system::CableRivuletModel;
@@ -98,15 +98,9 @@ pub fn place_poles(
     }
     let lam: Vec<Complex64> = controlled.iter().map(|&j| dec.eigenvalues[j]).collect();
     check_sets(&lam, targets)?;
-    let b_norm = b.iter().map(|v| v * v).sum::<f64>().sqrt();
     let mut p = Vec::with_capacity(lam.len());
     for &j in controlled {
-        let pj: Complex64 = (0..n).map(|i| dec.left[(i, j)] * b[i]).sum();
-        let psi_norm = (0..n)
-            .map(|i| dec.left[(i, j)].norm_sqr())
-            .sum::<f64>()
-            .sqrt();
-        let relative = pj.norm() / (psi_norm * b_norm).max(1e-300);
+        let (pj, relative) = input_participation(dec, j, b);
         if relative < 1e-10 {
             return Err(ControlError::Uncontrollable {
                 eigenvalue: fmt_c(dec.eigenvalues[j]),

@@ -10,7 +10,7 @@
 
 use super::{
     INTERRUPT_POLL_STEPS, Observation, OdeSystem, PROJECTION_AFTER_STEPS, SolverOptions, Stats,
-    StepControl,
+    StepControl, observe_start,
 };
 use crate::error::IntegrateError;
 
@@ -363,11 +363,7 @@ where
     let mut stats = Stats::default();
     let mut ctrl = Controller::new(opts);
 
-    let mut out_idx = 0;
-    while out_idx < t_out.len() && t_out[out_idx] <= t0 {
-        observe(t_out[out_idx], y).verdict()?;
-        out_idx += 1;
-    }
+    let mut out_idx = observe_start(t0, y, t_out, &mut observe)?;
     let mut h = start(sys, t0, y, &mut work, opts, h_max, &mut stats)?;
 
     let mut x = t0;

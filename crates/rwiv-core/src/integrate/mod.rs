@@ -61,6 +61,22 @@ impl Observation for Result<(), IntegrateError> {
     }
 }
 
+/// Reports the requested output times at or before `t0` (the initial state)
+/// and returns the index of the first one after it.
+pub(crate) fn observe_start<R: Observation>(
+    t0: f64,
+    y: &[f64],
+    t_out: &[f64],
+    observe: &mut impl FnMut(f64, &[f64]) -> R,
+) -> Result<usize, IntegrateError> {
+    let mut out_idx = 0;
+    while out_idx < t_out.len() && t_out[out_idx] <= t0 {
+        observe(t_out[out_idx], y).verdict()?;
+        out_idx += 1;
+    }
+    Ok(out_idx)
+}
+
 /// How the step is chosen.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum StepControl {

@@ -23,7 +23,9 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::dopri5::{check_request, check_step};
-use super::{INTERRUPT_POLL_STEPS, Observation, OdeSystem, SolverOptions, Stats, StepControl};
+use super::{
+    INTERRUPT_POLL_STEPS, Observation, OdeSystem, SolverOptions, Stats, StepControl, observe_start,
+};
 use crate::error::IntegrateError;
 
 /// A system whose `I - g J` (for an approximation `J` of its Jacobian) can be
@@ -49,6 +51,8 @@ pub struct Ros34pw2 {
     pub m: [f64; 4],
     /// `m - m^`, `m^ = b^ Gamma^-1` (the embedded 2nd-order solution).
     pub e: [f64; 4],
+    /// The stage times `c_i = sum_j alpha_ij` (fractions of the step).
+    pub nodes: [f64; 4],
 }
 
 /// ROS34PW2's `gamma` (Rang and Angermann 2005, Table 4.2).
@@ -125,6 +129,7 @@ impl Ros34pw2 {
             c,
             m,
             e,
+            nodes: ROS34PW2_ALPHA.map(|row| row.iter().sum()),
         }
     }
 }
@@ -217,11 +222,7 @@ where
         dense: vec![0.0; n],
     };
     let mut stats = Stats::default();
-    let mut out_idx = 0;
-    while out_idx < t_out.len() && t_out[out_idx] <= t0 {
-        observe(t_out[out_idx], y).verdict()?;
-        out_idx += 1;
-    }
+    let mut out_idx = observe_start(t0, y, t_out, &mut observe)?;
     sys.rhs(t0, y, &mut w.f0);
     stats.n_rhs += 1;
     if !w.f0.iter().chain(y.iter()).all(|v| v.is_finite()) {
@@ -265,7 +266,7 @@ where
                         }
                     }
                 }
-                sys.rhs(x + h * stage_time(&tb, i), &w.ytmp, &mut w.rhs);
+                sys.rhs(x + h * tb.nodes[i], &w.ytmp, &mut w.rhs);
                 stats.n_rhs += 1;
             }
             for (j, uj) in done.chunks_exact(n).enumerate() {
@@ -353,11 +354,6 @@ where
             reject = true;
         }
     }
-}
-
-/// `c_i = sum_j alpha_ij` of stage `i` (time of the stage's evaluation).
-fn stage_time(_tb: &Ros34pw2, i: usize) -> f64 {
-    ROS34PW2_ALPHA[i].iter().sum()
 }
 
 /// Cubic Hermite interpolation at `x + theta h` from `y0, y1, f0, f1`.
