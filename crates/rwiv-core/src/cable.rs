@@ -184,49 +184,156 @@ impl SymTridiag {
         a
     }
 
-    /// Factorises for repeated solves (Thomas algorithm; the matrix must be
-    /// diagonally dominant or SPD, as `M0` and `K0` are).
+    /// Factorises for repeated solves (a twisted Thomas factorisation, see
+    /// [`TridiagSolver`]; the matrix must be diagonally dominant or SPD, as
+    /// `M0` and `K0` are).
     pub fn factor(&self) -> TridiagSolver {
-        let n = self.dim();
-        let mut inv_den = vec![0.0; n];
-        let mut cp = vec![0.0; n.saturating_sub(1)];
-        let mut prev_cp = 0.0;
-        for i in 0..n {
-            let a = if i > 0 { self.off[i - 1] } else { 0.0 };
-            let den = self.diag[i] - a * prev_cp;
-            inv_den[i] = 1.0 / den;
-            if i + 1 < n {
-                cp[i] = self.off[i] * inv_den[i];
-                prev_cp = cp[i];
-            }
-        }
-        TridiagSolver {
-            sub: self.off.clone(),
-            inv_den,
-            cp,
-        }
+        let mut s = TridiagSolver::with_dim(self.dim());
+        s.refactor(|k| self.diag[k], |k| self.off[k]);
+        s
     }
 }
 
-/// A factorised tridiagonal matrix: solves in O(n) without allocating.
+/// A factorised symmetric tridiagonal matrix: solves in O(n) without
+/// allocating.
+///
+/// The factorisation is *twisted* (a "burn at both ends" Thomas algorithm):
+/// rows are eliminated from the top down and from the bottom up at once,
+/// meeting at the middle row `m`, and the back substitution runs outwards
+/// from `m` both ways. The two halves are independent, so a solve's chain of
+/// dependent multiply-adds is half as long as the classical sweep's, and the
+/// processor overlaps the two. For the SPD and diagonally dominant matrices
+/// it is used on, it is as stable as the classical algorithm (every pivot of
+/// either sweep is a pivot of a classical sweep from that end).
 #[derive(Debug, Clone, PartialEq)]
 pub struct TridiagSolver {
-    sub: Vec<f64>,
-    inv_den: Vec<f64>,
-    cp: Vec<f64>,
+    /// The meeting row, `(n - 1) / 2`.
+    m: usize,
+    /// `fwd[i] = off[i-1] / p[i-1]` for `1 <= i <= m` (top sweep pivots `p`).
+    fwd: Vec<f64>,
+    /// `bwd[j] = off[j] / q[j+1]` for `m <= j <= n - 2` (bottom sweep pivots `q`).
+    bwd: Vec<f64>,
+    /// `1 / p[k]` above `m`, `1 / q[k]` below it, the twisted pivot's inverse at `m`.
+    inv: Vec<f64>,
 }
 
 impl TridiagSolver {
+    /// An unfactorised solver of dimension `n >= 1` (fill with [`TridiagSolver::refactor`]).
+    pub fn with_dim(n: usize) -> Self {
+        TridiagSolver {
+            m: n.saturating_sub(1) / 2,
+            fwd: vec![0.0; n],
+            bwd: vec![0.0; n],
+            inv: vec![0.0; n],
+        }
+    }
+
+    /// Dimension.
+    pub fn dim(&self) -> usize {
+        self.inv.len()
+    }
+
+    /// Factorises the matrix with diagonal `diag(k)` and off-diagonal
+    /// `off(k)` (rows `k`, `k + 1`), of this solver's dimension.
+    #[inline]
+    pub fn refactor(&mut self, diag: impl Fn(usize) -> f64, off: impl Fn(usize) -> f64) {
+        let n = self.dim();
+        let m = self.m;
+        if m > 0 {
+            let mut p = diag(0);
+            for i in 1..=m {
+                let o = off(i - 1);
+                self.inv[i - 1] = 1.0 / p;
+                self.fwd[i] = o * self.inv[i - 1];
+                if i < m {
+                    p = diag(i) - o * self.fwd[i];
+                }
+            }
+        }
+        if m + 1 < n {
+            let mut q = diag(n - 1);
+            for j in (m..n - 1).rev() {
+                let o = off(j);
+                self.inv[j + 1] = 1.0 / q;
+                self.bwd[j] = o * self.inv[j + 1];
+                if j > m {
+                    q = diag(j) - o * self.bwd[j];
+                }
+            }
+        }
+        let mut pivot = diag(m);
+        if m > 0 {
+            pivot -= off(m - 1) * self.fwd[m];
+        }
+        if m + 1 < n {
+            pivot -= off(m) * self.bwd[m];
+        }
+        self.inv[m] = 1.0 / pivot;
+    }
+
     /// Solves `A x = b` in place (`b` becomes `x`).
     #[inline]
     pub fn solve_in_place(&self, b: &mut [f64]) {
-        let n = self.inv_den.len();
-        b[0] *= self.inv_den[0];
-        for i in 1..n {
-            b[i] = (b[i] - self.sub[i - 1] * b[i - 1]) * self.inv_den[i];
+        let n = self.dim();
+        let m = self.m;
+        let (fwd, bwd, inv) = (&self.fwd[..n], &self.bwd[..n], &self.inv[..n]);
+        let b = &mut b[..n];
+        // Elimination towards m: top rows 1..m-1, bottom rows n-2 down to m+1.
+        // The carried values stay in registers (`top`, `bot`), so that each
+        // row costs one multiply-add on the chain, not a store and reload.
+        let nt = m.saturating_sub(1);
+        let nb = (n - 1).saturating_sub(m + 1);
+        let both = nt.min(nb);
+        let mut top = b[0];
+        let mut bot = b[n - 1];
+        for s in 1..=both {
+            top = b[s] - fwd[s] * top;
+            b[s] = top;
+            let j = n - 1 - s;
+            bot = b[j] - bwd[j] * bot;
+            b[j] = bot;
         }
-        for i in (0..n - 1).rev() {
-            b[i] -= self.cp[i] * b[i + 1];
+        for s in both + 1..=nt {
+            top = b[s] - fwd[s] * top;
+            b[s] = top;
+        }
+        for s in both + 1..=nb {
+            let j = n - 1 - s;
+            bot = b[j] - bwd[j] * bot;
+            b[j] = bot;
+        }
+        // The meeting row.
+        let mut r = b[m];
+        if m > 0 {
+            r -= fwd[m] * b[m - 1];
+        }
+        if m + 1 < n {
+            r -= bwd[m] * b[m + 1];
+        }
+        let xm = r * inv[m];
+        b[m] = xm;
+        // Back substitution outwards: rows m-1 down to 0, and m+1 up to n-1.
+        let ut = m;
+        let ub = n - 1 - m;
+        let both = ut.min(ub);
+        let (mut up, mut down) = (xm, xm);
+        for s in 1..=both {
+            let k = m - s;
+            up = b[k] * inv[k] - fwd[k + 1] * up;
+            b[k] = up;
+            let j = m + s;
+            down = b[j] * inv[j] - bwd[j - 1] * down;
+            b[j] = down;
+        }
+        for s in both + 1..=ut {
+            let k = m - s;
+            up = b[k] * inv[k] - fwd[k + 1] * up;
+            b[k] = up;
+        }
+        for s in both + 1..=ub {
+            let j = m + s;
+            down = b[j] * inv[j] - bwd[j - 1] * down;
+            b[j] = down;
         }
     }
 }
@@ -473,6 +580,31 @@ mod tests {
         cable.mass.factor().solve_in_place(&mut b);
         for (xi, bi) in x.iter().zip(&b) {
             assert!((xi - bi).abs() < 1e-13);
+        }
+    }
+
+    /// The twisted factorisation at every dimension from 1 to 12 (odd and even
+    /// meeting rows, the edge cases n = 1, 2, 3) on a non-Toeplitz SPD matrix:
+    /// `A x = b` recovered to 1e-13 relative.
+    #[test]
+    fn twisted_solve_inverts_mul_at_every_small_dimension() {
+        for n in 1..=12 {
+            let a = SymTridiag {
+                diag: (0..n).map(|i| 3.0 + (i as f64 * 1.3).cos()).collect(),
+                off: (0..n - 1)
+                    .map(|i| 0.9 * (i as f64 * 0.4 + 0.2).sin())
+                    .collect(),
+            };
+            let x: Vec<f64> = (0..n)
+                .map(|i| (i as f64 * 0.7).sin() + 0.1 * i as f64)
+                .collect();
+            let mut b = vec![0.0; n];
+            a.mul(&x, &mut b);
+            a.factor().solve_in_place(&mut b);
+            let scale = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            for (i, (xi, bi)) in x.iter().zip(&b).enumerate() {
+                assert!((xi - bi).abs() <= 1e-13 * scale, "n {n} row {i}: {xi} {bi}");
+            }
         }
     }
 

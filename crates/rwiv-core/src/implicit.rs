@@ -17,7 +17,7 @@
 //! symmetric tridiagonal system on the cable's free nodes: two sweeps.
 
 use crate::aero::ElementLoad;
-use crate::cable::{Cable, CablePoint, SymTridiag};
+use crate::cable::{Cable, CablePoint, SymTridiag, TridiagSolver};
 use crate::layout::StateLayout;
 use crate::rivulet::Rivulet;
 
@@ -56,14 +56,10 @@ pub struct WOperator {
     feedback: Option<(Vec<f64>, Vec<f64>)>,
     // Prepared for `g`:
     g: f64,
-    /// `d_e = 1 + g c_e + g^2 omega_r^2` per element.
-    d: Vec<f64>,
-    /// Thomas factors of the reduced tridiagonal: `1 / pivot` and the
-    /// super-diagonal divided by the pivot.
-    inv_pivot: Vec<f64>,
-    upper: Vec<f64>,
-    /// Its sub-diagonal.
-    lower: Vec<f64>,
+    /// `1 / d_e`, `d_e = 1 + g c_e + g^2 omega_r^2` per element.
+    inv_d: Vec<f64>,
+    /// The factorised reduced tridiagonal.
+    reduced: TridiagSolver,
     /// `q = W0^-1 b` and `g k.q`, with feedback.
     q: Vec<f64>,
     gkq: f64,
@@ -110,10 +106,8 @@ impl WOperator {
             rivulet: riv,
             feedback,
             g: 0.0,
-            d: vec![1.0; ne],
-            inv_pivot: vec![0.0; nu],
-            upper: vec![0.0; nu.saturating_sub(1)],
-            lower: vec![0.0; nu.saturating_sub(1)],
+            inv_d: vec![1.0; ne],
+            reduced: TridiagSolver::with_dim(nu),
             q: vec![0.0; layout.dim()],
             gkq: 0.0,
             bu: vec![0.0; nu],
@@ -125,34 +119,19 @@ impl WOperator {
     /// at each element's current `theta'`).
     pub fn prepare(&mut self, z: &[f64], g: f64) {
         let layout = self.layout;
-        let nu = layout.cable_dofs();
         self.g = g;
         let w2 = self.rivulet.omega * self.rivulet.omega;
-        for (d, &td) in self.d.iter_mut().zip(&z[layout.theta_dot()]) {
-            *d = 1.0 + g * self.rivulet.damping_derivative(td) + g * g * w2;
+        for (d, &td) in self.inv_d.iter_mut().zip(&z[layout.theta_dot()]) {
+            *d = 1.0 / (1.0 + g * self.rivulet.damping_derivative(td) + g * g * w2);
         }
         // T = M0 + g Cu + g^2 K0 + g^2 ka mr S^T D^-1 S.
         let g2 = g * g;
         let km = g2 * self.ka * self.mr * 0.25;
-        let diag = |k: usize| {
-            self.m0.diag[k]
-                + g * self.cu.diag[k]
-                + g2 * self.k0.diag[k]
-                + km * (1.0 / self.d[k] + 1.0 / self.d[k + 1])
-        };
-        let off = |k: usize| {
-            self.m0.off[k] + g * self.cu.off[k] + g2 * self.k0.off[k] + km / self.d[k + 1]
-        };
-        // Thomas: pivots and the normalised super-diagonal.
-        let mut pivot = diag(0);
-        self.inv_pivot[0] = 1.0 / pivot;
-        for k in 1..nu {
-            let o = off(k - 1);
-            self.lower[k - 1] = o;
-            self.upper[k - 1] = o / pivot;
-            pivot = diag(k) - o * self.upper[k - 1];
-            self.inv_pivot[k] = 1.0 / pivot;
-        }
+        let (m0, cu, k0, inv_d) = (&self.m0, &self.cu, &self.k0, &self.inv_d);
+        self.reduced.refactor(
+            |k| m0.diag[k] + g * cu.diag[k] + g2 * k0.diag[k] + km * (inv_d[k] + inv_d[k + 1]),
+            |k| m0.off[k] + g * cu.off[k] + g2 * k0.off[k] + km * inv_d[k + 1],
+        );
         if let Some((gain, unit)) = self.feedback.take() {
             // q = W0^-1 b for b = [0; M^-1 e]: its reduced right-hand side is
             // simply b_u = M0 (M0^-1 e) = e, b_t = 0 (the coupling cancels).
@@ -190,21 +169,31 @@ impl WOperator {
         let (rwu, rwt) = rw.split_at_mut(nu);
         let (rvu, rvt) = rv.split_at_mut(nu);
         // b_u = M0 r_vu - g (K0 r_wu + K_a r_wt); b_t = -Mr r_vu + r_vt - g w2 r_wt.
-        self.m0.mul(rvu, &mut self.bu);
+        let (md, mo) = (&self.m0.diag[..nu], &self.m0.off[..nu - 1]);
+        let (kd, ko) = (&self.k0.diag[..nu], &self.k0.off[..nu - 1]);
+        let hka = 0.5 * self.ka;
+        // Every loop writes each output once (no chain through memory).
+        let bu = &mut self.bu[..nu];
         for k in 0..nu {
-            let mut ku = self.k0.diag[k] * rwu[k] + self.ka * 0.5 * (rwt[k] + rwt[k + 1]);
-            if k > 0 {
-                ku += self.k0.off[k - 1] * rwu[k - 1];
-            }
-            if k + 1 < nu {
-                ku += self.k0.off[k] * rwu[k + 1];
-            }
-            self.bu[k] -= g * ku;
+            bu[k] = md[k] * rvu[k] - g * (kd[k] * rwu[k] + hka * (rwt[k] + rwt[k + 1]));
         }
+        for k in 1..nu {
+            bu[k] += mo[k - 1] * rvu[k - 1] - g * ko[k - 1] * rwu[k - 1];
+        }
+        for k in 0..nu - 1 {
+            bu[k] += mo[k] * rvu[k + 1] - g * ko[k] * rwu[k + 1];
+        }
+        let hmr = 0.5 * self.mr;
+        let bt = &mut self.bt[..ne];
+        let gw2 = g * w2;
         for e in 0..ne {
-            let left = if e > 0 { rvu[e - 1] } else { 0.0 };
-            let right = if e < nu { rvu[e] } else { 0.0 };
-            self.bt[e] = -self.mr * 0.5 * (left + right) + rvt[e] - g * w2 * rwt[e];
+            bt[e] = rvt[e] - gw2 * rwt[e];
+        }
+        for e in 1..ne {
+            bt[e] -= hmr * rvu[e - 1];
+        }
+        for e in 0..nu {
+            bt[e] -= hmr * rvu[e];
         }
         self.finish_solve(x);
     }
@@ -218,29 +207,32 @@ impl WOperator {
         let (rw, rv) = x.split_at_mut(layout.dofs());
         let (rwu, rwt) = rw.split_at_mut(nu);
         let (rvu, rvt) = rv.split_at_mut(nu);
+        let inv_d = &self.inv_d[..ne];
+        let bt = &mut self.bt[..ne];
+        let bu = &mut self.bu[..nu];
         // Reduced right-hand side: b_u - g^2 K_a D^-1 b_t.
+        for e in 0..ne {
+            bt[e] *= inv_d[e];
+        }
         let g2ka = g * g * self.ka * 0.5;
         for k in 0..nu {
-            self.bu[k] -= g2ka * (self.bt[k] / self.d[k] + self.bt[k + 1] / self.d[k + 1]);
+            bu[k] -= g2ka * (bt[k] + bt[k + 1]);
         }
-        // Thomas sweeps: a_u into bu.
-        self.bu[0] *= self.inv_pivot[0];
-        for k in 1..nu {
-            self.bu[k] = (self.bu[k] - self.lower[k - 1] * self.bu[k - 1]) * self.inv_pivot[k];
+        self.reduced.solve_in_place(bu);
+        // a_t = D^-1 b_t + D^-1 Mr a_u; x_v = a; x_w = r_w + g x_v.
+        let hmr = 0.5 * self.mr;
+        rvt.copy_from_slice(bt);
+        for e in 1..ne {
+            rvt[e] += hmr * inv_d[e] * bu[e - 1];
         }
-        for k in (0..nu.saturating_sub(1)).rev() {
-            self.bu[k] -= self.upper[k] * self.bu[k + 1];
+        for e in 0..nu {
+            rvt[e] += hmr * inv_d[e] * bu[e];
         }
-        // a_t = (b_t + Mr a_u) / d; x_v = a; x_w = r_w + g x_v.
         for e in 0..ne {
-            let left = if e > 0 { self.bu[e - 1] } else { 0.0 };
-            let right = if e < nu { self.bu[e] } else { 0.0 };
-            let at = (self.bt[e] + self.mr * 0.5 * (left + right)) / self.d[e];
-            rvt[e] = at;
-            rwt[e] += g * at;
+            rwt[e] += g * rvt[e];
         }
-        rvu.copy_from_slice(&self.bu);
-        for (w, a) in rwu.iter_mut().zip(&self.bu) {
+        rvu.copy_from_slice(bu);
+        for (w, a) in rwu.iter_mut().zip(bu.iter()) {
             *w += g * a;
         }
     }
