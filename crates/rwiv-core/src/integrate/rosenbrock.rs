@@ -251,35 +251,26 @@ where
         let g = tb.gamma * h;
         sys.prepare(x, y, g);
         stats.n_jacobians += 1;
-        // The four stages.
+        // The four stages, each in two fused passes over the state (the stage
+        // state, then the stage right-hand side into `u_i`).
         for i in 0..4 {
             let (done, rest) = w.u.split_at_mut(i * n);
+            let ui = &mut rest[..n];
             if i == 0 {
-                w.rhs.copy_from_slice(&w.f0);
-            } else {
-                w.ytmp.copy_from_slice(y);
-                for (j, uj) in done.chunks_exact(n).enumerate() {
-                    let a = tb.a[i][j];
-                    if a != 0.0 {
-                        for (d, &v) in w.ytmp.iter_mut().zip(uj) {
-                            *d += a * v;
-                        }
-                    }
+                for (d, &r) in ui.iter_mut().zip(&w.f0) {
+                    *d = g * r;
                 }
+            } else {
+                let mut a = [0.0; 3];
+                let mut c = [0.0; 3];
+                for j in 0..i {
+                    a[j] = tb.a[i][j];
+                    c[j] = g * tb.c[i][j] / h;
+                }
+                combine(&mut w.ytmp, 1.0, y, &a[..i], done, n);
                 sys.rhs(x + h * tb.nodes[i], &w.ytmp, &mut w.rhs);
                 stats.n_rhs += 1;
-            }
-            for (j, uj) in done.chunks_exact(n).enumerate() {
-                let c = tb.c[i][j] / h;
-                if c != 0.0 {
-                    for (d, &v) in w.rhs.iter_mut().zip(uj) {
-                        *d += c * v;
-                    }
-                }
-            }
-            let ui = &mut rest[..n];
-            for (d, &r) in ui.iter_mut().zip(&w.rhs) {
-                *d = g * r;
+                combine(ui, g, &w.rhs, &c[..i], done, n);
             }
             sys.solve(ui);
             stats.n_solves += 1;
@@ -353,6 +344,35 @@ where
             last = false;
             reject = true;
         }
+    }
+}
+
+/// `out = s base + sum_j coef[j] u_j` in one pass, `u_j` the `j`-th length-`n`
+/// block of `us` (one, two or three terms, as the stages need).
+#[inline]
+fn combine(out: &mut [f64], s: f64, base: &[f64], coef: &[f64], us: &[f64], n: usize) {
+    let out = &mut out[..n];
+    let base = &base[..n];
+    match *coef {
+        [c0] => {
+            let u0 = &us[..n];
+            for k in 0..n {
+                out[k] = s * base[k] + c0 * u0[k];
+            }
+        }
+        [c0, c1] => {
+            let (u0, u1) = (&us[..n], &us[n..2 * n]);
+            for k in 0..n {
+                out[k] = s * base[k] + c0 * u0[k] + c1 * u1[k];
+            }
+        }
+        [c0, c1, c2] => {
+            let (u0, u1, u2) = (&us[..n], &us[n..2 * n], &us[2 * n..3 * n]);
+            for k in 0..n {
+                out[k] = s * base[k] + c0 * u0[k] + c1 * u1[k] + c2 * u2[k];
+            }
+        }
+        _ => unreachable!("a stage combines one to three earlier stages"),
     }
 }
 
