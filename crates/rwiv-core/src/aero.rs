@@ -26,6 +26,10 @@ pub const DEFAULT_RIVULET_EQUILIBRIUM_CSV: &str = include_str!("../data/rivulet_
 #[derive(Debug, Clone, PartialEq)]
 pub struct AeroCoefficients {
     table: Linear,
+    /// Per interval `i`: `[Cl_i, Cl_{i+1} - Cl_i, Cd_i, Cd_{i+1} - Cd_i]`, so
+    /// that a look-up reads one 32-byte record (the same arithmetic as
+    /// interpolating from the columns, to the bit).
+    segments: Vec<[f64; 4]>,
     notes: String,
 }
 
@@ -47,8 +51,13 @@ impl AeroCoefficients {
     /// From checked columns `[phi, cl, cd]`.
     fn from_columns(mut cols: Vec<Vec<f64>>, notes: String) -> Self {
         let x = cols.remove(0);
+        let (cl, cd) = (&cols[0], &cols[1]);
+        let segments = (0..x.len() - 1)
+            .map(|i| [cl[i], cl[i + 1] - cl[i], cd[i], cd[i + 1] - cd[i]])
+            .collect();
         AeroCoefficients {
             table: Linear::new(x, cols),
+            segments,
             notes,
         }
     }
@@ -76,14 +85,12 @@ impl AeroCoefficients {
     }
 
     /// `(Cl, Cd)` at `phi` \[deg\]; linear in `phi`, end values held outside.
-    #[inline]
+    /// Always inlined: it is the inner loop of the right-hand side.
+    #[inline(always)]
     pub fn eval(&self, phi_deg: f64) -> (f64, f64) {
         let (i, f) = self.table.locate(phi_deg);
-        let (cl, cd) = (&self.table.y[0], &self.table.y[1]);
-        (
-            cl[i] + f * (cl[i + 1] - cl[i]),
-            cd[i] + f * (cd[i + 1] - cd[i]),
-        )
+        let s = &self.segments[i];
+        (s[0] + f * s[1], s[2] + f * s[3])
     }
 
     /// `(dCl/dphi, dCd/dphi)` \[1/deg\] on the interval holding `phi` (0 outside).
@@ -276,12 +283,13 @@ impl ElementLoad {
     /// `vy = U sin(gamma) + v` \[m/s\] and `phi* = atan(vy / (U cos gamma))` \[rad\].
     ///
     /// `U cos(gamma) > 0` whenever there is wind, and then `atan` (cheaper than
-    /// `atan2`) is used; in still air `atan2` gives the limit.
+    /// `atan2`; the inlined [`crate::fastmath::atan`]) is used; in still air
+    /// `atan2` gives the limit.
     #[inline]
     pub fn inflow(&self, v: f64) -> (f64, f64) {
         let vy = self.u_sin + v;
         let phi_star = if self.u_cos > 0.0 {
-            (vy * self.inv_u_cos).atan()
+            crate::fastmath::atan(vy * self.inv_u_cos)
         } else {
             vy.atan2(self.u_cos)
         };
@@ -303,6 +311,54 @@ impl ElementLoad {
     /// no cosine or sine of `phi*`.
     #[inline]
     pub fn eval(&self, v: f64, theta: f64) -> f64 {
+        self.eval_inline(v, theta)
+    }
+
+    /// [`ElementLoad::eval`] for every element at once: `out[e]` for the
+    /// element-midpoint velocity `(ud[e-1] + ud[e]) / 2` of the free-node
+    /// velocities `ud` (supports at rest) and the rivulet angle `theta[e]`;
+    /// `scratch` (at least `2 out.len()` long) is overwritten. The right-hand
+    /// side's kernel, in two passes: the inflow (`atan` without branches, the
+    /// square root; it vectorises), then the table look-up. The same
+    /// arithmetic as [`ElementLoad::eval`], to the bit.
+    pub fn eval_elements(&self, ud: &[f64], theta: &[f64], out: &mut [f64], scratch: &mut [f64]) {
+        let ne = out.len();
+        let nu = ud.len();
+        debug_assert!(nu + 1 == ne && theta.len() == ne);
+        let windy = self.u_cos > 0.0;
+        if !windy {
+            // Still air (or a wind along the cable): `atan2`, element by element.
+            for (e, p) in out.iter_mut().enumerate() {
+                let left = if e > 0 { ud[e - 1] } else { 0.0 };
+                let right = if e < nu { ud[e] } else { 0.0 };
+                *p = self.eval_inline(0.5 * (left + right), theta[e]);
+            }
+            return;
+        }
+        let (vy, urel) = scratch[..2 * ne].split_at_mut(ne);
+        let theta = &theta[..ne];
+        // vy = U sin(gamma) + v_mid.
+        vy[0] = 0.5 * ud[0];
+        for e in 1..nu {
+            vy[e] = 0.5 * (ud[e - 1] + ud[e]);
+        }
+        vy[nu] = 0.5 * ud[nu - 1];
+        for e in 0..ne {
+            let v = self.u_sin + vy[e];
+            vy[e] = v;
+            urel[e] = (self.u_cos * self.u_cos + v * v).sqrt();
+            let phi_star = crate::fastmath::atan_branch_free(v * self.inv_u_cos);
+            // `out` holds phi [deg] until the second pass.
+            out[e] = (phi_star - theta[e] - self.theta0).to_degrees();
+        }
+        for e in 0..ne {
+            let (cl, cd) = self.coefficients.eval(out[e]);
+            out[e] = self.rho_r * urel[e] * (cl * self.u_cos - cd * vy[e]);
+        }
+    }
+
+    #[inline(always)]
+    fn eval_inline(&self, v: f64, theta: f64) -> f64 {
         let (vy, phi_star) = self.inflow(v);
         let urel = (self.u_cos * self.u_cos + vy * vy).sqrt();
         let phi_deg = (phi_star - theta - self.theta0).to_degrees();
@@ -494,6 +550,42 @@ mod tests {
             let (cl, cd) = load.coefficients().eval(phi.to_degrees());
             let p = 1.25 * 0.07 * urel2 * (cl * phis.cos() - cd * phis.sin());
             assert!((load.eval(v, th) - p).abs() <= 1e-12 * p.abs().max(1.0));
+        }
+    }
+
+    /// The vectorised element kernel is the scalar load at each element's
+    /// midpoint velocity, to the bit: with wind (all three `atan` ranges are
+    /// reached by the velocities below), in still air and for a wind along the
+    /// cable's normal plane edge, at N = 2, 3 and 17.
+    #[test]
+    fn element_kernel_matches_the_scalar_load_to_the_bit() {
+        let geometries = [
+            WindGeometry::new(9.0, 45.0, 45.0, 0.4),
+            WindGeometry::new(0.0, 45.0, 45.0, 0.4),
+            WindGeometry::new(12.0, 10.0, -30.0, 0.0),
+        ];
+        for w in geometries {
+            let load = ElementLoad::new(1.25, 0.07, w, 1.1, AeroCoefficients::default_surrogate());
+            for ne in [2usize, 3, 17] {
+                let ud: Vec<f64> = (0..ne - 1)
+                    .map(|k| 40.0 * (k as f64 * 1.7 + 0.3).sin())
+                    .collect();
+                let theta: Vec<f64> = (0..ne).map(|e| 0.8 * (e as f64 * 0.9).cos()).collect();
+                let mut out = vec![0.0; ne];
+                let mut scratch = vec![0.0; 2 * ne];
+                load.eval_elements(&ud, &theta, &mut out, &mut scratch);
+                for e in 0..ne {
+                    let left = if e > 0 { ud[e - 1] } else { 0.0 };
+                    let right = if e + 1 < ne { ud[e] } else { 0.0 };
+                    let p = load.eval(0.5 * (left + right), theta[e]);
+                    assert_eq!(
+                        out[e].to_bits(),
+                        p.to_bits(),
+                        "U {} ne {ne} e {e}",
+                        w.normal_speed
+                    );
+                }
+            }
         }
     }
 }

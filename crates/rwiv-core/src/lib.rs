@@ -11,6 +11,7 @@
 //! | module | holds |
 //! |---|---|
 //! | [`error`] | every error enum, joined by [`RwivError`] |
+//! | [`fastmath`] | the right-hand side's `atan` and `sin(theta0 + theta)`, inlined, to round-off |
 //! | [`layout`] | [`StateLayout`] (the one owner of `z = [u, theta, u', theta']`) and [`FreeNode`] (1-based for users, 0-based inside) |
 //! | [`integrate`] | the ODE trait, Dormand-Prince 5(4) and the Rosenbrock-W method ROS34PW2, their options (the one home of the solver defaults) and statistics |
 //! | [`params`] | the serde parameter structs, their defaults and their validation, section by section |
@@ -81,6 +82,7 @@ pub mod control;
 pub mod damper_curve;
 pub mod error;
 pub mod exact;
+pub mod fastmath;
 pub mod implicit;
 pub mod integrate;
 pub mod layout;

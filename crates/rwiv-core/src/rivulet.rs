@@ -33,6 +33,9 @@ pub struct Rivulet {
     law: DampingLaw,
     /// `2 zeta_r omega_r`.
     two_zeta_omega: f64,
+    /// `sin theta0`, `cos theta0`.
+    sin0: f64,
+    cos0: f64,
 }
 
 impl Rivulet {
@@ -59,6 +62,8 @@ impl Rivulet {
             theta0,
             law,
             two_zeta_omega: 2.0 * damping_ratio * omega,
+            sin0: theta0.sin(),
+            cos0: theta0.cos(),
         }
     }
 
@@ -73,8 +78,6 @@ impl Rivulet {
         self.two_zeta_omega * g * theta_dot
     }
 
-    /// `theta''` \[rad/s^2\] from the rivulet state and the element-midpoint cable
-    /// acceleration `a_mid` \[m/s^2\] (Eq. 3).
     /// `d/dtheta'` of [`Rivulet::damping_force`] \[1/s\]:
     /// `2 zeta_r omega_r (alpha_r + 1) |theta'|^alpha_r`.
     #[inline]
@@ -87,10 +90,64 @@ impl Rivulet {
         self.two_zeta_omega * g
     }
 
+    /// [`Rivulet::acceleration`] of every element at once, from the free-node
+    /// cable accelerations `a` (supports at rest): `out[e]` with
+    /// `a_mid = (a[e-1] + a[e]) / 2`. One loop per damping law: the
+    /// right-hand side's kernel.
+    pub fn accelerations(&self, theta: &[f64], theta_dot: &[f64], a: &[f64], out: &mut [f64]) {
+        match self.law {
+            DampingLaw::Viscous => self.accelerations_with(theta, theta_dot, a, out, |_| 1.0),
+            DampingLaw::Fluid => self.accelerations_with(theta, theta_dot, a, out, f64::abs),
+            DampingLaw::Power(p) => {
+                self.accelerations_with(theta, theta_dot, a, out, |v: f64| v.abs().powf(p))
+            }
+        }
+    }
+
+    #[inline(always)]
+    fn accelerations_with(
+        &self,
+        theta: &[f64],
+        theta_dot: &[f64],
+        a: &[f64],
+        out: &mut [f64],
+        law: impl Fn(f64) -> f64,
+    ) {
+        let ne = out.len();
+        let nu = a.len();
+        debug_assert!(nu + 1 == ne && theta.len() == ne && theta_dot.len() == ne);
+        let w2 = self.omega * self.omega;
+        let half_inv_r = 0.5 / self.radius;
+        // Branch-free first (it vectorises): `a[e-1] + a[e]` with the supports
+        // at rest into `out`, then the polynomial `sin(theta0 + theta)`.
+        out[0] = a[0];
+        for e in 1..nu {
+            out[e] = a[e - 1] + a[e];
+        }
+        out[nu] = a[nu - 1];
+        let (theta, theta_dot) = (&theta[..ne], &theta_dot[..ne]);
+        for e in 0..ne {
+            let (t, td) = (theta[e], theta_dot[e]);
+            let forcing = crate::fastmath::sin_shifted_poly(self.sin0, self.cos0, t);
+            out[e] = -self.two_zeta_omega * law(td) * td - w2 * t + forcing * out[e] * half_inv_r;
+        }
+        // Then libm where the polynomial does not reach (a rivulet beyond 1 rad).
+        for (e, d) in out.iter_mut().enumerate() {
+            if !crate::fastmath::in_polynomial_range(theta[e]) {
+                let left = if e > 0 { a[e - 1] } else { 0.0 };
+                let right = if e < nu { a[e] } else { 0.0 };
+                *d = self.acceleration(theta[e], theta_dot[e], 0.5 * (left + right));
+            }
+        }
+    }
+
+    /// `theta''` \[rad/s^2\] from the rivulet state and the element-midpoint cable
+    /// acceleration `a_mid` \[m/s^2\] (Eq. 3).
     #[inline]
     pub fn acceleration(&self, theta: f64, theta_dot: f64, a_mid: f64) -> f64 {
         -self.damping_force(theta_dot) - self.omega * self.omega * theta
-            + (self.theta0 + theta).sin() * a_mid / self.radius
+            + crate::fastmath::sin_shifted(self.theta0, self.sin0, self.cos0, theta) * a_mid
+                / self.radius
     }
 }
 
@@ -115,6 +172,37 @@ mod tests {
                     "{alpha} {td}"
                 );
                 assert!((b - exact).abs() <= 1e-14 * exact.abs().max(1e-300));
+            }
+        }
+    }
+
+    /// The element loop equals the scalar rivulet equation at each element's
+    /// midpoint acceleration, for every damping law, with angles inside and
+    /// beyond the polynomial's 1 rad (to round-off: the loop associates the
+    /// products differently).
+    #[test]
+    fn element_loop_matches_the_scalar_equation() {
+        for alpha in [0.0, 1.0, 0.5] {
+            let r = Rivulet::new(3.0, 10.0, alpha, 0.07, 1.15);
+            for ne in [2usize, 3, 11] {
+                let a: Vec<f64> = (0..ne - 1)
+                    .map(|k| 9.0 * (k as f64 * 1.3 + 0.2).sin())
+                    .collect();
+                let theta: Vec<f64> = (0..ne).map(|e| 1.6 * (e as f64 * 0.7).cos()).collect();
+                let theta_dot: Vec<f64> = (0..ne).map(|e| 2.0 * (e as f64 * 0.4).sin()).collect();
+                let mut out = vec![0.0; ne];
+                r.accelerations(&theta, &theta_dot, &a, &mut out);
+                for e in 0..ne {
+                    let left = if e > 0 { a[e - 1] } else { 0.0 };
+                    let right = if e + 1 < ne { a[e] } else { 0.0 };
+                    let exact = r.acceleration(theta[e], theta_dot[e], 0.5 * (left + right));
+                    let scale = exact.abs().max(1.0);
+                    assert!(
+                        (out[e] - exact).abs() <= 1e-14 * scale,
+                        "{alpha} {ne} {e}: {} {exact}",
+                        out[e]
+                    );
+                }
             }
         }
     }

@@ -252,6 +252,7 @@ impl CableRivuletModel {
             model: self,
             controller,
             element_load: vec![0.0; self.layout.rivulet_dofs()],
+            load_scratch: vec![0.0; 2 * self.layout.rivulet_dofs()],
             accel: vec![0.0; self.layout.cable_dofs()],
             scratch: vec![0.0; self.layout.cable_dofs()],
             stop: None,
@@ -318,6 +319,8 @@ pub struct CableRivuletSystem<'a> {
     model: &'a CableRivuletModel,
     controller: Option<&'a dyn Controller>,
     element_load: Vec<f64>,
+    /// The element-load kernel's scratch (two per element).
+    load_scratch: Vec<f64>,
     accel: Vec<f64>,
     /// The controller's scratch (one entry per free node).
     scratch: Vec<f64>,
@@ -339,10 +342,9 @@ impl CableRivuletSystem<'_> {
     /// Eqs. 5-6 per element, with the element-midpoint cable velocity.
     #[inline]
     fn element_loads(&mut self, ud: &[f64], theta: &[f64]) {
-        let load = &self.model.load;
-        for (e, p) in self.element_load.iter_mut().enumerate() {
-            *p = load.eval(element_mean(ud, e), theta[e]);
-        }
+        self.model
+            .load
+            .eval_elements(ud, theta, &mut self.element_load, &mut self.load_scratch);
     }
 
     /// `P - C0 u' - K0 u` at the free nodes, consistent nodal loads (h/2 from
@@ -355,15 +357,16 @@ impl CableRivuletSystem<'_> {
         let half_h = 0.5 * cable.element_length();
         let (cd, co) = (&cable.damping.diag, &cable.damping.off);
         let (kd, ko) = (&cable.stiffness.diag, &cable.stiffness.off);
-        for (k, a) in self.accel.iter_mut().enumerate() {
-            let mut r = half_h * (p[k] + p[k + 1]) - cd[k] * ud[k] - kd[k] * u[k];
-            if k > 0 {
-                r -= co[k - 1] * ud[k - 1] + ko[k - 1] * u[k - 1];
-            }
-            if k + 1 < nu {
-                r -= co[k] * ud[k + 1] + ko[k] * u[k + 1];
-            }
-            *a = r;
+        // Each loop writes each output once (no chain through memory).
+        let a = &mut self.accel[..nu];
+        for k in 0..nu {
+            a[k] = half_h * (p[k] + p[k + 1]) - cd[k] * ud[k] - kd[k] * u[k];
+        }
+        for k in 1..nu {
+            a[k] -= co[k - 1] * ud[k - 1] + ko[k - 1] * u[k - 1];
+        }
+        for k in 0..nu - 1 {
+            a[k] -= co[k] * ud[k + 1] + ko[k] * u[k + 1];
         }
     }
 }
@@ -392,10 +395,9 @@ impl OdeSystem for CableRivuletSystem<'_> {
         dz[layout.w()].copy_from_slice(&z[layout.w_dot()]);
         dz[layout.u_dot()].copy_from_slice(a);
         // Eq. 3: the rivulet driven by the element-midpoint cable acceleration.
-        let riv = &self.model.rivulet;
-        for (e, d) in dz[layout.theta_dot()].iter_mut().enumerate() {
-            *d = riv.acceleration(s.theta[e], s.theta_dot[e], element_mean(a, e));
-        }
+        self.model
+            .rivulet
+            .accelerations(s.theta, s.theta_dot, a, &mut dz[layout.theta_dot()]);
         if let Some(c) = self.controller.filter(|c| c.states() > 0) {
             let n = layout.dim();
             c.state_derivative(t, z, a, force, &mut dz[n..], &mut self.scratch);

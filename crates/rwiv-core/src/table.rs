@@ -33,15 +33,18 @@ impl Linear {
 
     /// Index `i` of the interval `[x_i, x_{i+1}]` holding `v` (clamped to the ends)
     /// and the fraction within it, clamped to [0, 1] (end values held).
-    #[inline]
+    /// Always inlined: it is the inner loop of the right-hand side.
+    #[inline(always)]
     pub(crate) fn locate(&self, v: f64) -> (usize, f64) {
         let n = self.x.len();
         match self.uniform {
             Some((x0, inv_dx)) => {
-                let s = (v - x0) * inv_dx;
-                // `as usize` saturates: negative and NaN map to 0.
-                let i = (s as usize).min(n - 2);
-                (i, (s - i as f64).clamp(0.0, 1.0))
+                // Clamped to [0, n - 1] in floating point first (NaN maps to
+                // 0), so that the integer conversions are single instructions
+                // and the fraction needs no clamp (issue 11's profile).
+                let s = ((v - x0) * inv_dx).max(0.0).min((n - 1) as f64);
+                let i = (s as i64).min(n as i64 - 2);
+                (i as usize, s - i as f64)
             }
             None => {
                 let i = self.x.partition_point(|&xi| xi <= v).clamp(1, n - 1) - 1;
