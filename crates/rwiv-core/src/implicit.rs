@@ -14,7 +14,8 @@
 //! With `w = [u, theta]`, `x = [x_w, x_v]`, `(I - g J) x = r` reduces to
 //! `(M + g C + g^2 K) x_v = M r_v - g K r_w`, `x_w = r_w + g x_v`. The rivulet
 //! block of `M + g C + g^2 K` is diagonal, so eliminating it leaves one
-//! symmetric tridiagonal system on the cable's free nodes: two sweeps.
+//! symmetric tridiagonal system on the cable's free nodes, solved by the
+//! twisted factorisation of [`TridiagSolver`] (both ends at once).
 
 use crate::aero::ElementLoad;
 use crate::cable::{Cable, CablePoint, SymTridiag, TridiagSolver};

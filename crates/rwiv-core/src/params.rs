@@ -605,7 +605,7 @@ pub const DEFAULT_RTOL: f64 = 5e-5;
 #[serde(rename_all = "lowercase")]
 pub enum SolverMethod {
     /// The faster of the two for the run's controller (see
-    /// [`SolverMethod::resolve`]).
+    /// [`crate::simulation::resolve_method`]).
     Auto,
     /// Dormand-Prince 5(4), explicit.
     Dopri5,
