@@ -555,8 +555,9 @@ mod tests {
 
     /// The vectorised element kernel is the scalar load at each element's
     /// midpoint velocity, to the bit: with wind (all three `atan` ranges are
-    /// reached by the velocities below), in still air and for a wind along the
-    /// cable's normal plane edge, at N = 2, 3 and 17.
+    /// reached by the velocities below), in still air (the `atan2` branch) and
+    /// at a second geometry (12 m/s, inclination 10 deg, yaw -30 deg), at
+    /// N = 2, 3 and 17.
     #[test]
     fn element_kernel_matches_the_scalar_load_to_the_bit() {
         let geometries = [
