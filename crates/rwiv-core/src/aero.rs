@@ -15,6 +15,7 @@
 //! header line, then numeric rows); reading files is the caller's business.
 
 use crate::error::{ModelError, TableError};
+use crate::layout::{element_mean, element_means};
 use crate::table::{Bounds, Linear, array_columns, read_csv};
 
 /// The shipped surrogate `Cl, Cd` table (see its header: calibrated, not measured).
@@ -323,26 +324,19 @@ impl ElementLoad {
     /// arithmetic as [`ElementLoad::eval`], to the bit.
     pub fn eval_elements(&self, ud: &[f64], theta: &[f64], out: &mut [f64], scratch: &mut [f64]) {
         let ne = out.len();
-        let nu = ud.len();
-        debug_assert!(nu + 1 == ne && theta.len() == ne);
+        debug_assert!(ud.len() + 1 == ne && theta.len() == ne);
         let windy = self.u_cos > 0.0;
         if !windy {
             // Still air (or a wind along the cable): `atan2`, element by element.
             for (e, p) in out.iter_mut().enumerate() {
-                let left = if e > 0 { ud[e - 1] } else { 0.0 };
-                let right = if e < nu { ud[e] } else { 0.0 };
-                *p = self.eval_inline(0.5 * (left + right), theta[e]);
+                *p = self.eval_inline(element_mean(ud, e), theta[e]);
             }
             return;
         }
         let (vy, urel) = scratch[..2 * ne].split_at_mut(ne);
         let theta = &theta[..ne];
         // vy = U sin(gamma) + v_mid.
-        vy[0] = 0.5 * ud[0];
-        for e in 1..nu {
-            vy[e] = 0.5 * (ud[e - 1] + ud[e]);
-        }
-        vy[nu] = 0.5 * ud[nu - 1];
+        element_means(ud, vy);
         for e in 0..ne {
             let v = self.u_sin + vy[e];
             vy[e] = v;
@@ -576,9 +570,7 @@ mod tests {
                 let mut scratch = vec![0.0; 2 * ne];
                 load.eval_elements(&ud, &theta, &mut out, &mut scratch);
                 for e in 0..ne {
-                    let left = if e > 0 { ud[e - 1] } else { 0.0 };
-                    let right = if e + 1 < ne { ud[e] } else { 0.0 };
-                    let p = load.eval(0.5 * (left + right), theta[e]);
+                    let p = load.eval(element_mean(&ud, e), theta[e]);
                     assert_eq!(
                         out[e].to_bits(),
                         p.to_bits(),

@@ -210,6 +210,30 @@ pub struct StateParts<'a> {
     pub theta_dot: &'a [f64],
 }
 
+/// The mean over element `e` (free nodes `e - 1` and `e`; the supports at
+/// rest) of a free-node quantity `nodal`: the element's velocity or
+/// acceleration.
+#[inline]
+pub fn element_mean(nodal: &[f64], e: usize) -> f64 {
+    let left = if e > 0 { nodal[e - 1] } else { 0.0 };
+    let right = nodal.get(e).copied().unwrap_or(0.0);
+    0.5 * (left + right)
+}
+
+/// [`element_mean`] of every element into `out` (`nodal.len() + 1` of them),
+/// in loops without branches (they vectorise), to the bit.
+#[inline]
+pub fn element_means(nodal: &[f64], out: &mut [f64]) {
+    let nu = nodal.len();
+    debug_assert_eq!(out.len(), nu + 1);
+    // `0.0 + x`, as in `element_mean`, so that a -0.0 gives the same +0.0.
+    out[0] = 0.5 * (0.0 + nodal[0]);
+    for e in 1..nu {
+        out[e] = 0.5 * (nodal[e - 1] + nodal[e]);
+    }
+    out[nu] = 0.5 * (nodal[nu - 1] + 0.0);
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -239,5 +263,19 @@ mod tests {
             ["u1", "theta1", "theta2", "u1'", "theta1'", "theta2'"]
         );
         assert_eq!(FreeNode::from_index(0).number(), 1);
+    }
+
+    #[test]
+    fn element_means_are_the_mean_of_each_element_to_the_bit() {
+        for nu in [1usize, 2, 7] {
+            let mut nodal: Vec<f64> = (0..nu).map(|k| (k as f64 * 1.3 + 0.4).sin()).collect();
+            nodal[0] = -0.0;
+            let mut out = vec![0.0; nu + 1];
+            element_means(&nodal, &mut out);
+            for (e, m) in out.iter().enumerate() {
+                assert_eq!(m.to_bits(), element_mean(&nodal, e).to_bits(), "{nu} {e}");
+            }
+            assert_eq!(out[nu], 0.5 * nodal[nu - 1]);
+        }
     }
 }

@@ -12,7 +12,7 @@
 //! |---|---|
 //! | [`error`] | every error enum, joined by [`RwivError`] |
 //! | [`fastmath`] | the right-hand side's `atan` and `sin(theta0 + theta)`, inlined, to round-off |
-//! | [`layout`] | [`StateLayout`] (the one owner of `z = [u, theta, u', theta']`) and [`FreeNode`] (1-based for users, 0-based inside) |
+//! | [`layout`] | [`StateLayout`] (the one owner of `z = [u, theta, u', theta']`), [`FreeNode`] (1-based for users, 0-based inside) and the element means of nodal quantities |
 //! | [`integrate`] | the ODE trait, Dormand-Prince 5(4) and the Rosenbrock-W method ROS34PW2, their options (the one home of the solver defaults) and statistics |
 //! | [`params`] | the serde parameter structs, their defaults and their validation, section by section |
 //! | [`config`] | the TOML config text (parameters plus `[data]` paths) |

@@ -5,6 +5,8 @@
 //! where `a_i` is the element-midpoint cable acceleration, the mean of the two
 //! adjacent nodal accelerations (supports at rest): exactly the `Mr` matrix of Eq. 4.
 
+use crate::layout::{element_mean, element_means};
+
 /// The damping law `2 zeta_r omega_r |theta'|^alpha_r`, with fast paths for the
 /// viscous (`alpha_r = 0`) and fluid (`alpha_r = 1`) cases.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -114,29 +116,22 @@ impl Rivulet {
         law: impl Fn(f64) -> f64,
     ) {
         let ne = out.len();
-        let nu = a.len();
-        debug_assert!(nu + 1 == ne && theta.len() == ne && theta_dot.len() == ne);
+        debug_assert!(a.len() + 1 == ne && theta.len() == ne && theta_dot.len() == ne);
         let w2 = self.omega * self.omega;
-        let half_inv_r = 0.5 / self.radius;
-        // Branch-free first (it vectorises): `a[e-1] + a[e]` with the supports
-        // at rest into `out`, then the polynomial `sin(theta0 + theta)`.
-        out[0] = a[0];
-        for e in 1..nu {
-            out[e] = a[e - 1] + a[e];
-        }
-        out[nu] = a[nu - 1];
+        let inv_r = 1.0 / self.radius;
+        // Branch-free first (it vectorises): the element-midpoint accelerations
+        // into `out`, then the polynomial `sin(theta0 + theta)`.
+        element_means(a, out);
         let (theta, theta_dot) = (&theta[..ne], &theta_dot[..ne]);
         for e in 0..ne {
             let (t, td) = (theta[e], theta_dot[e]);
             let forcing = crate::fastmath::sin_shifted_poly(self.sin0, self.cos0, t);
-            out[e] = -self.two_zeta_omega * law(td) * td - w2 * t + forcing * out[e] * half_inv_r;
+            out[e] = -self.two_zeta_omega * law(td) * td - w2 * t + forcing * out[e] * inv_r;
         }
         // Then libm where the polynomial does not reach (a rivulet beyond 1 rad).
         for (e, d) in out.iter_mut().enumerate() {
             if !crate::fastmath::in_polynomial_range(theta[e]) {
-                let left = if e > 0 { a[e - 1] } else { 0.0 };
-                let right = if e < nu { a[e] } else { 0.0 };
-                *d = self.acceleration(theta[e], theta_dot[e], 0.5 * (left + right));
+                *d = self.acceleration(theta[e], theta_dot[e], element_mean(a, e));
             }
         }
     }
@@ -193,9 +188,7 @@ mod tests {
                 let mut out = vec![0.0; ne];
                 r.accelerations(&theta, &theta_dot, &a, &mut out);
                 for e in 0..ne {
-                    let left = if e > 0 { a[e - 1] } else { 0.0 };
-                    let right = if e + 1 < ne { a[e] } else { 0.0 };
-                    let exact = r.acceleration(theta[e], theta_dot[e], 0.5 * (left + right));
+                    let exact = r.acceleration(theta[e], theta_dot[e], element_mean(&a, e));
                     let scale = exact.abs().max(1.0);
                     assert!(
                         (out[e] - exact).abs() <= 1e-14 * scale,

@@ -18,7 +18,7 @@ use crate::error::RwivError;
 pub use crate::implicit::LinearPart;
 use crate::implicit::WOperator;
 use crate::integrate::{LinearlyImplicit, OdeSystem, SolverOptions};
-use crate::layout::StateLayout;
+use crate::layout::{StateLayout, element_mean};
 use crate::params::Params;
 use crate::rivulet::Rivulet;
 
@@ -273,16 +273,6 @@ impl CableRivuletModel {
     pub fn solver_options(&self) -> SolverOptions {
         self.params.solver.options()
     }
-}
-
-/// The mean over element `e` (nodes `e - 1` and `e` of the free-node vector
-/// `nodal`; the supports at rest) of a nodal quantity: the element's velocity or
-/// acceleration.
-#[inline]
-fn element_mean(nodal: &[f64], e: usize) -> f64 {
-    let left = if e > 0 { nodal[e - 1] } else { 0.0 };
-    let right = nodal.get(e).copied().unwrap_or(0.0);
-    0.5 * (left + right)
 }
 
 /// The rivulet oscillators of Eqs. 2-4; `omega_r` defaults to the FE `omega_1`.
