@@ -341,7 +341,7 @@ impl ElementLoad {
             let v = self.u_sin + vy[e];
             vy[e] = v;
             urel[e] = (self.u_cos * self.u_cos + v * v).sqrt();
-            let phi_star = crate::fastmath::atan_branch_free(v * self.inv_u_cos);
+            let phi_star = crate::fastmath::atan(v * self.inv_u_cos);
             // `out` holds phi [deg] until the second pass.
             out[e] = (phi_star - theta[e] - self.theta0).to_degrees();
         }

@@ -39,61 +39,29 @@ const ATAN_Q: [f64; 5] = [
     1.945_506_571_482_614e2,
 ];
 
-/// `atan(x)` \[rad\], to 2 ulp; NaN for NaN, `+-pi/2` at `+-inf`.
-#[inline]
-pub fn atan(x: f64) -> f64 {
-    let a = x.abs();
-    let (base, lo, t) = if a > TAN_3PI_8 {
-        (FRAC_PI_2, PI_2_LO, -1.0 / a)
-    } else if a > SHIFT_AT {
-        (FRAC_PI_4, 0.5 * PI_2_LO, (a - 1.0) / (a + 1.0))
-    } else {
-        (0.0, 0.0, a)
-    };
-    let z = t * t;
-    let p = (((ATAN_P[0] * z + ATAN_P[1]) * z + ATAN_P[2]) * z + ATAN_P[3]) * z + ATAN_P[4];
-    let q = ((((z + ATAN_Q[0]) * z + ATAN_Q[1]) * z + ATAN_Q[2]) * z + ATAN_Q[3]) * z + ATAN_Q[4];
-    let r = base + ((t * (z * p / q) + t) + lo);
-    r.copysign(x)
-}
-
-/// [`atan`] with its three ranges chosen by selects rather than branches
-/// (one division more where [`atan`] needs none), so that loops over it
-/// vectorise. The same result as [`atan`], to the bit.
+/// `atan(x)` \[rad\], to 2 ulp; NaN for NaN, `+-pi/2` at `+-inf`. The three
+/// ranges are chosen by selects rather than branches (one division more
+/// where the argument needs no reduction), so that loops over it vectorise.
 #[inline(always)]
-pub fn atan_branch_free(x: f64) -> f64 {
+pub fn atan(x: f64) -> f64 {
     let a = x.abs();
     let big = a > TAN_3PI_8;
     let mid = a > SHIFT_AT;
-    let num = if big {
-        -1.0
-    } else if mid {
-        a - 1.0
-    } else {
-        a
+    let pick = |b: f64, m: f64, small: f64| {
+        if big {
+            b
+        } else if mid {
+            m
+        } else {
+            small
+        }
     };
-    let den = if big {
-        a
-    } else if mid {
-        a + 1.0
-    } else {
-        1.0
-    };
-    let base = if big {
-        FRAC_PI_2
-    } else if mid {
-        FRAC_PI_4
-    } else {
-        0.0
-    };
-    let lo = if big {
-        PI_2_LO
-    } else if mid {
-        0.5 * PI_2_LO
-    } else {
-        0.0
-    };
-    let t = num / den;
+    // t = -1/a, (a - 1)/(a + 1) or a (a / 1 is exact).
+    let t = pick(-1.0, a - 1.0, a) / pick(a, a + 1.0, 1.0);
+    let (base, lo) = (
+        pick(FRAC_PI_2, FRAC_PI_4, 0.0),
+        pick(PI_2_LO, 0.5 * PI_2_LO, 0.0),
+    );
     let z = t * t;
     let p = (((ATAN_P[0] * z + ATAN_P[1]) * z + ATAN_P[2]) * z + ATAN_P[3]) * z + ATAN_P[4];
     let q = ((((z + ATAN_Q[0]) * z + ATAN_Q[1]) * z + ATAN_Q[2]) * z + ATAN_Q[3]) * z + ATAN_Q[4];
@@ -182,7 +150,6 @@ mod tests {
     fn atan_within_two_ulp_of_libm() {
         let check = |x: f64| {
             let (a, b) = (atan(x), x.atan());
-            assert_eq!(a.to_bits(), atan_branch_free(x).to_bits(), "{x:e}");
             let ulp = f64::EPSILON * b.abs().max(f64::MIN_POSITIVE);
             assert!(
                 (a - b).abs() <= 2.0 * ulp,
@@ -211,8 +178,6 @@ mod tests {
             check(if lcg(&mut s) < 0.5 { -x } else { x });
         }
         assert_eq!(atan(f64::INFINITY), FRAC_PI_2);
-        assert_eq!(atan_branch_free(f64::INFINITY), FRAC_PI_2);
-        assert!(atan_branch_free(f64::NAN).is_nan());
         assert_eq!(atan(f64::NEG_INFINITY), -FRAC_PI_2);
         assert!(atan(f64::NAN).is_nan());
         assert!(atan(-0.0).is_sign_negative());
