@@ -141,18 +141,13 @@ class Simulation:
         wind_speed: float | None = None,
         case: str | None = None,
         node_x: np.ndarray | None = None,
+        element_x: np.ndarray | None = None,
     ) -> "Simulation":
         summary = d["summary"]
         message = f"The simulation reached its end time, t = {d['t'][-1]:g} s ({d['method']})."
-        if not summary["settled"]:
-            message += (
-                f" The response has not settled: the envelope of the last 25 % is "
-                f"{summary['envelope_ratio']:.3f} times that of the 25 % before; simulate longer."
-            )
-        element_x = None
-        if node_x is not None and params is not None:
-            h = params.cable.length / params.cable.elements
-            element_x = (np.arange(params.cable.elements) + 0.5) * h
+        note = summary.pop("unsettled_note", None)
+        if note:
+            message += f" {note[0].upper()}{note[1:]}; simulate longer."
         return cls(
             t=d["t"],
             midspan=d["midspan"],
@@ -542,6 +537,7 @@ class Model:
             wind_speed=self.wind_speed,
             case=self.control,
             node_x=self.node_x,
+            element_x=self.element_x,
         )
 
     def linearize(
@@ -608,6 +604,11 @@ class Model:
     def node_x(self) -> np.ndarray:
         """Free-node positions from the lower support [m]."""
         return self._m.node_x
+
+    @property
+    def element_x(self) -> np.ndarray:
+        """Element midpoints from the lower support [m] (where the rivulet angles live)."""
+        return self._m.element_x
 
     @property
     def wind_speed(self) -> float:

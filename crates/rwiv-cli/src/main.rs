@@ -663,12 +663,9 @@ fn run_simulate(a: &SimulateArgs) -> Result<(), Failure> {
             *elapsed,
             to_stderr || !last,
         ));
-        let s = sim.summary();
-        if !s.settled {
+        if let Some(note) = sim.summary().unsettled_note() {
             report.push_str(&format!(
-                "warning: the response has not settled: the envelope of the last 25 % is {:.3} times that of the 25 % before ({}); the steady and RMS figures describe a transient, simulate longer (--duration)\n",
-                s.envelope_ratio,
-                if s.envelope_ratio > 1.0 { "still growing" } else { "still decaying" }
+                "warning: {note}; the steady and RMS figures describe a transient, simulate longer (--duration)\n"
             ));
         }
     }

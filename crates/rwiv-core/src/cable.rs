@@ -416,6 +416,12 @@ impl Cable {
         node.number() as f64 * self.element_length()
     }
 
+    /// Position `x` \[m\] of the midpoint of element `e` (0-based, from the
+    /// lower support), where its rivulet angle lives.
+    pub fn element_midpoint(&self, e: usize) -> f64 {
+        (e as f64 + 0.5) * self.element_length()
+    }
+
     /// The taut string this cable discretises.
     pub fn string(&self) -> TautString {
         TautString {

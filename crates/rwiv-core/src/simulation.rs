@@ -88,6 +88,25 @@ pub struct ResponseSummary {
     pub method: SolverMethod,
 }
 
+impl ResponseSummary {
+    /// Why the figures describe a transient, when the response has not
+    /// settled (`None` when it has): the envelope ratio and its direction,
+    /// for the CLI's warning and Python's message alike.
+    pub fn unsettled_note(&self) -> Option<String> {
+        (!self.settled).then(|| {
+            format!(
+                "the response has not settled: the envelope of the last 25 % is {:.3} times that of the 25 % before ({})",
+                self.envelope_ratio,
+                if self.envelope_ratio > 1.0 {
+                    "still growing"
+                } else {
+                    "still decaying"
+                }
+            )
+        })
+    }
+}
+
 /// The largest relative change of the envelope between the last two quarters
 /// of a record that still counts as settled (5 %).
 pub const SETTLING_TOLERANCE: f64 = 0.05;
@@ -157,8 +176,8 @@ impl Simulation {
             _ => 0.0,
         };
         ResponseSummary {
-            peak_midspan_m: absmax(&self.midspan),
-            steady_midspan_m: absmax(tail),
+            peak_midspan_m: peak,
+            steady_midspan_m: e_last,
             rms_midspan_m: rms,
             peak_force_n: absmax(&self.force),
             rms_force_n: rms_of(&self.force[first.min(self.force.len())..]),

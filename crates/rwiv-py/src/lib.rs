@@ -922,6 +922,7 @@ fn simulation_to_py<'py>(
     s.set_item("envelope_ratio", summary.envelope_ratio)?;
     s.set_item("method", summary.method.name())?;
     s.set_item("settled", summary.settled)?;
+    s.set_item("unsettled_note", summary.unsettled_note())?;
     d.set_item("summary", s)?;
     let (nt, layout) = (sim.t.len(), sim.layout);
     let matrix = |v: Vec<f64>, w: usize| {
@@ -1425,6 +1426,13 @@ impl Model {
             .nodes()
             .map(|n| c.node_position(n))
             .collect();
+        PyArray1::from_vec(py, x)
+    }
+    /// Element midpoints from the lower support \[m\] (the rivulet angles').
+    #[getter]
+    fn element_x<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let c = self.model.cable();
+        let x: Vec<f64> = (0..c.elements).map(|e| c.element_midpoint(e)).collect();
         PyArray1::from_vec(py, x)
     }
 }
