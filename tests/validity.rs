@@ -115,9 +115,14 @@ fn a_short_record_is_flagged_unsettled() {
     let short = summary(30.0, 9.0);
     assert!(!short.settled && short.envelope_ratio > 1.05, "{short:?}");
     assert_eq!(short.steady_midspan_m, short.peak_midspan_m);
-    let note = short.unsettled_note().expect("an unsettled response has a note");
+    let note = short
+        .unsettled_note()
+        .expect("an unsettled response has a note");
     let ratio = format!("{:.3} times", short.envelope_ratio);
-    assert!(note.contains(&ratio) && note.ends_with("(still growing)"), "{note}");
+    assert!(
+        note.contains(&ratio) && note.ends_with("(still growing)"),
+        "{note}"
+    );
     // 600 s (N = 50, the default sweep's point): on the limit cycle.
     let long = summary(600.0, 9.0);
     assert!(
