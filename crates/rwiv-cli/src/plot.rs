@@ -20,6 +20,27 @@ fn case_color(case: ControlCase) -> RGBColor {
     }
 }
 
+/// The legend box of every figure: white at `opacity`, a black border, at
+/// `position`.
+fn draw_legend<'a, DB: DrawingBackend + 'a, CT: plotters::coord::CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    position: SeriesLabelPosition,
+    opacity: f64,
+) -> Result<(), String> {
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(opacity))
+        .border_style(BLACK)
+        .position(position)
+        .draw()
+        .map_err(err)
+}
+
+/// A line series' legend key: a short stroke in `color`.
+fn line_key(color: RGBColor) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
+    move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+}
+
 /// The legend of a case; the passive damper is called optimal only when its
 /// coefficient is Krenk's optimum.
 fn case_label(case: ControlCase, passive_optimal: bool) -> &'static str {
@@ -115,18 +136,12 @@ fn sweep_panel(
             .draw_series(LineSeries::new(pts.clone(), c.stroke_width(2)))
             .map_err(err)?
             .label(case_label(case, passive_optimal))
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+            .legend(line_key(c));
         chart
             .draw_series(pts.iter().map(|&p| Circle::new(p, 3, c.filled())))
             .map_err(err)?;
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::UpperRight)
-        .draw()
-        .map_err(err)?;
+    draw_legend(&mut chart, SeriesLabelPosition::UpperRight, 0.85)?;
     Ok(())
 }
 
@@ -257,13 +272,7 @@ pub fn poles_svg(r: &PolesReport) -> PlotResult {
             .map_err(err)?
             .label("closed loop, target")
             .legend(move |(x, y)| Circle::new((x + 10, y), 6, green.stroke_width(3)));
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::UpperLeft)
-            .draw()
-            .map_err(err)?;
+        draw_legend(&mut chart, SeriesLabelPosition::UpperLeft, 0.85)?;
         root.present().map_err(err)?;
     }
     Ok(svg)
@@ -409,17 +418,9 @@ pub fn timeseries_cases_svg(runs: &[(ControlCase, &Simulation)], title: &str) ->
                     .draw_series(LineSeries::new(decimated(&sim.t, get(sim)), c))
                     .map_err(err)?
                     .label(case.name())
-                    .legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
-                    });
+                    .legend(line_key(c));
             }
-            chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .position(SeriesLabelPosition::UpperRight)
-                .draw()
-                .map_err(err)?;
+            draw_legend(&mut chart, SeriesLabelPosition::UpperRight, 0.85)?;
         }
         root.present().map_err(err)?;
     }
@@ -508,9 +509,7 @@ pub fn damper_svg(curve: &rwiv_core::damper_curve::DamperCurve) -> PlotResult {
                 .draw_series(LineSeries::new(line, color.stroke_width(width)))
                 .map_err(err)?
                 .label(label)
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-                });
+                .legend(line_key(color));
         }
         let optima = [
             Some(curve.fe_optimum),
@@ -526,13 +525,7 @@ pub fn damper_svg(curve: &rwiv_core::damper_curve::DamperCurve) -> PlotResult {
                     .map(|o| Circle::new((o.coefficient, o.damping_ratio), 4, BLACK.filled())),
             )
             .map_err(err)?;
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()
-            .map_err(err)?;
+        draw_legend(&mut chart, SeriesLabelPosition::UpperRight, 0.8)?;
         root.present().map_err(err)?;
     }
     Ok(svg)
@@ -597,17 +590,9 @@ pub fn stability_svg(d: &rwiv_core::stability::StabilityDiagram) -> PlotResult {
                 ))
                 .map_err(err)?
                 .label(format!("cable mode {}", m.cable_mode))
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-                });
+                .legend(line_key(color));
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::LowerRight)
-            .draw()
-            .map_err(err)?;
+        draw_legend(&mut chart, SeriesLabelPosition::LowerRight, 0.8)?;
         root.present().map_err(err)?;
     }
     Ok(svg)
