@@ -5,20 +5,7 @@ mod common;
 
 use std::path::Path;
 
-use common::{files, rwiv, text};
-
-/// Runs `args` in `dir` and checks the bad-input contract: exit code 2, the
-/// `needle` in the message, no panic.
-fn assert_input_error(dir: &Path, args: &[&str], needle: &str) {
-    let out = rwiv(dir, args);
-    let err = text(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
-    assert!(
-        err.contains(needle),
-        "{args:?}: expected `{needle}` in: {err}"
-    );
-    assert!(!err.contains("panicked"), "{args:?}: {err}");
-}
+use common::{expect_failure, files, rwiv, text};
 
 #[test]
 fn simulate_writes_the_time_series() {
@@ -280,7 +267,7 @@ fn bad_input_is_named_exits_2_and_writes_nothing() {
     for (args, needle) in cases {
         let mut a = args.to_vec();
         a.extend(["--out", "out.csv"]);
-        assert_input_error(dir.path(), &a, needle);
+        expect_failure(dir.path(), &a, 2, &[needle]);
         assert!(!dir.path().join("out.csv").exists(), "{args:?} left a file");
     }
     assert_eq!(
@@ -459,7 +446,7 @@ fn bad_control_input_is_named() {
         ),
     ];
     for (args, needle) in cases {
-        assert_input_error(dir.path(), args, needle);
+        expect_failure(dir.path(), args, 2, &[needle]);
     }
     assert!(files(dir.path()).is_empty());
 }

@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{files, rwiv, text};
+use common::{expect_failure, files, rwiv, text};
 
 const LQG: [&str; 10] = [
     "--design",
@@ -215,23 +215,13 @@ fn bad_controller_input_is_named_and_writes_nothing() {
             ],
             extra,
         );
-        let out = rwiv(dir.path(), &a);
-        assert_eq!(
-            out.status.code(),
-            Some(2),
-            "{extra:?}: {}",
-            text(&out.stderr)
-        );
-        assert!(
-            text(&out.stderr).contains(message),
-            "{extra:?}: {}",
-            text(&out.stderr)
-        );
+        expect_failure(dir.path(), &a, 2, &[message]);
         assert_eq!(files(dir.path()), vec!["short.txt"], "{extra:?}");
     }
-    // An unstable mode the sensors cannot see: named, exit 1 (a failed design).
+    // An unstable mode the sensors cannot see: named, exit 2 (the sensor set
+    // the user chose cannot make the design).
     let dir = tempfile::tempdir().unwrap();
-    let out = rwiv(
+    expect_failure(
         dir.path(),
         &[
             "poles",
@@ -245,12 +235,8 @@ fn bad_controller_input_is_named_and_writes_nothing() {
             "--sensor",
             "displacement@75",
         ],
-    );
-    assert_ne!(out.status.code(), Some(0));
-    assert!(
-        text(&out.stderr).contains("cannot see the unstable mode"),
-        "{}",
-        text(&out.stderr)
+        2,
+        &["cannot see the unstable mode"],
     );
 }
 
@@ -289,12 +275,11 @@ fn simulate_reports_the_integrator_and_its_work() {
     assert!(!t.contains("linear solves"), "{t}");
     let t = run(&["--control", "active"]);
     assert!(t.contains("integrator: dopri5"), "{t}");
-    let o = rwiv(dir.path(), &args(&base, &["--method", "euler"]));
-    assert_eq!(o.status.code(), Some(2));
-    assert!(
-        text(&o.stderr).contains("unknown solver method `euler`"),
-        "{}",
-        text(&o.stderr)
+    expect_failure(
+        dir.path(),
+        &args(&base, &["--method", "euler"]),
+        2,
+        &["unknown solver method `euler`"],
     );
 }
 
@@ -337,9 +322,7 @@ fn simulate_overlays_several_cases() {
         ),
     ] {
         let d = tempfile::tempdir().unwrap();
-        let o = rwiv(d.path(), &args(&base, extra));
-        assert_eq!(o.status.code(), Some(2), "{extra:?}");
-        assert!(text(&o.stderr).contains(message), "{}", text(&o.stderr));
+        expect_failure(d.path(), &args(&base, extra), 2, &[message]);
         assert!(files(d.path()).is_empty());
     }
 }

@@ -8,7 +8,7 @@ use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use common::{cmd, files, rwiv, text};
+use common::{cmd, expect_failure, files, rwiv, text};
 
 /// `(exit code, stderr)`, checking that nothing panicked.
 fn run(dir: &Path, args: &[&str]) -> (Option<i32>, String) {
@@ -16,14 +16,6 @@ fn run(dir: &Path, args: &[&str]) -> (Option<i32>, String) {
     let err = text(&out.stderr);
     assert!(!err.contains("panicked"), "{args:?}: {err}");
     (out.status.code(), err)
-}
-
-fn expect(dir: &Path, args: &[&str], code: i32, needles: &[&str]) {
-    let (c, err) = run(dir, args);
-    assert_eq!(c, Some(code), "{args:?}: {err}");
-    for n in needles {
-        assert!(err.contains(n), "{args:?}: expected `{n}` in: {err}");
-    }
 }
 
 #[test]
@@ -43,7 +35,7 @@ fn case_2_a_huge_record_is_refused_before_integrating() {
         &["simulate", "--wind", "9", "--output-interval", "1e-9"],
         &["sweep", "--duration", "1e9"],
     ] {
-        expect(
+        expect_failure(
             dir.path(),
             args,
             2,
@@ -58,7 +50,7 @@ fn case_2_a_huge_record_is_refused_before_integrating() {
 fn case_4_threads_are_bounded() {
     let dir = tempfile::tempdir().unwrap();
     for n in ["99999999", "0"] {
-        expect(
+        expect_failure(
             dir.path(),
             &["sweep", "--duration", "1", "--threads", n],
             2,
@@ -108,13 +100,13 @@ fn case_6_a_diverging_response_is_named_and_not_ok() {
         "--out",
         "s.csv",
     ];
-    expect(dir.path(), &args, 1, &["1 of 1 points failed or diverged"]);
+    expect_failure(dir.path(), &args, 1, &["1 of 1 points failed or diverged"]);
     let csv = std::fs::read_to_string(dir.path().join("s.csv")).unwrap();
     let row = csv.lines().nth(1).unwrap();
     assert!(row.contains("diverged: "), "{row}");
     assert!(row.contains("at t = "), "{row}");
     // The bare simulation fails the same way and writes nothing.
-    expect(
+    expect_failure(
         dir.path(),
         &[
             "simulate", "--wind", "9", "--aero", "wild.csv", "--out", "t.csv",
@@ -124,7 +116,7 @@ fn case_6_a_diverging_response_is_named_and_not_ok() {
     );
     assert!(!dir.path().join("t.csv").exists());
     // A meaningless tension is refused, not reported as zeros.
-    expect(
+    expect_failure(
         dir.path(),
         &["simulate", "--wind", "9", "--tension", "1e-300"],
         2,
@@ -213,7 +205,7 @@ fn case_12_an_interrupted_sweep_keeps_its_rows_and_resumes() {
         "journal removed when complete"
     );
     // Nothing left to resume: refused, the file untouched.
-    expect(
+    expect_failure(
         dir.path(),
         &[&args[..], &["--resume"]].concat(),
         2,
@@ -225,7 +217,7 @@ fn case_12_an_interrupted_sweep_keeps_its_rows_and_resumes() {
         "rwiv sweep resume journal\ninputs = 0\n",
     )
     .unwrap();
-    expect(
+    expect_failure(
         dir.path(),
         &[&args[..], &["--resume"]].concat(),
         2,
@@ -377,7 +369,7 @@ fn cases_7_14_16_17_18_messages_and_ranges() {
     let started = Instant::now();
     for (args, needle) in cases {
         let a: Vec<&str> = args.iter().map(String::as_str).collect();
-        expect(d, &a, 2, &[needle]);
+        expect_failure(d, &a, 2, &[needle]);
     }
     assert!(
         started.elapsed() < Duration::from_secs(30),

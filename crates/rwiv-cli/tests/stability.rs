@@ -2,7 +2,7 @@
 
 mod common;
 
-use common::{files, rwiv, text};
+use common::{expect_failure, files, rwiv, text};
 
 #[test]
 fn damper_curve_matches_the_exact_string() {
@@ -79,13 +79,7 @@ fn damper_refuses_bad_input_by_name() {
             "`damper.position_m` = 200",
         ),
     ] {
-        let out = rwiv(dir.path(), args);
-        assert_eq!(out.status.code(), Some(2), "{args:?}");
-        assert!(
-            text(&out.stderr).contains(needle),
-            "{args:?}: {}",
-            text(&out.stderr)
-        );
+        expect_failure(dir.path(), args, 2, &[needle]);
     }
 }
 
