@@ -159,6 +159,12 @@ def test_bad_controller_input_is_named(edit, message):
         rwiv.design_controller(p, 9.0)
 
 
+@pytest.mark.parametrize("bad", [-0.1, float("nan"), float("inf")])
+def test_a_bad_robustness_sigma_is_named(bad):
+    with pytest.raises(ValueError, match=r"`sigmas` = .*rivulet velocity std >= 0"):
+        rwiv.design_controller(params(6), 9.0, sigmas=[0.0, bad])
+
+
 def test_a_sensor_of_the_wrong_type_fails_at_assignment():
     p = rwiv.Params()
     with pytest.raises(TypeError, match="control.sensors"):

@@ -396,8 +396,9 @@ struct PolesArgs {
     /// its state label), for `--gain FILE` later: design once, run it fixed.
     #[arg(long, value_name = "FILE")]
     save_gain: Option<PathBuf>,
-    /// Rivulet sigma values [rad/s] of the robustness table, comma-separated
-    /// (default 0, 0.001, 0.003, 0.01, 0.03, 0.1, 0.3, 0.5).
+    /// Rivulet sigma values [rad/s] of the robustness table (`sigmas`),
+    /// comma-separated, each finite and >= 0 (default 0, 0.001, 0.003, 0.01,
+    /// 0.03, 0.1, 0.3, 0.5).
     #[arg(long, value_delimiter = ',', value_name = "SIGMAS")]
     sigma_grid: Option<Vec<f64>>,
     /// Also tabulate the controller (fixed, as designed) across these wind speeds:
@@ -970,12 +971,6 @@ fn run_poles(a: &PolesArgs) -> Result<(), Failure> {
         .sigma_grid
         .clone()
         .unwrap_or_else(|| rwiv_core::control::SIGMA_GRID.to_vec());
-    if let Some(bad) = sigmas.iter().find(|s| !(s.is_finite() && **s >= 0.0)) {
-        return Err(Failure::input(format!(
-            "--sigma-grid: {} must be a finite sigma >= 0 rad/s",
-            Num(*bad)
-        )));
-    }
     let sigma_robustness = rwiv_core::control::sigma_robustness(&model, &design, &sigmas)?;
     let wind_robustness = match &winds {
         Some(w) => rwiv_core::control::wind_robustness(&model, &design, w)?,

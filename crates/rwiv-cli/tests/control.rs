@@ -218,6 +218,22 @@ fn bad_controller_input_is_named_and_writes_nothing() {
         expect_failure(dir.path(), &a, 2, &[message]);
         assert_eq!(files(dir.path()), vec!["short.txt"], "{extra:?}");
     }
+    // A robustness sigma below zero: named by core, exit 2.
+    let dir = tempfile::tempdir().unwrap();
+    expect_failure(
+        dir.path(),
+        &[
+            "poles",
+            "--wind",
+            "9",
+            "--elements",
+            "10",
+            "--sigma-grid",
+            "0,-1",
+        ],
+        2,
+        &["`sigmas` = -1", ">= 0 rad/s"],
+    );
     // An unstable mode the sensors cannot see: named, exit 2 (the sensor set
     // the user chose cannot make the design).
     let dir = tempfile::tempdir().unwrap();

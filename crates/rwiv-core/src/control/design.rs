@@ -18,7 +18,7 @@ use super::lqg::{
     Kalman, Lqr, OutputEquation, kalman, lqr, lqr_weights, output_equation, place_sensors,
 };
 use super::modal::{ActiveDesign, design_active_on};
-use crate::error::{ControlError, ModalError, RwivError};
+use crate::error::{ControlError, ModalError, ParamError, RwivError};
 use crate::linearize::{
     LinearDynamics, StateSpace, linearize, linearize_at_sigma, linearize_cable_only,
 };
@@ -366,12 +366,21 @@ pub struct RobustnessRow {
 /// model and gains).
 ///
 /// # Errors
-/// A linearisation or eigenvalue failure.
+/// A sigma that is negative or not finite ([`ParamError`] naming `sigmas`,
+/// before any work); a linearisation or eigenvalue failure.
 pub fn sigma_robustness(
     model: &CableRivuletModel,
     design: &ControllerDesign,
     sigmas: &[f64],
 ) -> Result<Vec<RobustnessRow>, RwivError> {
+    if let Some(&bad) = sigmas.iter().find(|s| !(s.is_finite() && **s >= 0.0)) {
+        return Err(ParamError::number(
+            "sigmas",
+            bad,
+            "each must be a finite rivulet velocity std >= 0 rad/s",
+        )
+        .into());
+    }
     sigmas
         .iter()
         .map(|&s| {
