@@ -624,14 +624,10 @@ fn run_simulate(a: &SimulateArgs) -> Result<(), Failure> {
     }
     let title = format!("U0 = {} m/s", Num(a.wind));
     let svg = match &a.plot {
-        Some(_) if sims.len() == 1 => Some(
-            plot::timeseries_svg(&sims[0].1, &format!("{title}, {}", sims[0].0))
-                .map_err(Failure::failed)?,
-        ),
         Some(_) => {
             let runs: Vec<(ControlCase, &rwiv_core::Simulation)> =
                 sims.iter().map(|(c, s, _)| (*c, s)).collect();
-            Some(plot::timeseries_cases_svg(&runs, &title).map_err(Failure::failed)?)
+            Some(plot::timeseries_svg(&runs, &title).map_err(Failure::failed)?)
         }
         None => None,
     };

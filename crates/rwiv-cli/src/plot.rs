@@ -278,59 +278,6 @@ pub fn poles_svg(r: &PolesReport) -> PlotResult {
     Ok(svg)
 }
 
-/// Midspan displacement and the control force against time (paper Fig. 4).
-pub fn timeseries_svg(sim: &Simulation, title: &str) -> PlotResult {
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (900, 720)).into_drawing_area();
-        root.fill(&WHITE).map_err(err)?;
-        let (top, bottom) = root.split_vertically(370);
-        let t1 = *sim.t.last().unwrap_or(&1.0);
-        let absmax = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(x.abs())).max(1e-9);
-        let series = |area: &DrawingArea<SVGBackend, plotters::coord::Shift>,
-                      y: &[f64],
-                      caption: &str,
-                      ydesc: &str,
-                      color: RGBColor|
-         -> Result<(), String> {
-            let ym = absmax(y) * 1.1;
-            let mut chart = ChartBuilder::on(area)
-                .caption(caption, ("sans-serif", 20))
-                .margin(12)
-                .x_label_area_size(40)
-                .y_label_area_size(75)
-                .build_cartesian_2d(0.0..t1, -ym..ym)
-                .map_err(err)?;
-            chart
-                .configure_mesh()
-                .x_desc("time [s]")
-                .y_desc(ydesc)
-                .draw()
-                .map_err(err)?;
-            chart
-                .draw_series(LineSeries::new(decimated(&sim.t, y), color))
-                .map_err(err)?;
-            Ok(())
-        };
-        series(
-            &top,
-            &sim.midspan,
-            &format!("{title}: midspan displacement"),
-            "u(L/2) - u_static [m]",
-            RGBColor(30, 90, 200),
-        )?;
-        series(
-            &bottom,
-            &sim.force,
-            &format!("{title}: force on the cable"),
-            "force [N]",
-            RGBColor(200, 30, 30),
-        )?;
-        root.present().map_err(err)?;
-    }
-    Ok(svg)
-}
-
 /// Min/max per bin: at most ~4000 points per curve, the envelope kept.
 fn decimated(t: &[f64], y: &[f64]) -> Vec<(f64, f64)> {
     let n = t.len();
@@ -356,7 +303,7 @@ fn decimated(t: &[f64], y: &[f64]) -> Vec<(f64, f64)> {
     pts
 }
 
-/// A panel of [`timeseries_cases_svg`]: where, what, the axis label and the
+/// A panel of [`timeseries_svg`]: where, what, the axis label and the
 /// series it reads.
 type Panel<'a, 'b> = (
     &'a DrawingArea<SVGBackend<'b>, plotters::coord::Shift>,
@@ -365,9 +312,9 @@ type Panel<'a, 'b> = (
     &'a dyn Fn(&Simulation) -> &[f64],
 );
 
-/// Midspan displacement and force against time for several cases at one wind
-/// speed, overlaid (one colour per case).
-pub fn timeseries_cases_svg(runs: &[(ControlCase, &Simulation)], title: &str) -> PlotResult {
+/// Midspan displacement and the control force against time (paper Fig. 4)
+/// for one or several cases at one wind speed, overlaid (one colour per case).
+pub fn timeseries_svg(runs: &[(ControlCase, &Simulation)], title: &str) -> PlotResult {
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (900, 760)).into_drawing_area();
