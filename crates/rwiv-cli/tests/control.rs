@@ -18,6 +18,17 @@ const LQG: [&str; 10] = [
     "--elements=10",
 ];
 
+/// A 5 s simulation at 9 m/s on 10 elements: the quick run the flag tests extend.
+const SHORT_RUN: [&str; 7] = [
+    "simulate",
+    "--wind",
+    "9",
+    "--duration",
+    "5",
+    "--elements",
+    "10",
+];
+
 fn args<'a>(head: &[&'a str], tail: &[&'a str]) -> Vec<&'a str> {
     head.iter().chain(tail).copied().collect()
 }
@@ -259,15 +270,7 @@ fn bad_controller_input_is_named_and_writes_nothing() {
 #[test]
 fn simulate_reports_the_integrator_and_its_work() {
     let dir = tempfile::tempdir().unwrap();
-    let base = [
-        "simulate",
-        "--wind",
-        "9",
-        "--duration",
-        "5",
-        "--elements",
-        "10",
-    ];
+    let base = SHORT_RUN;
     let run = |extra: &[&str]| {
         let o = rwiv(dir.path(), &args(&base, extra));
         assert!(o.status.success(), "{}", text(&o.stderr));
@@ -302,15 +305,7 @@ fn simulate_reports_the_integrator_and_its_work() {
 #[test]
 fn simulate_overlays_several_cases() {
     let dir = tempfile::tempdir().unwrap();
-    let base = [
-        "simulate",
-        "--wind",
-        "9",
-        "--duration",
-        "5",
-        "--elements",
-        "10",
-    ];
+    let base = SHORT_RUN;
     let o = rwiv(
         dir.path(),
         &args(
