@@ -35,7 +35,9 @@ const EXIT_FAILED: u8 = 1;
     version,
     about = "Rain-wind induced vibration of bridge stay cables: nonlinear cable-rivulet simulation in three cases (none: the bare cable; passive: a viscous damper, Krenk's optimum; active: modal pole placement), and stability from the linear model",
     long_about = "Simulates a taut stay cable with an oscillating upper rivulet under quasi-steady wind \
-                  (FE cable, Dormand-Prince 5(4)) in three cases: `none` (the bare cable), `passive` \
+                  (FE cable; by default `--method auto`: the Rosenbrock-W method ROS34PW2, its linear part \
+                  implicit, for the bare cable, the damper and full-state feedback that applies no force, and Dormand-Prince 5(4) \
+                  for any other controller) in three cases: `none` (the bare cable), `passive` \
                   (a linear viscous damper near the lower support, Krenk's optimum by default) and \
                   `active` (modal pole placement on the linearised system, applied to the nonlinear one).\n\
                   The built-in aerodynamic and rivulet-equilibrium tables are calibrated surrogates, not measurements."

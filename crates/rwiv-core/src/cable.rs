@@ -7,30 +7,7 @@
 use crate::error::ModelError;
 use crate::layout::FreeNode;
 use crate::params::CableParams;
-
-/// The continuous taut string a cable discretises: what the exact solutions and
-/// Krenk's formulas need, in one argument so that they cannot disagree on order.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TautString {
-    /// `L` \[m\].
-    pub length: f64,
-    /// `T` \[N\].
-    pub tension: f64,
-    /// `mu` \[kg/m\].
-    pub mass_per_length: f64,
-}
-
-impl TautString {
-    /// `sqrt(T mu)` \[N s/m\], the string's characteristic impedance.
-    pub fn impedance(&self) -> f64 {
-        (self.tension * self.mass_per_length).sqrt()
-    }
-
-    /// `c = sqrt(T / mu)` \[m/s\], the wave speed.
-    pub fn wave_speed(&self) -> f64 {
-        (self.tension / self.mass_per_length).sqrt()
-    }
-}
+pub use crate::taut_string::TautString;
 
 /// Where a device (damper, actuator, sensor) acts: a point of the cable at a
 /// distance from the lower support, and the free nodes of its element with the

@@ -6,7 +6,7 @@
 //!   wind ([`crate::linearize()`]), the mode followed from `c` to `c` by the
 //!   similarity (MAC) of its eigenvector, so that it is tracked through the
 //!   optimum and never swapped for another eigenvalue;
-//! * the exact taut string ([`crate::exact::string_with_damper`]);
+//! * the exact taut string ([`crate::taut_string::string_with_damper`]);
 //! * Krenk's asymptote `zeta = (a/L) x / (1 + x^2)`, `x = n pi (a/L) c / sqrt(T mu)`.
 //!
 //! Each curve's optimum is refined by golden-section search in `log c`.
@@ -16,14 +16,14 @@ use num_complex::Complex64;
 use serde::Serialize;
 
 use crate::aero::AeroData;
-use crate::cable::{Dashpot, TautString};
+use crate::cable::Dashpot;
 use crate::control::{PassiveDamper, krenk_optimal_coefficient, krenk_optimal_damping_ratio};
 use crate::error::{ModalError, Num, ParamError, RwivError};
-use crate::exact::string_with_damper;
 use crate::linearize::{cable_state_matrix, linearize};
 use crate::modal::{decompose, mac};
 use crate::params::Params;
 use crate::system::CableRivuletModel;
+use crate::taut_string::{TautString, string_with_damper};
 
 /// One coefficient of the curve.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]

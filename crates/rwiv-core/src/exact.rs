@@ -3,15 +3,10 @@
 //! exponential decay, the taut string with a viscous damper (exact and Krenk's
 //! asymptote), and the damping ratio measured from a free-decay record.
 
-use num_complex::Complex64;
-
-pub use crate::cable::TautString;
 use crate::integrate::OdeSystem;
-
-/// Natural frequency `f_n = n / (2 L) sqrt(T / mu)` \[Hz\] of a taut string.
-pub fn taut_string_frequency_hz(string: &TautString, n: usize) -> f64 {
-    n as f64 / (2.0 * string.length) * string.wave_speed()
-}
+pub use crate::taut_string::{
+    TautString, string_with_damper, string_with_dampers, taut_string_frequency_hz,
+};
 
 /// `y'' + omega^2 y = 0` as `[y, y']`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -66,50 +61,6 @@ impl OdeSystem for ExponentialDecay {
             *d = -self.rate * v;
         }
     }
-}
-
-/// Exact complex wavenumber of mode `n` of a taut string with a viscous damper
-/// `c` \[N s/m\] at distance `a` from one support: the root near `n pi / L` of
-/// `cot(beta a) + cot(beta (L - a)) = -i c / sqrt(T mu)` (from `u = phi(x) e^{i omega t}`,
-/// `omega = beta sqrt(T/mu)`). Returns the damping ratio `Im(beta)/|beta|` and the
-/// damped circular frequency `Re(omega)` \[rad/s\], or `None` if Newton fails.
-pub fn string_with_damper(string: &TautString, n: usize, a: f64, c: f64) -> Option<(f64, f64)> {
-    let length = string.length;
-    let kappa = c / string.impedance();
-    let f = |b: Complex64| {
-        let (sa, sb) = ((b * a).sin(), (b * (length - a)).sin());
-        let val = (b * a).cos() / sa + (b * (length - a)).cos() / sb + Complex64::i() * kappa;
-        let der = -a / (sa * sa) - (length - a) / (sb * sb);
-        (val, der)
-    };
-    // Continuation in kappa from the undamped root, where the equation is
-    // regular: steps even in log kappa from kappa 1e-8 (the root barely moved)
-    // up, so that a damper far past its optimum is reached too.
-    let mut beta = Complex64::new(n as f64 * std::f64::consts::PI / length, 0.0);
-    let steps = 160;
-    for s in 1..=steps {
-        let k = kappa * (1e-8f64).powf(1.0 - s as f64 / steps as f64);
-        let g = |b: Complex64| {
-            let (v, d) = f(b);
-            (v - Complex64::i() * (kappa - k), d)
-        };
-        for _ in 0..50 {
-            let (v, d) = g(beta);
-            let step = v / d;
-            beta -= step;
-            if step.norm() <= 1e-15 * beta.norm() {
-                break;
-            }
-        }
-    }
-    let (v, _) = f(beta);
-    let scale = 1.0 + kappa;
-    if !(v.norm() <= 1e-9 * scale && beta.re > 0.0) {
-        return None;
-    }
-    let zeta = beta.im / beta.norm();
-    let omega_d = beta.re * string.wave_speed();
-    Some((zeta, omega_d))
 }
 
 /// Damping ratio and mean period from the positive peaks of a free decay `x(t)`

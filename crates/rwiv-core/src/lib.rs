@@ -17,6 +17,7 @@
 //! | [`params`] | the serde parameter structs, their defaults and their validation, section by section |
 //! | [`config`] | the TOML config text (parameters plus `[data]` paths) |
 //! | [`table`] | the CSV reader of the data tables and piecewise-linear interpolation |
+//! | [`taut_string`] | the continuous string: [`TautString`], its frequencies and exact damped modes (one damper or several) |
 //! | [`cable`] | FE cable `M0`, `K0`, `C0` (Eq. 1), modes, [`cable::TautString`], device points |
 //! | [`rivulet`] | the rivulet oscillator terms (Eqs. 2-4) |
 //! | [`aero`] | `Cl, Cd(phi)` and `theta0(U0)` tables, wind geometry (Eq. 7), the load kernel (Eqs. 5-6) |
@@ -95,9 +96,10 @@ pub mod stability;
 pub mod sweep;
 pub mod system;
 pub mod table;
+pub mod taut_string;
 
 pub use aero::{AeroCoefficients, AeroData, RivuletEquilibrium, WindGeometry};
-pub use cable::{CablePoint, Dashpot, TautString};
+pub use cable::{CablePoint, Dashpot};
 pub use config::{DataPaths, StudyConfig};
 pub use control::{ControlCase, PassiveDamper, StateFeedback};
 pub use error::{
@@ -124,3 +126,4 @@ pub use sweep::{
     sweep_points, wind_speed_grid,
 };
 pub use system::{CableRivuletModel, CableRivuletSystem, Controller, LinearPart};
+pub use taut_string::{StringDamper, TautString};

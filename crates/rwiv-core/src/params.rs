@@ -466,6 +466,10 @@ impl std::str::FromStr for Quantity {
     }
 }
 
+/// The most sensors an observer takes (a fixed bound keeps the right-hand side
+/// free of allocation).
+pub const MAX_SENSORS: usize = 16;
+
 /// One sensor on the cable.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -957,14 +961,11 @@ impl ControlParams {
             )?;
             positive(&format!("control.sensor[{}].noise_std", i + 1), s.noise())?;
         }
-        if self.sensors.len() > crate::control::MAX_SENSORS {
+        if self.sensors.len() > MAX_SENSORS {
             return Err(ParamError::new(
                 "control.sensor",
                 format!("{} sensors", self.sensors.len()),
-                &format!(
-                    "at most {} sensors are supported",
-                    crate::control::MAX_SENSORS
-                ),
+                &format!("at most {} sensors are supported", MAX_SENSORS),
             ));
         }
         if let Some((k, s)) = first_repeat(&self.sensors) {

@@ -16,7 +16,7 @@ use super::lqg::PlacedSensor;
 use crate::cable::CablePoint;
 use crate::layout::StateLayout;
 use crate::linearize::LinearDynamics;
-use crate::params::Quantity;
+use crate::params::{MAX_SENSORS, Quantity};
 use crate::system::Controller;
 
 /// The observer inside the running controller.
@@ -208,7 +208,3 @@ impl Controller for ActiveController {
         self.description.clone()
     }
 }
-
-/// The most sensors an observer takes (a fixed bound keeps the right-hand side
-/// free of allocation).
-pub const MAX_SENSORS: usize = 16;

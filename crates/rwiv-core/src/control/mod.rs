@@ -20,7 +20,7 @@ pub use design::{
     ControllerDesign, LinearClosedLoop, RobustnessRow, SIGMA_GRID, design_controller,
     sigma_robustness, wind_robustness,
 };
-pub use law::{ActiveController, Actuator, MAX_SENSORS, RunningObserver};
+pub use law::{ActiveController, Actuator, RunningObserver};
 pub use lqg::{
     Kalman, Lqr, OutputEquation, PlacedSensor, kalman, lqr, lqr_weights, output_equation,
     place_sensors, process_noise,
