@@ -68,10 +68,11 @@ fn mode_1_damping_converges_with_n_to_the_exact_string() {
         let curve = damper_curve(&cable(n, 3.0), 1, &[0.01 * c, 0.1 * c, c], false).unwrap();
         errors.push((curve.points[2].fe_damping_ratio / exact - 1.0).abs());
     }
-    // For N = 20 (h = 7.5 m) the damper sits 0.4 of the way into the first
-    // element: linear shape functions cannot bend the string at the damper, so
-    // it acts as a weaker damper (c w^2) at node 1, 7.5 m out, and damps some
-    // 70 % too much. From N = 50 on the error falls as h^2.
+    // For N = 20 (h = 7.5 m) the damper would sit 0.4 of the way into the
+    // first element, where linear shape functions cannot bend the string at
+    // it; the conforming mesh puts a node there instead (one 3 m element, then
+    // 19 of 7.7 m). N = 50, 100 and 200 have a node at 3 m anyway; from N = 50
+    // on the error falls as h^2.
     assert!(errors.windows(2).all(|w| w[1] < w[0]), "{errors:?}");
     assert!(errors[1] < 1e-3 && errors[3] < 5e-5, "{errors:?}");
     assert!(errors[2] / errors[3] > 3.5, "second order: {errors:?}");
@@ -125,4 +126,42 @@ fn a_mirrored_damper_gives_the_same_curve() {
         assert!((l.fe_damping_ratio / h.fe_damping_ratio - 1.0).abs() < 1e-9);
         assert_eq!(l.exact_damping_ratio, h.exact_damping_ratio);
     }
+}
+
+/// A damper inside an element of the uniform mesh (N = 20, 30, 60 at a = 3 m)
+/// gets a node of its own: the FE optimum (still air, no structural damping,
+/// as `rwiv damper --position 3 --damping-ratio 0 --elements N`) is within 1 %
+/// (zeta) and 2 % (c) of the exact taut string. On the uniform N = 20 mesh it
+/// was 2.6 times the exact damping at 2.5 times its coefficient.
+#[test]
+fn a_damper_off_the_uniform_nodes_gets_a_node_and_the_exact_optimum() {
+    let s = table_1();
+    let c_opt = rwiv::control::krenk_optimal_coefficient(&s, 1, 3.0);
+    for n in [20, 30, 60] {
+        let model = cable(n, 3.0);
+        assert!(!model.cable().mesh.is_uniform(), "N {n}");
+        let curve = damper_curve(
+            &model,
+            1,
+            &log_spaced(0.01 * c_opt, 100.0 * c_opt, 81),
+            false,
+        )
+        .unwrap();
+        let (fe, exact) = (curve.fe_optimum, curve.exact_optimum.unwrap());
+        let dz = fe.damping_ratio / exact.damping_ratio - 1.0;
+        let dc = fe.coefficient / exact.coefficient - 1.0;
+        assert!(
+            dz.abs() < 0.01 && dc.abs() < 0.02,
+            "N {n}: {fe:?} vs {exact:?}"
+        );
+    }
+    // With the older placement (snapped to the uniform mesh's node 1 at 7.5 m)
+    // the damper is where the mesh put it, not where it was asked for.
+    let mut p = Params::default();
+    p.cable.elements = 20;
+    p.cable.damping_ratio = 0.0;
+    p.damper.snap_to_node = true;
+    let snapped = CableRivuletModel::assemble(&p, &AeroData::default(), 9.0).unwrap();
+    assert!(snapped.cable().mesh.is_uniform());
+    assert_eq!(snapped.damper_point().unwrap().distance_m, 7.5);
 }

@@ -200,12 +200,20 @@ fn input_vector_is_a_unit_force_at_the_actuator_point() {
             assert_eq!(weights, vec![(1, 1.0)]);
             assert_eq!(lin.actuator.distance_m, 30.0);
         } else {
-            // 1 m into the element from x = 30 m to x = 45 m: shape functions 14/15, 1/15.
-            assert_eq!(weights.len(), 2);
-            assert_eq!((weights[0].0, weights[1].0), (1, 2));
-            assert!((weights[0].1 - 14.0 / 15.0).abs() < 1e-15);
-            assert!((weights[1].1 - 1.0 / 15.0).abs() < 1e-15);
+            // The mesh puts a node at 31 m (an element of 1 m after the node at
+            // 30 m): the force acts there, wholly.
+            assert_eq!(weights.len(), 1);
+            assert_eq!(weights[0].1, 1.0);
+            assert!((model.cable().node_position(lin.actuator.node) - 31.0).abs() < 1e-12);
             assert_eq!(lin.actuator.distance_m, 31.0);
+            // On the uniform mesh (h = 15 m) the same point is 1 m into the
+            // element from x = 30 m to x = 45 m: shape functions 14/15, 1/15.
+            let uniform = rwiv::cable::Cable::new(&p.cable);
+            let point = uniform.locate(31.0, false).unwrap();
+            let w: Vec<(usize, f64)> = point.weights().map(|(n, w)| (n.index(), w)).collect();
+            assert_eq!((w[0].0, w[1].0), (1, 2));
+            assert!((w[0].1 - 14.0 / 15.0).abs() < 1e-15);
+            assert!((w[1].1 - 1.0 / 15.0).abs() < 1e-15);
         }
         let zs = model.static_state();
         let (mut with, mut without) = (vec![0.0; zs.len()], vec![0.0; zs.len()]);

@@ -440,8 +440,11 @@ fn bad_controller_input_is_named() {
 #[test]
 fn an_unseen_or_unreachable_unstable_mode_is_named() {
     // At 9 m/s cable mode 2 is unstable (full model); a displacement sensor at
-    // midspan sits on its node.
+    // midspan sits on its node. (The actuator at 15 m, a node of the uniform
+    // N = 10 mesh: the mesh stays symmetric, so FE mode 2 has its node exactly
+    // at midspan; a port at 3 m would grade the mesh and move it off.)
     let mut p = lqg_params(10);
+    p.damper.position_m = 15.0;
     p.control.model = LinearModel::Full;
     p.control.sensors = vec![sensor(Quantity::Displacement, 75.0)];
     let e = design_err(&p, 9.0);
@@ -449,8 +452,10 @@ fn an_unseen_or_unreachable_unstable_mode_is_named() {
         e.contains("cannot see the unstable mode") && e.contains("cable mode 2"),
         "{e}"
     );
-    // An actuator at midspan cannot move mode 2.
+    // An actuator at midspan cannot move mode 2 (the damper, unused, at a
+    // node too, for the same symmetric mesh).
     let mut p = params(10);
+    p.damper.position_m = 15.0;
     p.control.design = DesignMethod::Lqr;
     p.control.actuator_position_m = Some(75.0);
     let e = design_err(&p, 9.0);

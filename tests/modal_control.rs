@@ -278,8 +278,14 @@ fn modal_gains_equal_ackermann_on_a_small_system() {
     // and is driven equally on both elements: it is uncontrollable, so Ackermann
     // runs on the 4-state controllable part in coordinates
     // [u1, theta_s, u1', theta_s'] with theta_{1,2} = theta_s +- theta_a.
+    // The actuator at midspan, the free node: the mesh stays uniform (a port
+    // at 3 m would make its two elements unequal, and the antisymmetric
+    // pattern would load the node).
+    let mut p = Params::default();
+    p.cable.elements = 2;
+    p.damper.position_m = 75.0;
     for u0 in [9.0, 10.0] {
-        let m = model(2, u0);
+        let m = CableRivuletModel::assemble(&p, &AeroData::default(), u0).unwrap();
         let lin = linearize(&m, None).unwrap();
         let d = decompose_state_space(&lin).unwrap();
         let modes = classify(&d).unwrap();

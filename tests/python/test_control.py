@@ -82,6 +82,9 @@ def test_separation_principle_and_python_control_feedback():
 def test_linearize_gives_abcd_for_control_ss():
     p = rwiv.Params()
     p.cable.elements = 10
+    # The actuator (and the damper) at 15 m, a node of the uniform N = 10 mesh,
+    # so that the mesh stays uniform and the sensors below fall where stated.
+    p.damper.position_m = 15.0
     sensors = SENSORS + [{"quantity": "acceleration", "position_m": 30.0}]
     lin = rwiv.linearize(p, 9.0, sensors=sensors)
     A, B, C, D = lin.abcd()
@@ -101,6 +104,13 @@ def test_linearize_gives_abcd_for_control_ss():
     # Without sensors: the full state.
     A2, B2, C2, D2 = rwiv.linearize(p, 9.0).abcd()
     assert np.array_equal(C2, np.eye(n)) and not D2.any()
+    # With the actuator at 3 m the mesh puts a node there (node 1 at 3 m, not
+    # 15 m): the velocity sensor at 3 m then reads u1' exactly.
+    p.damper.position_m = 3.0
+    lin3 = rwiv.linearize(p, 9.0, sensors=SENSORS)
+    C3 = lin3.abcd()[2]
+    assert abs(rwiv.Model(p, 9.0).node_x[0] - 3.0) < 1e-12
+    assert C3[0, lin3.state_names.index("u1'")] == 1.0 and np.count_nonzero(C3[0]) == 1
 
 
 def test_simulate_with_a_design_or_a_gain_row():

@@ -9,6 +9,10 @@ import pytest
 import rwiv
 
 
+# The free nodes of the 10-element Table-1 cable with its damper at 3 m.
+CONFORMING_N10 = np.array([3.0, 21.0, 39.0, 57.0, 75.0, 90.0, 105.0, 120.0, 135.0])
+
+
 def test_simulation_to_xarray_and_netcdf(small, tmp_path):
     xr = pytest.importorskip("xarray")
     r = rwiv.simulate(small, 9.0, control="passive")
@@ -16,10 +20,11 @@ def test_simulation_to_xarray_and_netcdf(small, tmp_path):
     ds = r.to_xarray()
     n_t, nu, ne = len(r.t), small.cable.elements - 1, small.cable.elements
     assert dict(ds.sizes) == {"time": n_t, "node_x": nu, "element_x": ne}
-    # Positions [m]: free nodes at k h, element midpoints at (e + 1/2) h.
-    h = small.cable.length / small.cable.elements
-    np.testing.assert_allclose(ds.node_x, h * np.arange(1, ne), rtol=1e-15)
-    np.testing.assert_allclose(ds.element_x, h * (np.arange(ne) + 0.5), rtol=1e-15)
+    # Positions [m]: the mesh puts a node at the damper (3 m) and at midspan,
+    # uniform between them: one 3 m element, four of 18 m, five of 15 m.
+    nodes = np.concatenate([[0.0], CONFORMING_N10, [150.0]])
+    np.testing.assert_allclose(ds.node_x, CONFORMING_N10, rtol=1e-13)
+    np.testing.assert_allclose(ds.element_x, 0.5 * (nodes[1:] + nodes[:-1]), rtol=1e-13)
     for name, unit in [("midspan", "m"), ("force", "N"), ("displacement", "m"), ("velocity", "m/s"),
                        ("rivulet_angle", "rad"), ("rivulet_rate", "rad/s")]:
         assert ds[name].attrs["units"] == unit, name

@@ -80,6 +80,10 @@ def _reduced(A, b, n_el):
 def test_modal_gains_equal_full_spectrum_single_input_placement(n_el, method):
     p = rwiv.Params()
     p.cable.elements = n_el
+    # The actuator on a node of the uniform mesh (75 m for N = 2, 50 m for
+    # N = 3): the mesh stays uniform and symmetric, so the alternating rivulet
+    # pattern stays uncontrollable (a port at 3 m would grade the mesh).
+    p.damper.position_m = p.cable.length / n_el
     p.control.target_damping_ratio = 0.05
     d = rwiv.design_modal_controller(p, 9.0)
     A, b = d.A, d.b

@@ -87,7 +87,9 @@ def test_a_model_is_assembled_once_and_reused(small):
     assert lin.includes_passive_damper and lin.A.shape == (38, 38)
     assert lin.state_names[:2] == ["u1", "u2"] and lin.state_names[9] == "theta1"
     assert lin.state_names == m.state_names
-    np.testing.assert_allclose(m.node_x, 15.0 * np.arange(1, 10))
+    # The mesh has a node at the damper (3 m) and at midspan (75 m), uniform
+    # between them; without the damper inside an element it would be 15 m apart.
+    np.testing.assert_allclose(m.node_x, [3.0, 21.0, 39.0, 57.0, 75.0, 90.0, 105.0, 120.0, 135.0], rtol=1e-13)
     assert np.max(np.abs(m.rhs(0.0, m.static_state()))) < 1e-9
     d = m.design_modal_controller()
     assert d.gain.shape == (38,) and d.linear_system.state_names == m.state_names

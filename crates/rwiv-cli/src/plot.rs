@@ -429,7 +429,7 @@ pub fn damper_svg(curve: &rwiv_core::damper_curve::DamperCurve) -> PlotResult {
             .map_err(err)?;
         let series: [Curve<'_>; 3] = [
             (
-                "FE model (wide, under the exact line)",
+                "FE model (wide line, drawn beneath the exact one)",
                 RGBColor(120, 170, 240),
                 pts.iter()
                     .map(|p| (p.coefficient, p.fe_damping_ratio))

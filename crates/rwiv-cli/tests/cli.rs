@@ -55,8 +55,7 @@ fn simulate_writes_the_time_series() {
     );
     assert!(out.status.success(), "{}", text(&out.stderr));
     assert!(
-        text(&out.stdout)
-            .contains("x = 3.000 m from the lower support, between the lower support and node 1"),
+        text(&out.stdout).contains("x = 3.000 m from the lower support, at node 1"),
         "{}",
         text(&out.stdout)
     );

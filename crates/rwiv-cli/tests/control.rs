@@ -251,11 +251,11 @@ fn bad_controller_input_is_named_and_writes_nothing() {
     expect_failure(
         dir.path(),
         &[
+            // The README's command, at the default N = 50 (its uniform mesh
+            // is symmetric: FE mode 2 has its node at midspan).
             "poles",
             "--wind",
             "9",
-            "--elements",
-            "10",
             "--design",
             "lqr",
             "--observer",

@@ -80,6 +80,251 @@ pub struct Dashpot {
     pub coefficient: f64,
 }
 
+/// The FE mesh: the node positions from the lower support, supports
+/// included (`x_0 = 0 < x_1 < ... < x_N = L`).
+///
+/// Uniform (`x_j = j L / N`) unless a port (a damper, an actuator) falls
+/// inside one of its elements: then it is *conforming*. The ports, midspan
+/// (where the response is reported) and the supports cut the cable into segments, each segment gets a share of the `N`
+/// elements in proportion to its length (at least one; largest remainders
+/// first), uniform inside the segment, so that every port is a node. A damper
+/// inside an element acts through the linear shape functions, which cannot bend
+/// the string at the damper: it then damps like a weaker damper at the
+/// neighbouring node and the FE optimum overstates the damping (2.6 times at
+/// N = 20, a = 3 m). Where the uniform mesh already has a node at every port
+/// (the default N = 50, a = 3 m), it is kept, to the bit.
+///
+/// Every length the assembly needs comes from here: an element's length is
+/// `h_e = w_e h_ref` with `h_ref = L / N` and the weight `w_e` exactly 1 on a
+/// uniform mesh, so that the uniform arithmetic is unchanged.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Mesh {
+    nodes: Vec<f64>,
+    reference: f64,
+    weights: Vec<f64>,
+    uniform: bool,
+}
+
+/// A port closer than this to a node of the uniform mesh (relative to `h`)
+/// counts as on it.
+const ON_NODE: f64 = 1e-9;
+
+impl Mesh {
+    /// `N` equal elements on `(0, L)`.
+    pub fn uniform(length: f64, elements: usize) -> Mesh {
+        let h = length / elements as f64;
+        Mesh {
+            nodes: (0..=elements).map(|j| j as f64 * h).collect(),
+            reference: h,
+            weights: vec![1.0; elements],
+            uniform: true,
+        }
+    }
+
+    /// The uniform mesh if it has a node at every port (positions in `(0, L)`,
+    /// any order, repeats allowed), else the conforming mesh described above.
+    ///
+    /// # Errors
+    /// [`ModelError::Placement`] for a port outside `(0, L)`,
+    /// [`ModelError::TooManyPorts`] for more distinct ports than free nodes.
+    pub fn with_ports(length: f64, elements: usize, ports: &[f64]) -> Result<Mesh, ModelError> {
+        let uniform = Mesh::uniform(length, elements);
+        let mut cuts: Vec<f64> = Vec::with_capacity(ports.len() + 2);
+        for &x in ports {
+            if !(x.is_finite() && x > 0.0 && x < length) {
+                return Err(ModelError::Placement {
+                    requested_m: x,
+                    length_m: length,
+                });
+            }
+            let j = x / uniform.reference;
+            if (j - j.round()).abs() > ON_NODE {
+                cuts.push(x);
+            }
+        }
+        if cuts.is_empty() {
+            return Ok(uniform);
+        }
+        // Every port is a cut (those on a uniform node too, so that they stay
+        // nodes), and midspan, where the response is reported, if there is
+        // room for it.
+        let close = |a: f64, b: f64| (a - b).abs() <= ON_NODE * uniform.reference;
+        cuts = ports.to_vec();
+        cuts.extend([0.0, length]);
+        cuts.sort_by(f64::total_cmp);
+        cuts.dedup_by(|a, b| close(*a, *b));
+        let segments = cuts.len() - 1;
+        if segments > elements {
+            return Err(ModelError::TooManyPorts {
+                ports: segments - 1,
+                elements,
+            });
+        }
+        let mid = 0.5 * length;
+        if segments < elements && !cuts.iter().any(|&c| close(c, mid)) {
+            cuts.push(mid);
+            cuts.sort_by(f64::total_cmp);
+        }
+        let counts = segment_counts(&cuts, elements);
+        let mut nodes = vec![0.0];
+        for (s, &n) in counts.iter().enumerate() {
+            let (a, b) = (cuts[s], cuts[s + 1]);
+            let h = (b - a) / n as f64;
+            nodes.extend((1..n).map(|j| a + j as f64 * h));
+            nodes.push(b);
+        }
+        let reference = uniform.reference;
+        let weights = nodes
+            .windows(2)
+            .map(|w| (w[1] - w[0]) / reference)
+            .collect();
+        Ok(Mesh {
+            nodes,
+            reference,
+            weights,
+            uniform: false,
+        })
+    }
+
+    /// `N`.
+    pub fn elements(&self) -> usize {
+        self.weights.len()
+    }
+
+    /// True for `N` equal elements.
+    pub fn is_uniform(&self) -> bool {
+        self.uniform
+    }
+
+    /// `h_ref = L / N` \[m\].
+    pub fn reference_length(&self) -> f64 {
+        self.reference
+    }
+
+    /// `w_e = h_e / h_ref` per element (exactly 1 on a uniform mesh).
+    pub fn weights(&self) -> &[f64] {
+        &self.weights
+    }
+
+    /// `h_e = w_e h_ref` \[m\] of element `e` (0-based; `h_ref` to the bit on
+    /// a uniform mesh).
+    pub fn element_length(&self, e: usize) -> f64 {
+        self.weights[e] * self.reference
+    }
+
+    /// `x_j` \[m\] of global node `j` (0 and `N` are the supports).
+    pub fn node(&self, j: usize) -> f64 {
+        self.nodes[j]
+    }
+
+    /// The element holding `x` and the local coordinate `xi` in `[0, 1]` there
+    /// (`x` in `[0, L]`; a node belongs to the element on its right, `L` to the last).
+    pub fn element_at(&self, x: f64) -> (usize, f64) {
+        let n = self.elements();
+        if self.uniform {
+            let h = self.reference;
+            let e = ((x / h).floor() as usize).min(n - 1);
+            return (e, (x / h - e as f64).clamp(0.0, 1.0));
+        }
+        let e = self.nodes.partition_point(|&xn| xn <= x).clamp(1, n) - 1;
+        let xi = (x - self.nodes[e]) / (self.nodes[e + 1] - self.nodes[e]);
+        (e, xi.clamp(0.0, 1.0))
+    }
+
+    /// Nodal shape `sin(n pi x_j / L)` at the free nodes: FE mode `n` exactly
+    /// on the uniform mesh ([`fe_mode_shape`]), the string's mode sampled at the
+    /// nodes on a conforming one.
+    pub fn mode_shape(&self, n: usize) -> Vec<f64> {
+        let elements = self.elements();
+        if self.uniform {
+            return fe_mode_shape(elements, n);
+        }
+        let length = self.nodes[elements];
+        (1..elements)
+            .map(|j| (n as f64 * std::f64::consts::PI * self.nodes[j] / length).sin())
+            .collect()
+    }
+
+    /// The free node nearest to `x` (0-based free-node index).
+    pub fn nearest_free_node(&self, x: f64) -> usize {
+        let (e, xi) = self.element_at(x);
+        let j = if xi < 0.5 { e } else { e + 1 };
+        j.clamp(1, self.elements() - 1) - 1
+    }
+}
+
+/// How many elements each segment between `cuts` gets: `N l_s / L` each, at
+/// least one, rounded by largest remainders so that they add up to `N`.
+fn segment_counts(cuts: &[f64], elements: usize) -> Vec<usize> {
+    let length = cuts[cuts.len() - 1] - cuts[0];
+    let share: Vec<f64> = cuts
+        .windows(2)
+        .map(|w| elements as f64 * (w[1] - w[0]) / length)
+        .collect();
+    let mut counts: Vec<usize> = share.iter().map(|s| (s.floor() as usize).max(1)).collect();
+    let total = |c: &[usize]| c.iter().sum::<usize>();
+    while total(&counts) < elements {
+        // The segment whose elements are longest gets one more.
+        let s = (0..counts.len())
+            .max_by(|&a, &b| {
+                (share[a] / counts[a] as f64).total_cmp(&(share[b] / counts[b] as f64))
+            })
+            .unwrap_or(0);
+        counts[s] += 1;
+    }
+    while total(&counts) > elements {
+        // The segment whose elements are shortest (and more than one) gives one up.
+        let s = (0..counts.len())
+            .filter(|&s| counts[s] > 1)
+            .min_by(|&a, &b| {
+                (share[a] / counts[a] as f64).total_cmp(&(share[b] / counts[b] as f64))
+            })
+            .unwrap_or(0);
+        counts[s] -= 1;
+    }
+    counts
+}
+
+/// The `n`-th smallest (1-based) eigenvalue `lambda` of `K phi = lambda M phi`
+/// for symmetric tridiagonal `K` and positive definite `M`, by bisection on the
+/// Sturm count (the negative pivots of `K - lambda M`, Sylvester's law of
+/// inertia), to a relative 4 ulp.
+pub fn generalized_eigenvalue(k: &SymTridiag, m: &SymTridiag, n: usize) -> f64 {
+    let below = |lam: f64| {
+        let mut count = 0;
+        let mut d = 1.0;
+        for i in 0..k.dim() {
+            let off = if i > 0 {
+                k.off[i - 1] - lam * m.off[i - 1]
+            } else {
+                0.0
+            };
+            d = k.diag[i] - lam * m.diag[i] - if i > 0 { off * off / d } else { 0.0 };
+            if d == 0.0 {
+                d = -f64::MIN_POSITIVE;
+            }
+            if d < 0.0 {
+                count += 1;
+            }
+        }
+        count
+    };
+    let (mut lo, mut hi) = (0.0f64, 1.0f64);
+    while below(hi) < n {
+        lo = hi;
+        hi *= 2.0;
+    }
+    while hi - lo > 4.0 * f64::EPSILON * hi {
+        let mid = 0.5 * (lo + hi);
+        if below(mid) >= n {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
 /// Nodal shape of FE mode `n` of an `elements`-element cable, `sin(n pi x_j / L)` at
 /// the free nodes `x_j = j L / N` (exact for the uniform mesh).
 pub fn fe_mode_shape(elements: usize, n: usize) -> Vec<f64> {
@@ -334,22 +579,35 @@ pub struct Cable {
     pub damping: SymTridiag,
     /// Rayleigh coefficients `(a0 [1/s], a1 [s])`.
     pub rayleigh: (f64, f64),
+    /// The node positions.
+    pub mesh: Mesh,
 }
 
 impl Cable {
-    /// Assembles the N-element cable; Rayleigh damping gives `zeta_s` on modes 1 and 2.
+    /// Assembles the N-element cable on the uniform mesh; Rayleigh damping
+    /// gives `zeta_s` on modes 1 and 2.
     pub fn new(p: &CableParams) -> Self {
-        let n = p.elements;
-        let h = p.length / n as f64;
+        Cable::on_mesh(p, Mesh::uniform(p.length, p.elements))
+    }
+
+    /// Assembles the cable on `mesh` (its `N` elements, its length `L`):
+    /// element by element, `mu h_e / 6 [[2, 1], [1, 2]]` and
+    /// `T / h_e [[1, -1], [-1, 1]]`; Rayleigh damping fitted to `zeta_s` on the
+    /// mesh's own modes 1 and 2.
+    pub fn on_mesh(p: &CableParams, mesh: Mesh) -> Self {
+        let n = mesh.elements();
         let nf = n - 1;
-        // Element matrices: mu h / 6 [[2, 1], [1, 2]] and T / h [[1, -1], [-1, 1]].
+        let h = |e: usize| mesh.element_length(e);
+        let m_e = |e: usize| p.mass_per_length * h(e) / 6.0;
+        let k_e = |e: usize| p.tension / h(e);
+        // On a uniform mesh 2 m + 2 m and k + k are 4 m and 2 k to the bit.
         let mass = SymTridiag {
-            diag: vec![4.0 * p.mass_per_length * h / 6.0; nf],
-            off: vec![p.mass_per_length * h / 6.0; nf.saturating_sub(1)],
+            diag: (0..nf).map(|k| 2.0 * m_e(k) + 2.0 * m_e(k + 1)).collect(),
+            off: (1..nf).map(m_e).collect(),
         };
         let stiffness = SymTridiag {
-            diag: vec![2.0 * p.tension / h; nf],
-            off: vec![-p.tension / h; nf.saturating_sub(1)],
+            diag: (0..nf).map(|k| k_e(k) + k_e(k + 1)).collect(),
+            off: (1..nf).map(|e| -k_e(e)).collect(),
         };
         let mut cable = Cable {
             length: p.length,
@@ -363,6 +621,7 @@ impl Cable {
             mass,
             stiffness,
             rayleigh: (0.0, 0.0),
+            mesh,
         };
         let w1 = cable.circular_frequency(1);
         // With N = 2 there is one mode only: stiffness-proportional damping fits it.
@@ -383,20 +642,18 @@ impl Cable {
         self.elements - 1
     }
 
-    /// Element length `h = L / N` \[m\].
-    pub fn element_length(&self) -> f64 {
-        self.length / self.elements as f64
-    }
-
     /// Position `x` \[m\] of a free node from the lower support.
     pub fn node_position(&self, node: FreeNode) -> f64 {
-        node.number() as f64 * self.element_length()
+        self.mesh.node(node.number())
     }
 
     /// Position `x` \[m\] of the midpoint of element `e` (0-based, from the
     /// lower support), where its rivulet angle lives.
     pub fn element_midpoint(&self, e: usize) -> f64 {
-        (e as f64 + 0.5) * self.element_length()
+        if self.mesh.is_uniform() {
+            return (e as f64 + 0.5) * self.mesh.reference_length();
+        }
+        0.5 * (self.mesh.node(e) + self.mesh.node(e + 1))
     }
 
     /// The taut string this cable discretises.
@@ -418,10 +675,8 @@ impl Cable {
             return self.nearest_node(requested_m);
         }
         self.check_inside(requested_m)?;
-        let h = self.element_length();
         // Element e spans nodes e and e + 1 (0 and N are the supports).
-        let e = ((requested_m / h).floor() as usize).min(self.elements - 1);
-        let xi = (requested_m / h - e as f64).clamp(0.0, 1.0);
+        let (e, xi) = self.mesh.element_at(requested_m);
         let share = |node: usize, w: f64| {
             (node >= 1 && node < self.elements && w > 0.0)
                 .then(|| (FreeNode::from_index(node - 1), w))
@@ -462,9 +717,7 @@ impl Cable {
     /// [`ModelError::Placement`] unless `0 < requested_m < L`.
     pub fn nearest_node(&self, requested_m: f64) -> Result<CablePoint, ModelError> {
         self.check_inside(requested_m)?;
-        let h = self.element_length();
-        let index = ((requested_m / h).round() as usize).clamp(1, self.free_nodes()) - 1;
-        let node = FreeNode::from_index(index);
+        let node = FreeNode::from_index(self.mesh.nearest_free_node(requested_m));
         Ok(CablePoint {
             node,
             distance_m: self.node_position(node),
@@ -473,27 +726,44 @@ impl Cable {
         })
     }
 
-    /// Circular frequency `omega_n` \[rad/s\] of FE mode `n` (1-based), exact for the
-    /// uniform mesh: `omega_n^2 = 6 T / (mu h^2) (1 - cos(n pi / N)) / (2 + cos(n pi / N))`.
-    ///
-    /// The matching shape is `sin(n pi x_j / L)` at the nodes (see [`Cable::mode_shape`]);
-    /// both satisfy `K0 phi = omega^2 M0 phi` exactly (checked by the tests).
+    /// Circular frequency `omega_n` \[rad/s\] of FE mode `n` (1-based). On the
+    /// uniform mesh in closed form, `omega_n^2 = 6 T / (mu h^2) (1 - cos(n pi / N)) / (2 + cos(n pi / N))`,
+    /// whose shape is `sin(n pi x_j / L)` at the nodes (see [`Cable::mode_shape`]):
+    /// both satisfy `K0 phi = omega^2 M0 phi` exactly (checked by the tests). On a
+    /// conforming mesh the `n`-th root of `det(K0 - omega^2 M0)` by bisection
+    /// ([`generalized_eigenvalue`]).
     pub fn circular_frequency(&self, n: usize) -> f64 {
-        let h = self.element_length();
+        if !self.mesh.is_uniform() {
+            return generalized_eigenvalue(&self.stiffness, &self.mass, n).sqrt();
+        }
+        let h = self.mesh.reference_length();
         let c = (n as f64 * std::f64::consts::PI / self.elements as f64).cos();
         (6.0 * self.tension / (self.mass_per_length * h * h) * (1.0 - c) / (2.0 + c)).sqrt()
     }
 
-    /// Nodal shape of FE mode `n`, `sin(n pi x_j / L)` at the free nodes.
+    /// Nodal shape `sin(n pi x_j / L)` at the free nodes ([`Mesh::mode_shape`]).
     pub fn mode_shape(&self, n: usize) -> Vec<f64> {
-        fe_mode_shape(self.elements, n)
+        self.mesh.mode_shape(n)
     }
 
     /// Weights `(k, w)` giving the FE displacement at midspan as
-    /// `sum w_k u_k`: the middle node for even N, the mean of the two middle nodes
-    /// (the linear shape function at `L/2`) for odd N.
+    /// `sum w_k u_k`: on a uniform mesh the middle node for even N, the mean of
+    /// the two middle nodes (the linear shape function at `L/2`) for odd N; on a
+    /// conforming mesh the shape functions of the element holding `L/2`.
     pub fn midspan_weights(&self) -> [(usize, f64); 2] {
         let n = self.elements;
+        if !self.mesh.is_uniform() {
+            let (e, xi) = self.mesh.element_at(0.5 * self.length);
+            // A support's share is dropped (weight 0 on a free node).
+            let free = |j: usize, w: f64| {
+                if j >= 1 && j < n {
+                    (j - 1, w)
+                } else {
+                    (0, 0.0)
+                }
+            };
+            return [free(e, 1.0 - xi), free(e + 1, xi)];
+        }
         if n % 2 == 0 {
             [(n / 2 - 1, 0.5), (n / 2 - 1, 0.5)]
         } else {
@@ -588,6 +858,107 @@ mod tests {
             for (i, (xi, bi)) in x.iter().zip(&b).enumerate() {
                 assert!((xi - bi).abs() <= 1e-13 * scale, "n {n} row {i}: {xi} {bi}");
             }
+        }
+    }
+
+    /// Ports on nodes of the uniform mesh keep it (to the bit); a port inside
+    /// an element becomes a node of a conforming mesh of the same N, uniform
+    /// between ports, every element within a factor of 2.5 of L / N here.
+    #[test]
+    fn conforming_mesh_puts_a_node_at_every_port() {
+        let uniform = Mesh::uniform(150.0, 50);
+        assert_eq!(
+            Mesh::with_ports(150.0, 50, &[3.0, 75.0, 3.0]).unwrap(),
+            uniform
+        );
+        assert!(uniform.weights().iter().all(|&w| w == 1.0));
+        for (n, ports) in [
+            (20, vec![3.0]),
+            (30, vec![3.0, 147.0]),
+            (50, vec![3.0, 37.5, 75.0]),
+        ] {
+            let m = Mesh::with_ports(150.0, n, &ports).unwrap();
+            assert!(!m.is_uniform());
+            assert_eq!(m.elements(), n);
+            assert_eq!((m.node(0), m.node(n)), (0.0, 150.0));
+            for &x in &ports {
+                assert!((0..=n).any(|j| (m.node(j) - x).abs() < 1e-12), "N {n}: {x}");
+            }
+            let h: f64 = (0..n).map(|e| m.element_length(e)).sum();
+            assert!((h - 150.0).abs() < 1e-9);
+            for e in 0..n {
+                let (he, hn) = (m.element_length(e), m.node(e + 1) - m.node(e));
+                assert!((he - hn).abs() < 1e-12 * 150.0 && he > 0.0);
+                let ratio = he / (150.0 / n as f64);
+                assert!(ratio > 0.35 && ratio < 2.5, "N {n} element {e}: {ratio}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_port_outside_the_cable_or_too_many_ports_is_an_error() {
+        assert!(matches!(
+            Mesh::with_ports(150.0, 10, &[150.0]),
+            Err(ModelError::Placement { .. })
+        ));
+        assert!(matches!(
+            Mesh::with_ports(150.0, 10, &[f64::NAN]),
+            Err(ModelError::Placement { .. })
+        ));
+        let ports: Vec<f64> = (1..=10).map(|i| i as f64 * 13.1).collect();
+        let err = Mesh::with_ports(150.0, 10, &ports).unwrap_err();
+        assert_eq!(
+            err,
+            ModelError::TooManyPorts {
+                ports: 10,
+                elements: 10
+            }
+        );
+        assert!(err.to_string().contains("at least 11 elements"), "{err}");
+    }
+
+    /// The Sturm bisection gives the uniform mesh's closed-form frequencies, and
+    /// on a conforming mesh roots of det(K0 - lambda M0): the eigenvalues of the
+    /// dense `M0^-1 K0` (faer) to 1e-10.
+    #[test]
+    fn sturm_bisection_finds_the_fe_frequencies() {
+        use faer::linalg::solvers::Solve;
+        let p = CableParams::default();
+        let uniform = Cable::new(&CableParams {
+            elements: 12,
+            ..p.clone()
+        });
+        for n in [1, 2, 5, 11] {
+            let w = generalized_eigenvalue(&uniform.stiffness, &uniform.mass, n).sqrt();
+            let closed = uniform.circular_frequency(n);
+            assert!(
+                (w / closed - 1.0).abs() < 1e-13,
+                "mode {n}: {w} vs {closed}"
+            );
+        }
+        let mesh = Mesh::with_ports(p.length, 12, &[3.0, 100.0]).unwrap();
+        let c = Cable::on_mesh(&CableParams { elements: 12, ..p }, mesh);
+        let (k, m) = (c.stiffness.to_dense(), c.mass.to_dense());
+        let nf = c.free_nodes();
+        let km = faer::Mat::<f64>::from_fn(nf, nf, |i, j| k[i][j]);
+        let mm = faer::Mat::<f64>::from_fn(nf, nf, |i, j| m[i][j]);
+        let a = mm.partial_piv_lu().solve(&km);
+        let mut lams: Vec<f64> = a.eigenvalues().unwrap().iter().map(|l| l.re).collect();
+        lams.sort_by(f64::total_cmp);
+        for (i, lam) in lams.iter().enumerate() {
+            let w = c.circular_frequency(i + 1);
+            assert!(
+                (w * w / lam - 1.0).abs() < 1e-10,
+                "mode {}: {} vs {lam}",
+                i + 1,
+                w * w
+            );
+        }
+        // Rayleigh still gives zeta_s on the conforming mesh's modes 1 and 2.
+        let (a0, a1) = c.rayleigh;
+        for n in [1, 2] {
+            let w = c.circular_frequency(n);
+            assert!((0.5 * (a0 / w + a1 * w) - 0.005).abs() < 1e-15);
         }
     }
 

@@ -181,6 +181,11 @@ pub enum ModelError {
     /// The damper or actuator position does not map onto a free node.
     #[error("device position {requested_m} m must lie strictly inside the cable (0, {length_m}) m")]
     Placement { requested_m: f64, length_m: f64 },
+    /// More distinct ports (devices and sensors) than the mesh has free nodes.
+    #[error(
+        "{ports} distinct device and sensor positions need at least {} elements (one node at each); cable.elements = {elements}", ports + 1
+    )]
+    TooManyPorts { ports: usize, elements: usize },
 }
 
 /// A failure of the eigen-decomposition or of the mode classification.

@@ -47,8 +47,11 @@ pub struct WOperator {
     /// `C0 + C_a (+ dashpot)` on the free nodes.
     cu: SymTridiag,
     k0: SymTridiag,
-    /// `K_a = ka G^T`-like: `(K_a y)_k = ka (y_k + y_{k+1}) / 2` (`ka = -p_theta h`).
+    /// `K_a = ka G^T`-like: `(K_a y)_k = ka (w_k y_k + w_{k+1} y_{k+1}) / 2`
+    /// (`ka = -p_theta h_ref`, `w_e = h_e / h_ref`).
     ka: f64,
+    /// The mesh's element weights `w_e` (all 1 on a uniform mesh).
+    w: Vec<f64>,
     /// `(Mr a)_e = mr (a_{e-1} + a_e) / 2` (`mr = sin(theta0) / R`).
     mr: f64,
     rivulet: Rivulet,
@@ -74,15 +77,17 @@ impl WOperator {
     pub fn new(cable: &Cable, load: &ElementLoad, riv: &Rivulet, part: LinearPart<'_>) -> Self {
         let layout = StateLayout::new(cable.elements);
         let (nu, ne) = (layout.cable_dofs(), layout.rivulet_dofs());
-        let h = cable.element_length();
+        let h = cable.mesh.reference_length();
+        let w = cable.mesh.weights();
         let (_, p_v, p_theta) = load.eval_with_derivatives(0.0, 0.0);
         let mut cu = cable.damping.clone();
-        // C_a = -p_v h S^T S: 0.5 h on the diagonal, 0.25 h off it.
-        for v in cu.diag.iter_mut() {
-            *v += -p_v * 0.5 * h;
+        // C_a = -p_v S^T diag(h_e) S: (h_k + h_{k+1}) / 4 on the diagonal,
+        // h_{k+1} / 4 off it (0.5 h and 0.25 h on a uniform mesh, to the bit).
+        for (k, v) in cu.diag.iter_mut().enumerate() {
+            *v += -p_v * 0.5 * (h * (0.5 * (w[k] + w[k + 1])));
         }
-        for v in cu.off.iter_mut() {
-            *v += -p_v * 0.25 * h;
+        for (k, v) in cu.off.iter_mut().enumerate() {
+            *v += -p_v * 0.25 * (h * w[k + 1]);
         }
         let mut feedback = None;
         match part {
@@ -103,6 +108,7 @@ impl WOperator {
             cu,
             k0: cable.stiffness.clone(),
             ka: -p_theta * h,
+            w: w.to_vec(),
             mr: riv.theta0.sin() / riv.radius,
             rivulet: riv,
             feedback,
@@ -128,10 +134,13 @@ impl WOperator {
         // T = M0 + g Cu + g^2 K0 + g^2 ka mr S^T D^-1 S.
         let g2 = g * g;
         let km = g2 * self.ka * self.mr * 0.25;
-        let (m0, cu, k0, inv_d) = (&self.m0, &self.cu, &self.k0, &self.inv_d);
+        let (m0, cu, k0, inv_d, w) = (&self.m0, &self.cu, &self.k0, &self.inv_d, &self.w);
         self.reduced.refactor(
-            |k| m0.diag[k] + g * cu.diag[k] + g2 * k0.diag[k] + km * (inv_d[k] + inv_d[k + 1]),
-            |k| m0.off[k] + g * cu.off[k] + g2 * k0.off[k] + km * inv_d[k + 1],
+            |k| {
+                let coupling = w[k] * inv_d[k] + w[k + 1] * inv_d[k + 1];
+                m0.diag[k] + g * cu.diag[k] + g2 * k0.diag[k] + km * coupling
+            },
+            |k| m0.off[k] + g * cu.off[k] + g2 * k0.off[k] + km * (w[k + 1] * inv_d[k + 1]),
         );
         if let Some((gain, unit)) = self.feedback.take() {
             // q = W0^-1 b for b = [0; M^-1 e]: its reduced right-hand side is
@@ -173,10 +182,12 @@ impl WOperator {
         let (md, mo) = (&self.m0.diag[..nu], &self.m0.off[..nu - 1]);
         let (kd, ko) = (&self.k0.diag[..nu], &self.k0.off[..nu - 1]);
         let hka = 0.5 * self.ka;
+        let w = &self.w[..ne];
         // Every loop writes each output once (no chain through memory).
         let bu = &mut self.bu[..nu];
         for k in 0..nu {
-            bu[k] = md[k] * rvu[k] - g * (kd[k] * rwu[k] + hka * (rwt[k] + rwt[k + 1]));
+            let kat = hka * (w[k] * rwt[k] + w[k + 1] * rwt[k + 1]);
+            bu[k] = md[k] * rvu[k] - g * (kd[k] * rwu[k] + kat);
         }
         for k in 1..nu {
             bu[k] += mo[k - 1] * rvu[k - 1] - g * ko[k - 1] * rwu[k - 1];
@@ -216,8 +227,9 @@ impl WOperator {
             bt[e] *= inv_d[e];
         }
         let g2ka = g * g * self.ka * 0.5;
+        let w = &self.w[..ne];
         for k in 0..nu {
-            bu[k] -= g2ka * (bt[k] + bt[k + 1]);
+            bu[k] -= g2ka * (w[k] * bt[k] + w[k + 1] * bt[k + 1]);
         }
         self.reduced.solve_in_place(bu);
         // a_t = D^-1 b_t + D^-1 Mr a_u; x_v = a; x_w = r_w + g x_v.

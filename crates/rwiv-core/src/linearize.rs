@@ -13,7 +13,7 @@
 
 use faer::Mat;
 
-use crate::cable::{CablePoint, Dashpot, SymTridiag, TridiagSolver};
+use crate::cable::{CablePoint, Dashpot, Mesh, SymTridiag, TridiagSolver};
 use crate::error::RwivError;
 use crate::layout::StateLayout;
 use crate::system::CableRivuletModel;
@@ -95,6 +95,8 @@ pub struct StateSpace {
     pub static_state: Vec<f64>,
     /// The dashpot that is part of `C`, if any.
     pub dashpot: Option<Dashpot>,
+    /// The cable's FE mesh (where its free nodes are, for the mode shapes).
+    pub mesh: Mesh,
 }
 
 /// The aerodynamic and rivulet terms of Eqs. 8-9 at the static state.
@@ -110,12 +112,12 @@ struct LinearLoads {
 fn linear_loads(model: &CableRivuletModel, sigma: f64) -> LinearLoads {
     let layout = model.layout();
     let (nu, ne) = (layout.cable_dofs(), layout.rivulet_dofs());
-    let h = model.cable().element_length();
+    let mesh = &model.cable().mesh;
     let riv = model.rivulet();
     let (_, p_v, p_theta) = model.load().eval_with_derivatives(0.0, 0.0);
-    // S: element-midpoint averaging (ne x nu); G = h S^T: consistent nodal loads.
+    // S: element-midpoint averaging (ne x nu); G = S^T diag(h_e): consistent nodal loads.
     let s = Mat::<f64>::from_fn(ne, nu, |e, k| if k + 1 == e || k == e { 0.5 } else { 0.0 });
-    let g = Mat::<f64>::from_fn(nu, ne, |k, e| h * s[(e, k)]);
+    let g = Mat::<f64>::from_fn(nu, ne, |k, e| mesh.element_length(e) * s[(e, k)]);
     LinearLoads {
         aero_damping: (&g * &s) * (-p_v),
         aero_stiffness: &g * (-p_theta),
@@ -353,6 +355,7 @@ fn state_space(
         actuator,
         static_state: model.static_state(),
         dashpot: dashpot.copied(),
+        mesh: model.cable().mesh.clone(),
     })
 }
 

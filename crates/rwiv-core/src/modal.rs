@@ -10,7 +10,7 @@ use faer::{Mat, MatRef};
 pub use num_complex::Complex64;
 use serde::Serialize;
 
-use crate::cable::fe_mode_shape;
+use crate::cable::{Mesh, fe_mode_shape};
 pub use crate::error::ModalError;
 use crate::layout::StateLayout;
 use crate::linearize::StateSpace;
@@ -27,6 +27,8 @@ pub struct ModalDecomposition {
     /// The state layout when the matrix is a linearised model's `A` (needed to
     /// classify the modes); `None` for any other matrix.
     pub layout: Option<StateLayout>,
+    /// The cable's mesh with the layout (its mode shapes classify the modes).
+    pub mesh: Option<Mesh>,
     /// The largest eigenvalue condition number `||Psi_j|| ||Phi_j||` (1 for a
     /// normal matrix; large when eigenvectors are nearly parallel, as at repeated
     /// or clustered eigenvalues).
@@ -45,6 +47,7 @@ pub const CLASSIFY_CONDITION: f64 = 1e8;
 pub fn decompose_state_space(ss: &StateSpace) -> Result<ModalDecomposition, ModalError> {
     let mut d = decompose(ss.a.as_ref())?;
     d.layout = Some(ss.layout);
+    d.mesh = Some(ss.mesh.clone());
     Ok(d)
 }
 
@@ -90,6 +93,7 @@ pub fn decompose(a: MatRef<'_, f64>) -> Result<ModalDecomposition, ModalError> {
         right,
         left,
         layout: None,
+        mesh: None,
         condition,
     })
 }
@@ -428,8 +432,12 @@ pub fn classify(dec: &ModalDecomposition) -> Result<Vec<ModeInfo>, ModalError> {
             dim: n,
         });
     }
+    // The mesh's mode shapes (the uniform mesh's without one).
     let shapes: Vec<Vec<f64>> = (1..=layout.cable_dofs())
-        .map(|m| fe_mode_shape(layout.elements(), m))
+        .map(|m| match &dec.mesh {
+            Some(mesh) => mesh.mode_shape(m),
+            None => fe_mode_shape(layout.elements(), m),
+        })
         .collect();
     let mut modes: Vec<ModeInfo> = conjugate_pairs(&dec.eigenvalues)
         .into_iter()

@@ -138,10 +138,10 @@ pub enum OptimalTag {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct DamperParams {
-    /// `a` \[m\], distance of the damper from the lower support. The damper acts at
-    /// that point through the linear shape functions of its element (its force
-    /// shared by the element's nodes, its velocity interpolated), so results do
-    /// not depend on where the mesh puts the nodes. Default 3.0 (= 0.02 L).
+    /// `a` \[m\], distance of the damper from the lower support. The mesh puts a
+    /// node there (see [`crate::cable::Mesh`]: elements a damper sits inside
+    /// cannot bend the string at it and overstate its damping). Default 3.0
+    /// (= 0.02 L, a node of the default uniform mesh).
     /// Valid: 0 < a < L.
     pub position_m: f64,
     /// `c` \[N s/m\] or `"optimal"` (Krenk). Default `"optimal"`. Valid: 0 <= c <=
@@ -151,8 +151,9 @@ pub struct DamperParams {
     /// `n` \[-\], the cable mode the optimal damper is tuned to. Default 1.
     /// Valid: 1 <= n <= N - 1.
     pub target_mode: usize,
-    /// Snap the damper and the actuator to the free node nearest their position
-    /// (the older placement; results then depend on N). Default false.
+    /// Keep the uniform mesh and snap the damper and the actuator to the free node
+    /// nearest their position (the older placement; results then depend on N).
+    /// Default false.
     pub snap_to_node: bool,
 }
 
@@ -740,6 +741,26 @@ fn inside_cable(field: &str, v: f64, length: f64) -> Result<(), ParamError> {
 }
 
 impl Params {
+    /// The positions \[m\] where the FE mesh must have a node (its force
+    /// *ports*): the damper's and the actuator's. Empty with
+    /// `damper.snap_to_node`, which keeps the uniform mesh and moves the damper
+    /// and the actuator to its nodes instead. The same for every case of a
+    /// study, so that the cases share one mesh.
+    ///
+    /// Sensors are not ports: a sensor inside an element reads the FE field
+    /// through the element's shape functions, which *is* the FE solution there,
+    /// while a force inside an element puts a slope jump where the linear
+    /// shape functions cannot have one (and overstates a damper). Sensors
+    /// therefore do not change the plant they observe.
+    pub fn port_positions(&self) -> Vec<f64> {
+        let d = &self.damper;
+        if d.snap_to_node {
+            return Vec::new();
+        }
+        let actuator = self.control.actuator_position_m.unwrap_or(d.position_m);
+        vec![d.position_m, actuator]
+    }
+
     /// Checks every field against its documented range, section by section; the
     /// first violation is returned.
     pub fn validate(&self) -> Result<(), ParamError> {

@@ -134,6 +134,7 @@ fn candidates_at(
     }
     let mut dec = decompose(a.as_ref())?;
     dec.layout = Some(model.layout());
+    dec.mesh = Some(model.cable().mesh.clone());
     let modes = classify(&dec)?;
     let nu = model.layout().cable_dofs();
     let upper: Vec<usize> = (0..dec.eigenvalues.len())

@@ -11,7 +11,7 @@
 //! [`crate::control`].
 
 use crate::aero::{AeroData, ElementLoad, WindGeometry};
-use crate::cable::{Cable, CablePoint, TridiagSolver};
+use crate::cable::{Cable, CablePoint, Mesh, TridiagSolver};
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use crate::error::RwivError;
@@ -111,7 +111,9 @@ impl CableRivuletModel {
     pub fn assemble(params: &Params, data: &AeroData, wind_speed: f64) -> Result<Self, RwivError> {
         params.validate()?;
         let theta0 = data.equilibrium.theta0_deg(wind_speed)?.to_radians();
-        let cable = Cable::new(&params.cable);
+        let c = &params.cable;
+        let mesh = Mesh::with_ports(c.length, c.elements, &params.port_positions())?;
+        let cable = Cable::on_mesh(c, mesh);
         let rivulet = rivulet_of(params, &cable, theta0);
         let load = load_of(params, data, wind_speed, theta0);
         let mut model = CableRivuletModel {
@@ -181,10 +183,17 @@ impl CableRivuletModel {
     }
 
     /// `P0_bar` \[N\] at the free nodes: the consistent nodal load of the mean wind,
-    /// every element at `v = 0, theta = 0`, so each free node carries `h p(0, 0)`.
+    /// every element at `v = 0, theta = 0`, so free node `k` carries
+    /// `(h_k + h_{k+1}) / 2 p(0, 0)`.
     pub fn mean_nodal_load(&self) -> Vec<f64> {
-        let h = self.cable.element_length();
-        vec![h * self.load.eval(0.0, 0.0); self.cable.free_nodes()]
+        let (h, w) = (
+            self.cable.mesh.reference_length(),
+            self.cable.mesh.weights(),
+        );
+        let p0 = self.load.eval(0.0, 0.0);
+        (0..self.cable.free_nodes())
+            .map(|k| h * (0.5 * (w[k] + w[k + 1])) * p0)
+            .collect()
     }
 
     /// Static deflection `u_s` \[m\] at the free nodes.
@@ -337,20 +346,21 @@ impl CableRivuletSystem<'_> {
             .eval_elements(ud, theta, &mut self.element_load, &mut self.load_scratch);
     }
 
-    /// `P - C0 u' - K0 u` at the free nodes, consistent nodal loads (h/2 from
-    /// each side), into `accel`.
+    /// `P - C0 u' - K0 u` at the free nodes, consistent nodal loads (`h_e / 2`
+    /// from each side, `h_e = w_e h_ref`), into `accel`.
     #[inline]
     fn nodal_residual(&mut self, u: &[f64], ud: &[f64]) {
         let cable = &self.model.cable;
         let p = &self.element_load;
         let nu = u.len();
-        let half_h = 0.5 * cable.element_length();
+        let half_h = 0.5 * cable.mesh.reference_length();
+        let w = &cable.mesh.weights()[..nu + 1];
         let (cd, co) = (&cable.damping.diag, &cable.damping.off);
         let (kd, ko) = (&cable.stiffness.diag, &cable.stiffness.off);
         // Each loop writes each output once (no chain through memory).
         let a = &mut self.accel[..nu];
         for k in 0..nu {
-            a[k] = half_h * (p[k] + p[k + 1]) - cd[k] * ud[k] - kd[k] * u[k];
+            a[k] = half_h * (w[k] * p[k] + w[k + 1] * p[k + 1]) - cd[k] * ud[k] - kd[k] * u[k];
         }
         for k in 1..nu {
             a[k] -= co[k - 1] * ud[k - 1] + ko[k - 1] * u[k - 1];
