@@ -207,6 +207,9 @@ impl Default for AeroData {
 pub struct WindGeometry {
     /// `U` \[m/s\], mean wind component perpendicular to the cable axis.
     pub normal_speed: f64,
+    /// `U / U0` \[-\], `sqrt(cos^2 beta + sin^2 alpha sin^2 beta)`: the normal
+    /// component of a unit horizontal speed in this direction.
+    pub normal_fraction: f64,
     /// `gamma` \[rad\], the influence factor times its angle to the horizontal
     /// normal of the cable plane (measured in the plane normal to the cable).
     pub angle: f64,
@@ -225,9 +228,65 @@ impl WindGeometry {
         };
         WindGeometry {
             normal_speed: u0 * s,
+            normal_fraction: s,
             angle,
         }
     }
+}
+
+/// The inflow constants of one wind speed and one rivulet equilibrium angle
+/// (Eqs. 6-7): what the load kernel needs besides `rho R` and the tables.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Inflow {
+    /// `U cos gamma` \[m/s\].
+    pub u_cos: f64,
+    /// `U sin gamma` \[m/s\].
+    pub u_sin: f64,
+    /// `1 / (U cos gamma)` \[s/m\] (0 without wind).
+    pub inv_u_cos: f64,
+    /// `theta0` \[rad\].
+    pub theta0: f64,
+}
+
+impl Inflow {
+    /// The inflow of the wind `wind` with the rivulet at equilibrium angle
+    /// `theta0` \[rad\].
+    pub fn new(wind: WindGeometry, theta0: f64) -> Self {
+        Inflow::from_components(
+            wind.normal_speed,
+            wind.angle.cos(),
+            wind.angle.sin(),
+            theta0,
+        )
+    }
+
+    /// From the normal speed `U` \[m/s\] and `cos gamma`, `sin gamma`.
+    #[inline]
+    fn from_components(normal_speed: f64, cos: f64, sin: f64, theta0: f64) -> Self {
+        let u_cos = normal_speed * cos;
+        Inflow {
+            u_cos,
+            inv_u_cos: if u_cos > 0.0 { 1.0 / u_cos } else { 0.0 },
+            u_sin: normal_speed * sin,
+            theta0,
+        }
+    }
+}
+
+/// A wind that varies along the cable and in time (the door that a turbulent
+/// field comes through). The model's steady wind `U0` is the default: a model
+/// without a field never calls one. Implementations must be pure functions of
+/// their arguments (the integrator evaluates them at trial times, out of order).
+pub trait WindField: Send + Sync + std::fmt::Debug {
+    /// `U0_e(t)` \[m/s\]: the horizontal wind speed (the quantity `U0` is for a
+    /// steady wind; Eq. 7 turns it into the normal component) at the midpoint of
+    /// element `e` (0-based from the lower support) at time `t` \[s\].
+    fn speed(&self, t: f64, element: usize) -> f64;
+
+    /// The wind speed \[m/s\] whose equilibrium angle `theta0(U)` the rivulet
+    /// takes at time `t` (the state's `theta` is measured from it). It must lie
+    /// inside the rivulet-equilibrium table, or the state becomes non-finite.
+    fn equilibrium_speed(&self, t: f64) -> f64;
 }
 
 /// The quasi-steady load per unit length on one element (paper Eqs. 5-6).
@@ -237,14 +296,11 @@ impl WindGeometry {
 pub struct ElementLoad {
     /// `rho R` \[kg/m^2\].
     rho_r: f64,
-    /// `U cos gamma` \[m/s\].
-    u_cos: f64,
-    /// `U sin gamma` \[m/s\].
-    u_sin: f64,
-    /// `1 / (U cos gamma)` \[s/m\] (0 without wind).
-    inv_u_cos: f64,
-    /// `theta0` \[rad\].
-    theta0: f64,
+    /// The inflow of the model's steady wind.
+    inflow: Inflow,
+    /// `U / U0`, `cos gamma`, `sin gamma` of the wind direction: another
+    /// speed's inflow with the same arithmetic as the steady one's.
+    direction: (f64, f64, f64),
     coefficients: AeroCoefficients,
 }
 
@@ -264,20 +320,31 @@ impl ElementLoad {
         theta0: f64,
         coefficients: AeroCoefficients,
     ) -> Self {
-        let u_cos = wind.normal_speed * wind.angle.cos();
         ElementLoad {
             rho_r: rho * radius,
-            u_cos,
-            inv_u_cos: if u_cos > 0.0 { 1.0 / u_cos } else { 0.0 },
-            u_sin: wind.normal_speed * wind.angle.sin(),
-            theta0,
+            inflow: Inflow::new(wind, theta0),
+            direction: (wind.normal_fraction, wind.angle.cos(), wind.angle.sin()),
             coefficients,
         }
     }
 
-    /// `theta0` \[rad\].
+    /// `theta0` \[rad\] of the steady wind.
     pub fn theta0(&self) -> f64 {
-        self.theta0
+        self.inflow.theta0
+    }
+
+    /// The inflow of the steady wind `U0`.
+    pub fn steady_inflow(&self) -> Inflow {
+        self.inflow
+    }
+
+    /// The inflow of another horizontal speed `u0` \[m/s\] in the same
+    /// direction, with the rivulet at `theta0` \[rad\]: at the model's `U0` and
+    /// `theta0` exactly [`ElementLoad::steady_inflow`], to the bit.
+    #[inline]
+    pub fn inflow_at(&self, u0: f64, theta0: f64) -> Inflow {
+        let (fraction, cos, sin) = self.direction;
+        Inflow::from_components(u0 * fraction, cos, sin, theta0)
     }
 
     /// The inflow of Eq. 6 for element velocity `v` \[m/s\]: `(vy, phi*)` with
@@ -288,20 +355,20 @@ impl ElementLoad {
     /// `atan2` gives the limit.
     #[inline]
     pub fn inflow(&self, v: f64) -> (f64, f64) {
-        let vy = self.u_sin + v;
-        let phi_star = if self.u_cos > 0.0 {
-            crate::fastmath::atan(vy * self.inv_u_cos)
-        } else {
-            vy.atan2(self.u_cos)
-        };
-        (vy, phi_star)
+        inflow_of(&self.inflow, v)
     }
 
     /// The effective angle of attack `phi = phi* - theta - theta0` \[deg\] (Eq. 6).
     #[inline]
     pub fn angle_of_attack_deg(&self, v: f64, theta: f64) -> f64 {
-        let (_, phi_star) = self.inflow(v);
-        (phi_star - theta - self.theta0).to_degrees()
+        self.angle_of_attack_deg_in(&self.inflow, v, theta)
+    }
+
+    /// [`ElementLoad::angle_of_attack_deg`] in the inflow `f`.
+    #[inline]
+    pub fn angle_of_attack_deg_in(&self, f: &Inflow, v: f64, theta: f64) -> f64 {
+        let (_, phi_star) = inflow_of(f, v);
+        (phi_star - theta - f.theta0).to_degrees()
     }
 
     /// `p` \[N/m\] for element velocity `v` \[m/s\] and rivulet angle `theta` \[rad\]:
@@ -312,7 +379,7 @@ impl ElementLoad {
     /// no cosine or sine of `phi*`.
     #[inline]
     pub fn eval(&self, v: f64, theta: f64) -> f64 {
-        self.eval_inline(v, theta)
+        self.eval_in(&self.inflow, v, theta)
     }
 
     /// [`ElementLoad::eval`] for every element at once: `out[e]` for the
@@ -325,11 +392,12 @@ impl ElementLoad {
     pub fn eval_elements(&self, ud: &[f64], theta: &[f64], out: &mut [f64], scratch: &mut [f64]) {
         let ne = out.len();
         debug_assert!(ud.len() + 1 == ne && theta.len() == ne);
-        let windy = self.u_cos > 0.0;
+        let f = self.inflow;
+        let windy = f.u_cos > 0.0;
         if !windy {
             // Still air (or a wind along the cable): `atan2`, element by element.
             for (e, p) in out.iter_mut().enumerate() {
-                *p = self.eval_inline(element_mean(ud, e), theta[e]);
+                *p = self.eval_in(&f, element_mean(ud, e), theta[e]);
             }
             return;
         }
@@ -338,26 +406,27 @@ impl ElementLoad {
         // vy = U sin(gamma) + v_mid.
         element_means(ud, vy);
         for e in 0..ne {
-            let v = self.u_sin + vy[e];
+            let v = f.u_sin + vy[e];
             vy[e] = v;
-            urel[e] = (self.u_cos * self.u_cos + v * v).sqrt();
-            let phi_star = crate::fastmath::atan(v * self.inv_u_cos);
+            urel[e] = (f.u_cos * f.u_cos + v * v).sqrt();
+            let phi_star = crate::fastmath::atan(v * f.inv_u_cos);
             // `out` holds phi [deg] until the second pass.
-            out[e] = (phi_star - theta[e] - self.theta0).to_degrees();
+            out[e] = (phi_star - theta[e] - f.theta0).to_degrees();
         }
         for e in 0..ne {
             let (cl, cd) = self.coefficients.eval(out[e]);
-            out[e] = self.rho_r * urel[e] * (cl * self.u_cos - cd * vy[e]);
+            out[e] = self.rho_r * urel[e] * (cl * f.u_cos - cd * vy[e]);
         }
     }
 
+    /// [`ElementLoad::eval`] in the inflow `f` (an element's own wind).
     #[inline(always)]
-    fn eval_inline(&self, v: f64, theta: f64) -> f64 {
-        let (vy, phi_star) = self.inflow(v);
-        let urel = (self.u_cos * self.u_cos + vy * vy).sqrt();
-        let phi_deg = (phi_star - theta - self.theta0).to_degrees();
+    pub fn eval_in(&self, f: &Inflow, v: f64, theta: f64) -> f64 {
+        let (vy, phi_star) = inflow_of(f, v);
+        let urel = (f.u_cos * f.u_cos + vy * vy).sqrt();
+        let phi_deg = (phi_star - theta - f.theta0).to_degrees();
         let (cl, cd) = self.coefficients.eval(phi_deg);
-        self.rho_r * urel * (cl * self.u_cos - cd * vy)
+        self.rho_r * urel * (cl * f.u_cos - cd * vy)
     }
 
     /// `(p, dp/dv, dp/dtheta)`: the load \[N/m\] and its analytic first derivatives
@@ -371,21 +440,22 @@ impl ElementLoad {
     /// `dp/dtheta = -rho R U_rel g'(phi)`.
     pub fn eval_with_derivatives(&self, v: f64, theta: f64) -> (f64, f64, f64) {
         let (vy, _) = self.inflow(v);
-        let urel2 = self.u_cos * self.u_cos + vy * vy;
+        let u_cos = self.inflow.u_cos;
+        let urel2 = u_cos * u_cos + vy * vy;
         let urel = urel2.sqrt();
         let phi_deg = self.angle_of_attack_deg(v, theta);
         let (cl, cd) = self.coefficients.eval(phi_deg);
         let (dcl, dcd) = self.coefficients.slope(phi_deg);
         let per_rad = 180.0 / std::f64::consts::PI;
         let (dcl, dcd) = (dcl * per_rad, dcd * per_rad);
-        let g = cl * self.u_cos - cd * vy;
-        let dg_dphi = dcl * self.u_cos - dcd * vy;
+        let g = cl * u_cos - cd * vy;
+        let dg_dphi = dcl * u_cos - dcd * vy;
         let p = self.rho_r * urel * g;
         if urel == 0.0 {
             // Still air and a cable at rest: p ~ v|v|, flat at v = 0.
             return (p, 0.0, 0.0);
         }
-        let dphi_dv = self.u_cos / urel2;
+        let dphi_dv = u_cos / urel2;
         let dp_dv = self.rho_r * (vy / urel * g + urel * (dg_dphi * dphi_dv - cd));
         let dp_dtheta = -self.rho_r * urel * dg_dphi;
         (p, dp_dv, dp_dtheta)
@@ -395,6 +465,19 @@ impl ElementLoad {
     pub fn coefficients(&self) -> &AeroCoefficients {
         &self.coefficients
     }
+}
+
+/// The inflow of Eq. 6 for element velocity `v` in the inflow `f`: see
+/// [`ElementLoad::inflow`].
+#[inline(always)]
+fn inflow_of(f: &Inflow, v: f64) -> (f64, f64) {
+    let vy = f.u_sin + v;
+    let phi_star = if f.u_cos > 0.0 {
+        crate::fastmath::atan(vy * f.inv_u_cos)
+    } else {
+        vy.atan2(f.u_cos)
+    };
+    (vy, phi_star)
 }
 
 #[cfg(test)]

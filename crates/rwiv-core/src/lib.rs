@@ -98,7 +98,7 @@ pub mod system;
 pub mod table;
 pub mod taut_string;
 
-pub use aero::{AeroCoefficients, AeroData, RivuletEquilibrium, WindGeometry};
+pub use aero::{AeroCoefficients, AeroData, Inflow, RivuletEquilibrium, WindField, WindGeometry};
 pub use cable::{CablePoint, Dashpot};
 pub use config::{DataPaths, StudyConfig};
 pub use control::{ControlCase, PassiveDamper, StateFeedback};

@@ -69,6 +69,16 @@ impl Rivulet {
         }
     }
 
+    /// The same rivulet about another equilibrium angle `theta0` \[rad\].
+    pub fn with_theta0(&self, theta0: f64) -> Rivulet {
+        Rivulet {
+            theta0,
+            sin0: theta0.sin(),
+            cos0: theta0.cos(),
+            ..*self
+        }
+    }
+
     /// The nonlinear damping term `2 zeta_r omega_r |theta'|^alpha_r theta'` \[rad/s^2\].
     #[inline]
     pub fn damping_force(&self, theta_dot: f64) -> f64 {

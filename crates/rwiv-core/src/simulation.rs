@@ -4,6 +4,7 @@
 
 use std::sync::atomic::AtomicBool;
 
+use crate::aero::Inflow;
 use crate::error::{IntegrateError, ModelError, Num, RwivError};
 use crate::integrate::{Stats, dopri5, ros34pw2};
 use crate::layout::StateLayout;
@@ -236,6 +237,8 @@ struct ValidityGuard<'a> {
     /// Since when some element has been outside the table (consecutive samples).
     outside_since: Option<f64>,
     velocities: Vec<f64>,
+    /// Each element's inflow at the sample time (the steady one's without a field).
+    inflows: Vec<Inflow>,
 }
 
 impl<'a> ValidityGuard<'a> {
@@ -248,6 +251,7 @@ impl<'a> ValidityGuard<'a> {
             max_outside_s: sp.max_time_outside_table_s,
             outside_since: None,
             velocities: vec![0.0; model.layout().rivulet_dofs()],
+            inflows: vec![model.load().steady_inflow(); model.layout().rivulet_dofs()],
         }
     }
 
@@ -304,13 +308,17 @@ impl<'a> ValidityGuard<'a> {
             return Ok(());
         }
         self.model.element_velocities(z, &mut self.velocities);
+        if self.model.wind_field().is_some() {
+            self.model.inflows(t, &mut self.inflows);
+        }
         let theta = &z[self.model.layout().theta()];
         let (lo, hi) = self.phi_range;
         let outside = self
             .velocities
             .iter()
             .zip(theta)
-            .map(|(&v, &th)| load.angle_of_attack_deg(v, th))
+            .zip(&self.inflows)
+            .map(|((&v, &th), f)| load.angle_of_attack_deg_in(f, v, th))
             .enumerate()
             .find(|(_, phi)| !(lo..=hi).contains(phi));
         let Some((e, phi)) = outside else {

@@ -10,8 +10,9 @@
 //! to know about control; the controllers themselves are built in
 //! [`crate::control`].
 
-use crate::aero::{AeroData, ElementLoad, WindGeometry};
+use crate::aero::{AeroData, ElementLoad, Inflow, WindField, WindGeometry};
 use crate::cable::{Cable, CablePoint, Mesh, TridiagSolver};
+use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use crate::error::RwivError;
@@ -92,6 +93,8 @@ pub struct CableRivuletModel {
     /// The tables the model was assembled with (for the same cable at another
     /// wind speed, e.g. a fixed gain's design point).
     data: AeroData,
+    /// A wind varying along the cable and in time, in place of the steady `U0`.
+    wind_field: Option<Arc<dyn WindField>>,
 }
 
 impl CableRivuletModel {
@@ -126,6 +129,7 @@ impl CableRivuletModel {
             load,
             static_displacement: Vec::new(),
             data: data.clone(),
+            wind_field: None,
         };
         let mut us = model.mean_nodal_load();
         model.cable.stiffness.factor().solve_in_place(&mut us);
@@ -160,6 +164,44 @@ impl CableRivuletModel {
     /// `U0` \[m/s\].
     pub fn wind_speed(&self) -> f64 {
         self.wind_speed
+    }
+
+    /// The same model loaded by the wind `field` instead of its steady `U0`.
+    /// `U0` stays the linearisation point (the static state, the mean load, the
+    /// W-method's Jacobian and the response's zero); the right-hand side and
+    /// the validity guard take each element's wind from the field at time `t`,
+    /// and the rivulet angle `theta` is measured from `theta0` of the field's
+    /// equilibrium speed ([`WindField::equilibrium_speed`]).
+    pub fn with_wind_field(mut self, field: Arc<dyn WindField>) -> Self {
+        self.wind_field = Some(field);
+        self
+    }
+
+    /// The wind field, if the wind is not the steady `U0`.
+    pub fn wind_field(&self) -> Option<&dyn WindField> {
+        self.wind_field.as_deref()
+    }
+
+    /// Each element's inflow at time `t` into `out` (one per element), and the
+    /// rivulet's equilibrium angle `theta0` \[rad\] then: the steady `U0`'s
+    /// without a field; with one, its speeds and `theta0` of its equilibrium
+    /// speed (NaN outside the rivulet-equilibrium table, which makes the state
+    /// non-finite and stops the run).
+    pub fn inflows(&self, t: f64, out: &mut [Inflow]) -> f64 {
+        let Some(field) = &self.wind_field else {
+            out.fill(self.load.steady_inflow());
+            return self.load.theta0();
+        };
+        let u_eq = field.equilibrium_speed(t);
+        let theta0 = self
+            .data
+            .equilibrium
+            .theta0_deg(u_eq)
+            .map_or(f64::NAN, f64::to_radians);
+        for (e, f) in out.iter_mut().enumerate() {
+            *f = self.load.inflow_at(field.speed(t, e), theta0);
+        }
+        theta0
     }
 
     /// The layout of the state vector `z`.
@@ -264,6 +306,10 @@ impl CableRivuletModel {
             load_scratch: vec![0.0; 2 * self.layout.rivulet_dofs()],
             accel: vec![0.0; self.layout.cable_dofs()],
             scratch: vec![0.0; self.layout.cable_dofs()],
+            inflows: match self.wind_field {
+                Some(_) => vec![self.load.steady_inflow(); self.layout.rivulet_dofs()],
+                None => Vec::new(),
+            },
             stop: None,
             implicit: None,
         }
@@ -323,6 +369,8 @@ pub struct CableRivuletSystem<'a> {
     accel: Vec<f64>,
     /// The controller's scratch (one entry per free node).
     scratch: Vec<f64>,
+    /// Each element's inflow at the current time (with a wind field only).
+    inflows: Vec<Inflow>,
     stop: Option<&'a AtomicBool>,
     /// `I - g J` for the Rosenbrock-W method, built at its first use.
     implicit: Option<WOperator>,
@@ -338,12 +386,25 @@ impl<'a> CableRivuletSystem<'a> {
 }
 
 impl CableRivuletSystem<'_> {
-    /// Eqs. 5-6 per element, with the element-midpoint cable velocity.
+    /// Eqs. 5-6 per element, with the element-midpoint cable velocity, in the
+    /// steady wind or the field's wind at `t`; the rivulet constants then (their
+    /// `theta0` follows the field's).
     #[inline]
-    fn element_loads(&mut self, ud: &[f64], theta: &[f64]) {
-        self.model
-            .load
-            .eval_elements(ud, theta, &mut self.element_load, &mut self.load_scratch);
+    fn element_loads(&mut self, t: f64, ud: &[f64], theta: &[f64]) -> Rivulet {
+        let model = self.model;
+        if model.wind_field.is_none() {
+            model
+                .load
+                .eval_elements(ud, theta, &mut self.element_load, &mut self.load_scratch);
+            return model.rivulet;
+        }
+        let theta0 = model.inflows(t, &mut self.inflows);
+        for (e, p) in self.element_load.iter_mut().enumerate() {
+            *p = model
+                .load
+                .eval_in(&self.inflows[e], element_mean(ud, e), theta[e]);
+        }
+        model.rivulet.with_theta0(theta0)
     }
 
     /// `P - C0 u' - K0 u` at the free nodes, consistent nodal loads (`h_e / 2`
@@ -383,7 +444,7 @@ impl OdeSystem for CableRivuletSystem<'_> {
     fn rhs(&mut self, t: f64, z: &[f64], dz: &mut [f64]) {
         let layout = self.model.layout;
         let s = layout.split(z);
-        self.element_loads(s.u_dot, s.theta);
+        let rivulet = self.element_loads(t, s.u_dot, s.theta);
         self.nodal_residual(s.u, s.u_dot);
         let force = self.controller.map_or(0.0, |c| c.force(t, z));
         if let Some(c) = self.controller {
@@ -395,9 +456,7 @@ impl OdeSystem for CableRivuletSystem<'_> {
         dz[layout.w()].copy_from_slice(&z[layout.w_dot()]);
         dz[layout.u_dot()].copy_from_slice(a);
         // Eq. 3: the rivulet driven by the element-midpoint cable acceleration.
-        self.model
-            .rivulet
-            .accelerations(s.theta, s.theta_dot, a, &mut dz[layout.theta_dot()]);
+        rivulet.accelerations(s.theta, s.theta_dot, a, &mut dz[layout.theta_dot()]);
         if let Some(c) = self.controller.filter(|c| c.states() > 0) {
             let n = layout.dim();
             c.state_derivative(t, z, a, force, &mut dz[n..], &mut self.scratch);
