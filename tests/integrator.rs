@@ -490,3 +490,81 @@ fn a_stop_request_and_an_observer_verdict_end_the_run() {
     assert_eq!(seen, 4);
     assert_eq!(err.to_string(), "diverged: test at t = 3.0000 s");
 }
+
+/// One driver for both methods: the step-size options reach ROS34PW2 too (they
+/// did not before), the defaults are each method's own (the default runs are
+/// unchanged: the sweep CSV is byte-identical), and a factor outside its range
+/// is refused by name for either method.
+#[test]
+fn the_step_size_options_reach_both_methods() {
+    let mut p = Params::default();
+    p.cable.elements = 10;
+    let model = CableRivuletModel::assemble(&p, &AeroData::default(), 9.0).unwrap();
+    let run = |o: &SolverOptions, implicit: bool| {
+        let mut z = model.initial_state();
+        let mut sys = model.system(None);
+        if implicit {
+            rwiv::integrate::ros34pw2(&mut sys, 0.0, &mut z, 20.0, &[], o, |_, _| {})
+                .map(|s| (s, z))
+        } else {
+            dopri5(&mut sys, 0.0, &mut z, 20.0, &[], o, |_, _| {}).map(|s| (s, z))
+        }
+    };
+    for implicit in [false, true] {
+        let base = opts(1e-6, 1e-9);
+        let (s0, z0) = run(&base, implicit).unwrap();
+        // Spelling out the method's own defaults changes nothing.
+        let (safety, fac_max) = if implicit { (0.9, 6.0) } else { (0.9, 10.0) };
+        let same = SolverOptions {
+            safety: Some(safety),
+            fac_min: Some(0.2),
+            fac_max: Some(fac_max),
+            ..base.clone()
+        };
+        let (s1, z1) = run(&same, implicit).unwrap();
+        assert_eq!((s0, &z0), (s1, &z1), "implicit {implicit}");
+        // A smaller safety factor takes more accepted steps, both methods.
+        let careful = SolverOptions {
+            safety: Some(0.5),
+            ..base.clone()
+        };
+        let (s2, z2) = run(&careful, implicit).unwrap();
+        assert!(
+            s2.n_accepted > s0.n_accepted + s0.n_accepted / 4,
+            "implicit {implicit}: {s2:?} vs {s0:?}"
+        );
+        let scale = z0.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let diff = z0
+            .iter()
+            .zip(&z2)
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        assert!(
+            diff < 1e-4 * scale,
+            "implicit {implicit}: {diff} of {scale}"
+        );
+        for bad in [
+            SolverOptions {
+                safety: Some(1.5),
+                ..base.clone()
+            },
+            SolverOptions {
+                fac_min: Some(0.0),
+                ..base.clone()
+            },
+            SolverOptions {
+                fac_max: Some(0.5),
+                ..base.clone()
+            },
+            SolverOptions {
+                beta: Some(f64::NAN),
+                ..base.clone()
+            },
+        ] {
+            let e = run(&bad, implicit).unwrap_err();
+            assert!(
+                matches!(e, IntegrateError::InvalidRequest(ref m) if m.contains("must lie in")),
+                "{e}"
+            );
+        }
+    }
+}

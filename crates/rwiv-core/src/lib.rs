@@ -13,14 +13,14 @@
 //! | [`error`] | every error enum, joined by [`RwivError`] |
 //! | [`fastmath`] | the right-hand side's `atan` and `sin(theta0 + theta)`, inlined, to round-off |
 //! | [`layout`] | [`StateLayout`] (the one owner of `z = [u, theta, u', theta']`), [`FreeNode`] (1-based for users, 0-based inside) and the element means of nodal quantities |
-//! | [`integrate`] | the ODE trait, Dormand-Prince 5(4) and the Rosenbrock-W method ROS34PW2, their options (the one home of the solver defaults) and statistics |
+//! | [`integrate`] | the ODE trait, one step driver with Dormand-Prince 5(4) and the Rosenbrock-W method ROS34PW2 as steppers behind it, their options (the one home of the solver defaults) and statistics |
 //! | [`params`] | the serde parameter structs, their defaults and their validation, section by section |
 //! | [`config`] | the TOML config text (parameters plus `[data]` paths) |
 //! | [`table`] | the CSV reader of the data tables and piecewise-linear interpolation |
 //! | [`taut_string`] | the continuous string: [`TautString`], its frequencies and exact damped modes (one damper or several) |
-//! | [`cable`] | FE cable `M0`, `K0`, `C0` (Eq. 1), modes, [`cable::TautString`], device points |
+//! | [`cable`] | FE cable `M0`, `K0`, `C0` (Eq. 1) on its [`cable::Mesh`] (a node at every force port), modes, device points |
 //! | [`rivulet`] | the rivulet oscillator terms (Eqs. 2-4) |
-//! | [`aero`] | `Cl, Cd(phi)` and `theta0(U0)` tables, wind geometry (Eq. 7), the load kernel (Eqs. 5-6) |
+//! | [`aero`] | `Cl, Cd(phi)` and `theta0(U0)` tables, wind geometry (Eq. 7), the load kernel (Eqs. 5-6), the [`WindField`] door |
 //! | [`implicit`] | `I - g J` of the cable-rivulet system in O(N), for ROS34PW2; the controllers' [`LinearPart`] |
 //! | [`system`] | the assembled model at one wind speed, its RHS, the [`Controller`] input |
 //! | [`simulation`] | one nonlinear run with any controller: [`simulate_with`], [`Simulation`]; the integrator `auto` picks |

@@ -8,10 +8,8 @@
 //! counts of steps and evaluations match that code's (checked against the
 //! `ode_solvers` crate, a port of it, in the tests).
 
-use super::{
-    INTERRUPT_POLL_STEPS, Observation, OdeSystem, PROJECTION_AFTER_STEPS, SolverOptions, Stats,
-    StepControl, observe_start,
-};
+use super::driver::{StepSizeController, Stepper, drive};
+use super::{Observation, OdeSystem, SolverOptions, Stats, StepControl};
 use crate::error::IntegrateError;
 
 /// A Butcher tableau with an embedded error estimate and a dense-output row.
@@ -91,10 +89,6 @@ pub(crate) const FAC_MAX: f64 = 10.0;
 pub(crate) const BETA: f64 = 0.04;
 /// Order used in the error exponent (`1/5`) and the starting step.
 const ORDER: f64 = 5.0;
-/// Consecutive non-finite trial steps tolerated (each shrinks `h` by `FAC_MIN`)
-/// before the state is declared non-finite.
-const MAX_NON_FINITE_TRIALS: u32 = 40;
-
 /// The seven stage slices of the flat stage buffer.
 #[inline]
 #[allow(clippy::type_complexity)]
@@ -153,12 +147,15 @@ impl Work {
         }
     }
 
-    /// Scaled RMS norm of the embedded error estimate `h sum_j e_j k_j`.
+    /// Scaled RMS norm of the embedded error estimate `h sum_j e_j k_j`; NaN
+    /// if the 5th-order solution is not finite.
     fn error_norm(&self, h: f64, y: &[f64], opts: &SolverOptions) -> f64 {
         let e = &TABLEAU.e;
         let (k1, _, k3, k4, k5, k6, k7) = stages(&self.k, self.n);
         let mut acc = 0.0;
+        let mut finite = true;
         for i in 0..self.n {
+            finite &= self.y1[i].is_finite();
             let ei = k1[i] * e[0]
                 + k3[i] * e[2]
                 + k4[i] * e[3]
@@ -169,11 +166,14 @@ impl Work {
             let r = ei * h / sk;
             acc += r * r;
         }
+        if !finite {
+            return f64::NAN;
+        }
         (acc / self.n as f64).sqrt()
     }
 
     /// Hairer's 4th-order continuous extension at `x + theta h` into `ytmp`.
-    fn dense_output(&mut self, h: f64, theta: f64, y: &[f64]) {
+    fn dense_output(&mut self, h: f64, theta: f64, y: &[f64]) -> &[f64] {
         let theta1 = 1.0 - theta;
         let (k1, _, k3, k4, k5, k6, k7) = stages(&self.k, self.n);
         let d = &TABLEAU.d;
@@ -190,6 +190,7 @@ impl Work {
                     + d[6] * k7[i]);
             self.ytmp[i] = y[i] + theta * (ydiff + theta1 * (bspl + theta * (r4 + theta1 * r5)));
         }
+        &self.ytmp
     }
 
     /// Accepts the step: FSAL (stage 7 becomes stage 1) and `y = y1`.
@@ -200,124 +201,76 @@ impl Work {
     }
 }
 
-/// Hairer's PI step-size controller (DOPRI5 with the `BETA` stabilisation).
-struct Controller {
-    expo1: f64,
-    /// `1 / fac_min`.
-    facc1: f64,
-    /// `1 / fac_max`.
-    facc2: f64,
-    fac_old: f64,
-    safety: f64,
-    beta: f64,
+impl<S: OdeSystem + ?Sized> Stepper<S> for Work {
+    /// The first stage at `t0` (checked finite) and the first step: fixed,
+    /// given, or Hairer's estimate (one extra evaluation).
+    fn start(
+        &mut self,
+        sys: &mut S,
+        t0: f64,
+        y: &[f64],
+        opts: &SolverOptions,
+        h_max: f64,
+        stats: &mut Stats,
+    ) -> Result<f64, IntegrateError> {
+        let n = self.n;
+        sys.rhs(t0, y, &mut self.k[..n]);
+        stats.n_rhs += 1;
+        if !all_finite(&self.k[..n]) || !all_finite(y) {
+            return Err(IntegrateError::NonFiniteState { time: t0 });
+        }
+        Ok(match (opts.step_control, opts.initial_step) {
+            (StepControl::Fixed(hf), _) => hf,
+            (StepControl::Adaptive, Some(h0)) => h0.min(h_max),
+            (StepControl::Adaptive, None) => {
+                let (f0, rest) = self.k.split_at_mut(n);
+                let h0 = initial_step(sys, t0, y, f0, &mut rest[..n], &mut self.ytmp, opts, h_max);
+                stats.n_rhs += 1;
+                h0
+            }
+        })
+    }
+
+    fn attempt(
+        &mut self,
+        sys: &mut S,
+        x: f64,
+        h: f64,
+        y: &[f64],
+        opts: &SolverOptions,
+        stats: &mut Stats,
+    ) -> f64 {
+        self.stages(sys, x, h, y);
+        stats.n_rhs += 6;
+        self.error_norm(h, y, opts)
+    }
+
+    /// FSAL: the last stage is already `f(y1)`.
+    fn accepted(&mut self, _sys: &mut S, _x: f64, _h: f64, _stats: &mut Stats) {}
+
+    fn dense(&mut self, theta: f64, h: f64, y: &[f64]) -> &[f64] {
+        self.dense_output(h, theta, y)
+    }
+
+    fn advance(&mut self, y: &mut [f64]) {
+        Work::advance(self, y);
+    }
+
+    /// Hairer's PI controller with DOPRI5's constants unless the options set them.
+    fn controller(&self, opts: &SolverOptions) -> StepSizeController {
+        StepSizeController::hairer_pi(
+            ORDER,
+            opts.safety.unwrap_or(SAFETY),
+            opts.fac_min.unwrap_or(FAC_MIN),
+            opts.fac_max.unwrap_or(FAC_MAX),
+            opts.beta.unwrap_or(BETA),
+        )
+    }
 }
 
-impl Controller {
-    fn new(opts: &SolverOptions) -> Self {
-        Controller {
-            expo1: 1.0 / ORDER - opts.beta * 0.75,
-            facc1: 1.0 / opts.fac_min,
-            facc2: 1.0 / opts.fac_max,
-            fac_old: 1e-4,
-            safety: opts.safety,
-            beta: opts.beta,
-        }
-    }
-
-    /// `(err^expo1, the step proposed after an accepted step)`.
-    fn propose(&self, err: f64, h: f64) -> (f64, f64) {
-        let fac11 = err.powf(self.expo1);
-        // fac11 * fac_old^-beta (Hairer's Fortran divides by fac_old^beta; the
-        // product is what the ode_solvers port computes, which lets the tests pin
-        // step counts against it exactly).
-        let fac =
-            (fac11 * self.fac_old.powf(-self.beta) / self.safety).clamp(self.facc2, self.facc1);
-        (fac11, h / fac)
-    }
-
-    /// The step after a rejection.
-    fn after_reject(&self, fac11: f64, h: f64) -> f64 {
-        h / self.facc1.min(fac11 / self.safety)
-    }
-
-    fn accepted(&mut self, err: f64) {
-        self.fac_old = err.max(1e-4);
-    }
-}
-
-/// Refuses a step that cannot be taken: too many steps (spent, or projected from
-/// the average step so far), or a step below what floating point resolves at
-/// `x` (a blow-up if it shrank on non-finite trials).
-pub(super) fn check_step(
-    (t0, t_end): (f64, f64),
-    x: f64,
-    h: f64,
-    n_step: u64,
-    non_finite_trials: u32,
-    opts: &SolverOptions,
-) -> Result<(), IntegrateError> {
-    if n_step >= opts.max_steps {
-        return Err(IntegrateError::MaxStepsExceeded {
-            time: x,
-            max_steps: opts.max_steps,
-        });
-    }
-    if n_step >= PROJECTION_AFTER_STEPS && n_step % 1024 == 0 {
-        // Steps at the pace so far, plus the rest at the current step (the
-        // larger of the two kinds of evidence that the budget suffices).
-        let pace = n_step as f64 * (t_end - t0) / (x - t0).max(f64::MIN_POSITIVE);
-        let at_current = n_step as f64 + (t_end - x) / h.abs().max(f64::MIN_POSITIVE);
-        let projected = pace.min(at_current);
-        if projected > opts.max_steps as f64 {
-            return Err(IntegrateError::StepCollapse {
-                time: x,
-                step: h,
-                projected,
-                max_steps: opts.max_steps,
-            });
-        }
-    }
-    if 0.1 * h.abs() <= x.abs() * f64::EPSILON || h <= 0.0 {
-        // Shrinking because the trial states overflowed is a blow-up, not stiffness.
-        if non_finite_trials > 0 {
-            return Err(IntegrateError::NonFiniteState { time: x });
-        }
-        return Err(IntegrateError::StepSizeTooSmall { time: x, step: h });
-    }
-    Ok(())
-}
-
-/// The first stage at `t0` (checked finite) and the first step: fixed, given,
-/// or Hairer's estimate (one extra evaluation).
-fn start<S: OdeSystem + ?Sized>(
-    sys: &mut S,
-    t0: f64,
-    y: &[f64],
-    work: &mut Work,
-    opts: &SolverOptions,
-    h_max: f64,
-    stats: &mut Stats,
-) -> Result<f64, IntegrateError> {
-    let n = work.n;
-    sys.rhs(t0, y, &mut work.k[..n]);
-    stats.n_rhs += 1;
-    if !all_finite(&work.k[..n]) || !all_finite(y) {
-        return Err(IntegrateError::NonFiniteState { time: t0 });
-    }
-    Ok(match (opts.step_control, opts.initial_step) {
-        (StepControl::Fixed(hf), _) => hf,
-        (StepControl::Adaptive, Some(h0)) => h0.min(h_max),
-        (StepControl::Adaptive, None) => {
-            let (f0, rest) = work.k.split_at_mut(n);
-            let h0 = initial_step(sys, t0, y, f0, &mut rest[..n], &mut work.ytmp, opts, h_max);
-            stats.n_rhs += 1;
-            h0
-        }
-    })
-}
-
-/// Integrates `sys` from `t0` to `t_end`, starting from `y` and leaving the final
-/// state in `y`.
+/// Integrates `sys` from `t0` to `t_end` with Dormand-Prince 5(4), starting
+/// from `y` and leaving the final state in `y` (the shared driver of
+/// [`super::driver`] with this method's stages, error estimate and dense output).
 ///
 /// `observe(t, y(t))` is called once for each time in `t_out` (sorted, within
 /// `[t0, t_end]`), with `y(t)` from the 4th-order dense output (exact at `t0`).
@@ -350,134 +303,13 @@ pub fn dopri5<S: OdeSystem + ?Sized, R>(
     t_end: f64,
     t_out: &[f64],
     opts: &SolverOptions,
-    mut observe: impl FnMut(f64, &[f64]) -> R,
+    observe: impl FnMut(f64, &[f64]) -> R,
 ) -> Result<Stats, IntegrateError>
 where
     R: Observation,
 {
-    let n = sys.dim();
-    check_request(n, t0, y, t_end, t_out, opts)?;
-    let h_max = opts.max_step.unwrap_or(t_end - t0).min(t_end - t0);
-    let fixed = matches!(opts.step_control, StepControl::Fixed(_));
-    let mut work = Work::new(n);
-    let mut stats = Stats::default();
-    let mut ctrl = Controller::new(opts);
-
-    let mut out_idx = observe_start(t0, y, t_out, &mut observe)?;
-    let mut h = start(sys, t0, y, &mut work, opts, h_max, &mut stats)?;
-
-    let mut x = t0;
-    let (mut reject, mut last) = (false, false);
-    let mut n_step: u64 = 0;
-    let mut non_finite_trials = 0;
-    loop {
-        check_step((t0, t_end), x, h, n_step, non_finite_trials, opts)?;
-        if n_step % INTERRUPT_POLL_STEPS == 0 && sys.interrupted() {
-            return Err(IntegrateError::Interrupted { time: x });
-        }
-        if x + 1.01 * h - t_end > 0.0 {
-            h = t_end - x;
-            last = true;
-        }
-        n_step += 1;
-        work.stages(sys, x, h, y);
-        stats.n_rhs += 6;
-        let err = work.error_norm(h, y, opts);
-
-        if fixed {
-            if !err.is_finite() || !all_finite(&work.y1) {
-                return Err(IntegrateError::NonFiniteState { time: x + h });
-            }
-        } else if !err.is_finite() {
-            // A trial step that overflowed: shrink hard and retry; a state that stays
-            // non-finite for ever smaller steps has really blown up.
-            non_finite_trials += 1;
-            if non_finite_trials > MAX_NON_FINITE_TRIALS {
-                return Err(IntegrateError::NonFiniteState { time: x });
-            }
-            if stats.n_accepted >= 1 {
-                stats.n_rejected += 1;
-            }
-            h *= opts.fac_min;
-            reject = true;
-            last = false;
-            continue;
-        }
-        non_finite_trials = 0;
-
-        let (fac11, mut h_new) = ctrl.propose(err, h);
-        if fixed || err <= 1.0 {
-            ctrl.accepted(err);
-            stats.n_accepted += 1;
-            let x_new = x + h;
-            // Dense output for every requested time in (x, x + h].
-            while out_idx < t_out.len() && (t_out[out_idx] <= x_new || last) {
-                work.dense_output(h, (t_out[out_idx] - x) / h, y);
-                observe(t_out[out_idx], &work.ytmp).verdict()?;
-                out_idx += 1;
-            }
-            work.advance(y);
-            x = if last { t_end } else { x_new };
-            if last {
-                return Ok(stats);
-            }
-            h_new = match opts.step_control {
-                StepControl::Fixed(hf) => hf,
-                StepControl::Adaptive if reject => h_new.min(h_max).min(h),
-                StepControl::Adaptive => h_new.min(h_max),
-            };
-            reject = false;
-        } else {
-            h_new = ctrl.after_reject(fac11, h);
-            reject = true;
-            last = false;
-            if stats.n_accepted >= 1 {
-                stats.n_rejected += 1;
-            }
-        }
-        h = h_new;
-    }
-}
-
-pub(super) fn check_request(
-    n: usize,
-    t0: f64,
-    y: &[f64],
-    t_end: f64,
-    t_out: &[f64],
-    opts: &SolverOptions,
-) -> Result<(), IntegrateError> {
-    let bad = |m: String| Err(IntegrateError::InvalidRequest(m));
-    if y.len() != n {
-        return bad(format!("state has length {}, the system {n}", y.len()));
-    }
-    if !(t0.is_finite() && t_end.is_finite() && t_end > t0) {
-        return bad(format!(
-            "end time {t_end} must be finite and after the start {t0}"
-        ));
-    }
-    if !(opts.rtol.is_finite() && opts.rtol > 0.0) {
-        return bad(format!("rtol = {} must be finite and > 0", opts.rtol));
-    }
-    if !(opts.atol.is_finite() && opts.atol > 0.0) {
-        return bad(format!("atol = {} must be finite and > 0", opts.atol));
-    }
-    if let StepControl::Fixed(h) = opts.step_control {
-        if !(h.is_finite() && h > 0.0) {
-            return bad(format!("fixed step {h} must be finite and > 0"));
-        }
-    }
-    if let Some(h) = opts.max_step {
-        if !(h.is_finite() && h > 0.0) {
-            return bad(format!("max_step = {h} must be finite and > 0"));
-        }
-    }
-    if t_out.windows(2).any(|w| w[1] < w[0]) || t_out.iter().any(|&t| !(t >= t0 && t <= t_end)) {
-        return bad(format!(
-            "output times must be sorted within [{t0}, {t_end}]"
-        ));
-    }
-    Ok(())
+    let mut work = Work::new(sys.dim());
+    drive(&mut work, sys, (t0, t_end), y, t_out, opts, observe)
 }
 
 /// Hairer's starting step (DOPRI5 `HINIT`): one extra evaluation of `f`.

@@ -7,6 +7,7 @@
 //! `I - gamma h J` ([`LinearlyImplicit`]).
 
 mod dopri5;
+mod driver;
 mod rosenbrock;
 
 pub use dopri5::{TABLEAU, Tableau, dopri5};
@@ -87,8 +88,11 @@ pub enum StepControl {
     Fixed(f64),
 }
 
-/// Integrator settings. The defaults are Hairer's DOPRI5 (safety 0.9, step factor in
-/// [0.2, 10], beta = 0.04) with rtol = 1e-6, atol = 1e-9.
+/// Integrator settings, for every method (one driver runs them all). The
+/// defaults are rtol = 1e-6, atol = 1e-9 and each method's own step-size
+/// controller: DOPRI5's (Hairer's PI controller, safety 0.9, step factor in
+/// [0.2, 10], beta = 0.04) and ROS34PW2's (the integral controller, safety 0.9,
+/// step factor in [0.2, 6]); a value set here replaces the method's.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SolverOptions {
     /// Relative tolerance.
@@ -103,14 +107,16 @@ pub struct SolverOptions {
     pub initial_step: Option<f64>,
     /// Adaptive or fixed steps.
     pub step_control: StepControl,
-    /// Safety factor of the controller.
-    pub safety: f64,
-    /// Smallest step-size factor per step.
-    pub fac_min: f64,
-    /// Largest step-size factor per step.
-    pub fac_max: f64,
-    /// PI stabilisation exponent (0 gives the classical I controller).
-    pub beta: f64,
+    /// Safety factor of the controller, in (0, 1]; `None`: the method's.
+    pub safety: Option<f64>,
+    /// Smallest step-size factor per step, in (0, 1]; `None`: the method's.
+    pub fac_min: Option<f64>,
+    /// Largest step-size factor per step, `>= 1`; `None`: the method's.
+    pub fac_max: Option<f64>,
+    /// PI stabilisation exponent, in (-1, 1] (0 gives the classical I
+    /// controller); `None`: the method's (ROS34PW2 then runs Hairer's PI
+    /// controller instead of its integral one).
+    pub beta: Option<f64>,
 }
 
 impl Default for SolverOptions {
@@ -122,10 +128,10 @@ impl Default for SolverOptions {
             max_step: None,
             initial_step: None,
             step_control: StepControl::Adaptive,
-            safety: dopri5::SAFETY,
-            fac_min: dopri5::FAC_MIN,
-            fac_max: dopri5::FAC_MAX,
-            beta: dopri5::BETA,
+            safety: None,
+            fac_min: None,
+            fac_max: None,
+            beta: None,
         }
     }
 }

@@ -22,10 +22,8 @@
 // Index loops over the stages read like the method's formulas.
 #![allow(clippy::needless_range_loop)]
 
-use super::dopri5::{check_request, check_step};
-use super::{
-    INTERRUPT_POLL_STEPS, Observation, OdeSystem, SolverOptions, Stats, StepControl, observe_start,
-};
+use super::driver::{StepSizeController, Stepper, drive};
+use super::{Observation, OdeSystem, SolverOptions, Stats, StepControl};
 use crate::error::IntegrateError;
 
 /// A system whose `I - g J` (for an approximation `J` of its Jacobian) can be
@@ -140,26 +138,28 @@ impl Default for Ros34pw2 {
     }
 }
 
-/// Safety factor on the optimal step.
+/// Safety factor on the optimal step (default of [`SolverOptions::safety`]).
 const SAFETY: f64 = 0.9;
-/// Smallest and largest step-size factor per step.
+/// Smallest and largest step-size factor per step (defaults of
+/// [`SolverOptions::fac_min`] and [`SolverOptions::fac_max`]).
 const FAC_MIN: f64 = 0.2;
 const FAC_MAX: f64 = 6.0;
 /// The error exponent: `1 / (embedded order + 1)`.
 const EXPONENT: f64 = 1.0 / 3.0;
-/// Consecutive non-finite trials tolerated (each shrinks `h` by `FAC_MIN`).
-const MAX_NON_FINITE_TRIALS: u32 = 40;
 
-/// Buffers of one integration.
+/// ROS34PW2 as a [`Stepper`]: the coefficients and the buffers of one integration.
 struct Work {
+    tb: Ros34pw2,
+    n: usize,
     /// The four stage increments `u_j`, contiguously.
     u: Vec<f64>,
     /// `f(y)` at the start of the step (and `f(y_1)` after it).
     f0: Vec<f64>,
     /// `f(y_1)` of the accepted step, for the dense output.
     f1: Vec<f64>,
-    /// A stage state; then the solution `y_1`.
+    /// A stage state.
     ytmp: Vec<f64>,
+    /// The solution `y_1` of the trial step.
     y1: Vec<f64>,
     /// A stage right-hand side.
     rhs: Vec<f64>,
@@ -167,11 +167,167 @@ struct Work {
     dense: Vec<f64>,
 }
 
+impl Work {
+    fn new(n: usize) -> Self {
+        Work {
+            tb: Ros34pw2::new(),
+            n,
+            u: vec![0.0; 4 * n],
+            f0: vec![0.0; n],
+            f1: vec![0.0; n],
+            ytmp: vec![0.0; n],
+            y1: vec![0.0; n],
+            rhs: vec![0.0; n],
+            dense: vec![0.0; n],
+        }
+    }
+
+    /// The four stages of a step of size `h` from `(x, y)`, each in two fused
+    /// passes over the state (the stage state, then the stage right-hand side
+    /// into `u_i`), and each solved with `I - gamma h J`.
+    fn stages<S: LinearlyImplicit + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        x: f64,
+        h: f64,
+        y: &[f64],
+        stats: &mut Stats,
+    ) {
+        let (n, tb) = (self.n, self.tb);
+        let g = tb.gamma * h;
+        sys.prepare(x, y, g);
+        stats.n_jacobians += 1;
+        for i in 0..4 {
+            let (done, rest) = self.u.split_at_mut(i * n);
+            let ui = &mut rest[..n];
+            if i == 0 {
+                for (d, &r) in ui.iter_mut().zip(&self.f0) {
+                    *d = g * r;
+                }
+            } else {
+                let mut a = [0.0; 3];
+                let mut c = [0.0; 3];
+                for j in 0..i {
+                    a[j] = tb.a[i][j];
+                    c[j] = g * tb.c[i][j] / h;
+                }
+                combine(&mut self.ytmp, 1.0, y, &a[..i], done, n);
+                sys.rhs(x + h * tb.nodes[i], &self.ytmp, &mut self.rhs);
+                stats.n_rhs += 1;
+                combine(ui, g, &self.rhs, &c[..i], done, n);
+            }
+            sys.solve(ui);
+            stats.n_solves += 1;
+        }
+    }
+
+    /// The solution `y_1 = y + sum_j m_j u_j` into `y1` and the scaled RMS norm
+    /// of the error `sum_j (m_j - m^_j) u_j` (NaN if `y_1` is not finite).
+    fn solution_and_error(&mut self, y: &[f64], opts: &SolverOptions) -> f64 {
+        let (n, tb) = (self.n, self.tb);
+        let mut acc = 0.0;
+        let mut finite = true;
+        for k in 0..n {
+            let (mut s, mut e) = (0.0, 0.0);
+            for j in 0..4 {
+                let v = self.u[j * n + k];
+                s += tb.m[j] * v;
+                e += tb.e[j] * v;
+            }
+            let y1 = y[k] + s;
+            self.y1[k] = y1;
+            let sk = opts.atol + opts.rtol * y[k].abs().max(y1.abs());
+            acc += (e / sk) * (e / sk);
+            finite &= y1.is_finite();
+        }
+        if !finite {
+            return f64::NAN;
+        }
+        (acc / n as f64).sqrt()
+    }
+}
+
+impl<S: LinearlyImplicit + ?Sized> Stepper<S> for Work {
+    fn start(
+        &mut self,
+        sys: &mut S,
+        t0: f64,
+        y: &[f64],
+        opts: &SolverOptions,
+        h_max: f64,
+        stats: &mut Stats,
+    ) -> Result<f64, IntegrateError> {
+        sys.rhs(t0, y, &mut self.f0);
+        stats.n_rhs += 1;
+        if !self.f0.iter().chain(y.iter()).all(|v| v.is_finite()) {
+            return Err(IntegrateError::NonFiniteState { time: t0 });
+        }
+        Ok(match (opts.step_control, opts.initial_step) {
+            (StepControl::Fixed(hf), _) => hf,
+            (StepControl::Adaptive, Some(h0)) => h0.min(h_max),
+            (StepControl::Adaptive, None) => starting_step(y, &self.f0, opts, h_max),
+        })
+    }
+
+    fn attempt(
+        &mut self,
+        sys: &mut S,
+        x: f64,
+        h: f64,
+        y: &[f64],
+        opts: &SolverOptions,
+        stats: &mut Stats,
+    ) -> f64 {
+        self.stages(sys, x, h, y, stats);
+        self.solution_and_error(y, opts)
+    }
+
+    /// `f(y_1)`: the next step's first stage and the dense output's end slope.
+    fn accepted(&mut self, sys: &mut S, x: f64, h: f64, stats: &mut Stats) {
+        sys.rhs(x + h, &self.y1, &mut self.f1);
+        stats.n_rhs += 1;
+    }
+
+    fn dense(&mut self, theta: f64, h: f64, y: &[f64]) -> &[f64] {
+        let theta = theta.clamp(0.0, 1.0);
+        hermite(&mut self.dense, theta, h, y, &self.y1, &self.f0, &self.f1);
+        &self.dense
+    }
+
+    fn advance(&mut self, y: &mut [f64]) {
+        y.copy_from_slice(&self.y1);
+        std::mem::swap(&mut self.f0, &mut self.f1);
+    }
+
+    /// The integral controller with this method's constants unless the options
+    /// set them (a PI controller was measured on the 9 m/s cable and took as
+    /// many evaluations); with `beta` set, Hairer's PI controller of order 3.
+    fn controller(&self, opts: &SolverOptions) -> StepSizeController {
+        let (safety, fac_min, fac_max) = (
+            opts.safety.unwrap_or(SAFETY),
+            opts.fac_min.unwrap_or(FAC_MIN),
+            opts.fac_max.unwrap_or(FAC_MAX),
+        );
+        match opts.beta {
+            Some(beta) => {
+                StepSizeController::hairer_pi(1.0 / EXPONENT, safety, fac_min, fac_max, beta)
+            }
+            None => StepSizeController::Integral {
+                exponent: EXPONENT,
+                safety,
+                fac_min,
+                fac_max,
+            },
+        }
+    }
+}
+
 /// Integrates `sys` from `t0` to `t_end` with ROS34PW2, starting from `y` and
 /// leaving the final state in `y`; `observe(t, y(t))` at each time of `t_out`
 /// (cubic Hermite interpolation between steps, from `y` and `f` at both ends).
-/// The same contract as [`super::dopri5`]; the options' `safety`, `fac_min`,
-/// `fac_max` and `beta` (Dormand-Prince's controller) are not used.
+/// The same contract as [`super::dopri5`] and the same driver; the step-size
+/// options default to this method's own (safety 0.9, factors in [0.2, 6], the
+/// integral controller).
 ///
 /// # Errors
 /// As [`super::dopri5`].
@@ -202,149 +358,13 @@ pub fn ros34pw2<S: LinearlyImplicit + ?Sized, R>(
     t_end: f64,
     t_out: &[f64],
     opts: &SolverOptions,
-    mut observe: impl FnMut(f64, &[f64]) -> R,
+    observe: impl FnMut(f64, &[f64]) -> R,
 ) -> Result<Stats, IntegrateError>
 where
     R: Observation,
 {
-    let n = sys.dim();
-    check_request(n, t0, y, t_end, t_out, opts)?;
-    let tb = Ros34pw2::new();
-    let h_max = opts.max_step.unwrap_or(t_end - t0).min(t_end - t0);
-    let fixed = matches!(opts.step_control, StepControl::Fixed(_));
-    let mut w = Work {
-        u: vec![0.0; 4 * n],
-        f0: vec![0.0; n],
-        f1: vec![0.0; n],
-        ytmp: vec![0.0; n],
-        y1: vec![0.0; n],
-        rhs: vec![0.0; n],
-        dense: vec![0.0; n],
-    };
-    let mut stats = Stats::default();
-    let mut out_idx = observe_start(t0, y, t_out, &mut observe)?;
-    sys.rhs(t0, y, &mut w.f0);
-    stats.n_rhs += 1;
-    if !w.f0.iter().chain(y.iter()).all(|v| v.is_finite()) {
-        return Err(IntegrateError::NonFiniteState { time: t0 });
-    }
-    let mut h = match (opts.step_control, opts.initial_step) {
-        (StepControl::Fixed(hf), _) => hf,
-        (StepControl::Adaptive, Some(h0)) => h0.min(h_max),
-        (StepControl::Adaptive, None) => starting_step(y, &w.f0, opts, h_max),
-    };
-    let mut x = t0;
-    let mut last = false;
-    let mut n_step: u64 = 0;
-    let mut non_finite_trials = 0;
-    let mut reject = false;
-    loop {
-        check_step((t0, t_end), x, h, n_step, non_finite_trials, opts)?;
-        if n_step % INTERRUPT_POLL_STEPS == 0 && sys.interrupted() {
-            return Err(IntegrateError::Interrupted { time: x });
-        }
-        if x + 1.01 * h - t_end > 0.0 {
-            h = t_end - x;
-            last = true;
-        }
-        n_step += 1;
-        let g = tb.gamma * h;
-        sys.prepare(x, y, g);
-        stats.n_jacobians += 1;
-        // The four stages, each in two fused passes over the state (the stage
-        // state, then the stage right-hand side into `u_i`).
-        for i in 0..4 {
-            let (done, rest) = w.u.split_at_mut(i * n);
-            let ui = &mut rest[..n];
-            if i == 0 {
-                for (d, &r) in ui.iter_mut().zip(&w.f0) {
-                    *d = g * r;
-                }
-            } else {
-                let mut a = [0.0; 3];
-                let mut c = [0.0; 3];
-                for j in 0..i {
-                    a[j] = tb.a[i][j];
-                    c[j] = g * tb.c[i][j] / h;
-                }
-                combine(&mut w.ytmp, 1.0, y, &a[..i], done, n);
-                sys.rhs(x + h * tb.nodes[i], &w.ytmp, &mut w.rhs);
-                stats.n_rhs += 1;
-                combine(ui, g, &w.rhs, &c[..i], done, n);
-            }
-            sys.solve(ui);
-            stats.n_solves += 1;
-        }
-        // Solution and error estimate.
-        let mut acc = 0.0;
-        let mut finite = true;
-        for k in 0..n {
-            let (mut s, mut e) = (0.0, 0.0);
-            for j in 0..4 {
-                let v = w.u[j * n + k];
-                s += tb.m[j] * v;
-                e += tb.e[j] * v;
-            }
-            let y1 = y[k] + s;
-            w.y1[k] = y1;
-            let sk = opts.atol + opts.rtol * y[k].abs().max(y1.abs());
-            acc += (e / sk) * (e / sk);
-            finite &= y1.is_finite();
-        }
-        let err = (acc / n as f64).sqrt();
-        if !err.is_finite() || !finite {
-            if fixed {
-                return Err(IntegrateError::NonFiniteState { time: x + h });
-            }
-            non_finite_trials += 1;
-            if non_finite_trials > MAX_NON_FINITE_TRIALS {
-                return Err(IntegrateError::NonFiniteState { time: x });
-            }
-            if stats.n_accepted >= 1 {
-                stats.n_rejected += 1;
-            }
-            h *= FAC_MIN;
-            last = false;
-            reject = true;
-            continue;
-        }
-        non_finite_trials = 0;
-        // The I controller: a PI controller (Gustafsson, beta = 0.2 / 3) was
-        // measured on the 9 m/s cable and took as many evaluations.
-        let fac = (SAFETY * err.max(1e-10).powf(-EXPONENT)).clamp(FAC_MIN, FAC_MAX);
-        if fixed || err <= 1.0 {
-            stats.n_accepted += 1;
-            sys.rhs(x + h, &w.y1, &mut w.f1);
-            stats.n_rhs += 1;
-            let x_new = x + h;
-            while out_idx < t_out.len() && (t_out[out_idx] <= x_new || last) {
-                let theta = ((t_out[out_idx] - x) / h).clamp(0.0, 1.0);
-                hermite(&mut w.dense, theta, h, y, &w.y1, &w.f0, &w.f1);
-                observe(t_out[out_idx], &w.dense).verdict()?;
-                out_idx += 1;
-            }
-            y.copy_from_slice(&w.y1);
-            std::mem::swap(&mut w.f0, &mut w.f1);
-            x = if last { t_end } else { x_new };
-            if last {
-                return Ok(stats);
-            }
-            h = match opts.step_control {
-                StepControl::Fixed(hf) => hf,
-                // No growth right after a rejection.
-                StepControl::Adaptive if reject => (h * fac.min(1.0)).min(h_max),
-                StepControl::Adaptive => (h * fac).min(h_max),
-            };
-            reject = false;
-        } else {
-            if stats.n_accepted >= 1 {
-                stats.n_rejected += 1;
-            }
-            h *= fac.min(1.0);
-            last = false;
-            reject = true;
-        }
-    }
+    let mut work = Work::new(sys.dim());
+    drive(&mut work, sys, (t0, t_end), y, t_out, opts, observe)
 }
 
 /// `out = s base + sum_j coef[j] u_j` in one pass, `u_j` the `j`-th length-`n`
