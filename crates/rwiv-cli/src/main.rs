@@ -454,7 +454,14 @@ impl From<RwivError> for Failure {
 /// Config file, then flags; then the tables (flags over `[data]`). `run`: the
 /// integration flags of the commands that integrate; `control`: the active
 /// controller's flags of the commands that use it.
-fn resolve(common: &Common, run: &Run, control: &Control) -> Result<(Params, AeroData), Failure> {
+/// The files a command reads, each with the flag or config key that named it.
+type Inputs = Vec<(&'static str, PathBuf)>;
+
+fn resolve(
+    common: &Common,
+    run: &Run,
+    control: &Control,
+) -> Result<(Params, AeroData, Inputs), Failure> {
     let cfg = match &common.config {
         Some(p) => config::read_config(p).map_err(Failure::input)?,
         None => rwiv_core::StudyConfig::default(),
@@ -494,16 +501,35 @@ fn resolve(common: &Common, run: &Run, control: &Control) -> Result<(Params, Aer
         .as_deref()
         .or(cfg.data.rivulet_equilibrium.as_deref());
     let data = config::load_data(aero, eq).map_err(Failure::input)?;
-    Ok((p, data))
+    let named = |flag: &'static str, key: &'static str, given: bool, path: Option<&Path>| {
+        path.map(|path| (if given { flag } else { key }, path.to_path_buf()))
+    };
+    let inputs: Inputs = [
+        named("--config", "", true, common.config.as_deref()),
+        named("--aero", "[data] aero", common.aero.is_some(), aero),
+        named(
+            "--rivulet-equilibrium",
+            "[data] rivulet_equilibrium",
+            common.rivulet_equilibrium.is_some(),
+            eq,
+        ),
+        named("--gain", "", true, control.gain.as_deref()),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
+    Ok((p, data, inputs))
 }
 
-/// Checks every output path (writable, none twice) before anything is computed.
-fn check_outputs(outputs: &[(&str, Option<&Path>)]) -> Result<(), Failure> {
+/// Checks every output path (writable, none twice, none an input) before
+/// anything is computed.
+fn check_outputs(outputs: &[(&str, Option<&Path>)], inputs: &Inputs) -> Result<(), Failure> {
     let given: Vec<(&str, &Path)> = outputs
         .iter()
         .filter_map(|(f, p)| p.map(|p| (*f, p)))
         .collect();
     output::check_distinct(&given).map_err(Failure::input)?;
+    output::check_not_an_input(&given, inputs).map_err(Failure::input)?;
     for (flag, path) in &given {
         output::check_writable(flag, path).map_err(Failure::input)?;
     }
@@ -587,7 +613,7 @@ fn simulate_report(
 }
 
 fn run_simulate(a: &SimulateArgs) -> Result<(), Failure> {
-    let (params, data) = resolve(&a.common, &a.run, &a.active)?;
+    let (params, data, inputs) = resolve(&a.common, &a.run, &a.active)?;
     if let Some((k, c)) = a
         .control
         .iter()
@@ -604,7 +630,10 @@ fn run_simulate(a: &SimulateArgs) -> Result<(), Failure> {
             "--full writes every node of one run: give one --control case with it".to_owned(),
         ));
     }
-    check_outputs(&[("--out", Some(&a.out)), ("--plot", a.plot.as_deref())])?;
+    check_outputs(
+        &[("--out", Some(&a.out)), ("--plot", a.plot.as_deref())],
+        &inputs,
+    )?;
     let model = CableRivuletModel::assemble(&params, &data, a.wind)?;
     let record = if a.full {
         Record::Full
@@ -886,11 +915,14 @@ fn sweep_outcome(a: &SweepArgs, rows: &[SweepRow]) -> Result<(), Failure> {
 }
 
 fn run_sweep(a: &SweepArgs) -> Result<(), Failure> {
-    let (params, data) = resolve(&a.common, &a.run, &a.active)?;
+    let (params, data, inputs) = resolve(&a.common, &a.run, &a.active)?;
     let speeds =
         wind_speed_grid(a.from, a.to, a.step).map_err(|e| Failure::input(e.to_string()))?;
     let grid = grid_points(&speeds, &a.cases).map_err(|e| Failure::input(e.to_string()))?;
-    check_outputs(&[("--out", Some(&a.out)), ("--plot", a.plot.as_deref())])?;
+    check_outputs(
+        &[("--out", Some(&a.out)), ("--plot", a.plot.as_deref())],
+        &inputs,
+    )?;
     let inputs = sweep_inputs(&params, &data);
     let kept = resumable_rows(a, &inputs)?;
     let todo: Vec<(f64, ControlCase)> = grid
@@ -934,11 +966,14 @@ fn run_sweep(a: &SweepArgs) -> Result<(), Failure> {
 }
 
 fn run_poles(a: &PolesArgs) -> Result<(), Failure> {
-    let (params, data) = resolve(&a.common, &Run::default(), &a.active)?;
-    check_outputs(&[
-        ("--plot", a.plot.as_deref()),
-        ("--save-gain", a.save_gain.as_deref()),
-    ])?;
+    let (params, data, inputs) = resolve(&a.common, &Run::default(), &a.active)?;
+    check_outputs(
+        &[
+            ("--plot", a.plot.as_deref()),
+            ("--save-gain", a.save_gain.as_deref()),
+        ],
+        &inputs,
+    )?;
     let winds = a
         .wind_range
         .as_deref()
@@ -1012,11 +1047,14 @@ fn run_damper(a: &DamperArgs) -> Result<(), Failure> {
     if a.position.is_some() {
         common.damper_position = a.position;
     }
-    let (params, data) = resolve(&common, &Run::default(), &Control::default())?;
-    check_outputs(&[
-        ("--out", a.report.out.as_deref()),
-        ("--plot", a.report.plot.as_deref()),
-    ])?;
+    let (params, data, inputs) = resolve(&common, &Run::default(), &Control::default())?;
+    check_outputs(
+        &[
+            ("--out", a.report.out.as_deref()),
+            ("--plot", a.report.plot.as_deref()),
+        ],
+        &inputs,
+    )?;
     let curve = rwiv_core::damper_curve::damper_curve_study(
         &params,
         &data,
@@ -1065,11 +1103,14 @@ fn parse_range(flag: &str, text: &str) -> Result<Vec<f64>, Failure> {
 }
 
 fn run_stability(a: &StabilityArgs) -> Result<(), Failure> {
-    let (params, data) = resolve(&a.common, &Run::default(), &a.active)?;
-    check_outputs(&[
-        ("--out", a.report.out.as_deref()),
-        ("--plot", a.report.plot.as_deref()),
-    ])?;
+    let (params, data, inputs) = resolve(&a.common, &Run::default(), &a.active)?;
+    check_outputs(
+        &[
+            ("--out", a.report.out.as_deref()),
+            ("--plot", a.report.plot.as_deref()),
+        ],
+        &inputs,
+    )?;
     let speeds =
         wind_speed_grid(a.from, a.to, a.step).map_err(|e| Failure::input(e.to_string()))?;
     if let Some(range) = &a.yaw_range {

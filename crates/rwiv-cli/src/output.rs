@@ -121,6 +121,48 @@ pub fn check_distinct(outputs: &[(&str, &Path)]) -> Result<(), String> {
     Ok(())
 }
 
+/// Refuses an output that would replace one of the command's input files: the
+/// same file under another spelling, through a symbolic link or a hard link
+/// (compared by device and inode). An output that does not exist yet is none.
+pub fn check_not_an_input(
+    outputs: &[(&str, &Path)],
+    inputs: &[(&str, PathBuf)],
+) -> Result<(), String> {
+    for (flag, out) in outputs {
+        if *out == Path::new("-") {
+            continue;
+        }
+        if let Some((what, input)) = inputs.iter().find(|(_, i)| same_file(out, i)) {
+            return Err(format!(
+                "{flag} `{}` is the input {what} `{}`: writing it would replace the input; give the output another path",
+                out.display(),
+                input.display()
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// True if both paths name one existing file (links followed).
+fn same_file(a: &Path, b: &Path) -> bool {
+    let (Ok(x), Ok(y)) = (std::fs::metadata(a), std::fs::metadata(b)) else {
+        return false;
+    };
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        x.dev() == y.dev() && x.ino() == y.ino()
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = (x, y);
+        match (std::fs::canonicalize(a), std::fs::canonicalize(b)) {
+            (Ok(p), Ok(q)) => p == q,
+            _ => false,
+        }
+    }
+}
+
 /// Writes `path` through a temporary file in the target's folder, renamed into
 /// place only when `fill` succeeded: a failure (or an interrupt) leaves no
 /// partial file and no temporary. A symlink is written through to its target; a

@@ -552,3 +552,172 @@ fn ctrl_c_ends_poles_at_once() {
     assert_eq!(out.status.code(), Some(130));
     assert!(sent.elapsed() < Duration::from_millis(500));
 }
+
+/// Round 3, finding 1: no output may replace an input. The same file by name,
+/// through a symbolic link or a hard link, for a table, a config, a gain and
+/// a table named in the config, on every command that writes: exit 2, the
+/// input byte for byte as it was, no temporary left.
+#[test]
+fn round_3_an_output_never_replaces_an_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    // Inputs: the shipped rivulet table, a config naming it, a gain file.
+    let eq = include_str!("../../rwiv-core/data/rivulet_equilibrium.csv");
+    std::fs::write(d.join("eq.csv"), eq).unwrap();
+    std::fs::write(
+        d.join("study.toml"),
+        "[data]\nrivulet_equilibrium = \"eq.csv\"\n",
+    )
+    .unwrap();
+    std::os::unix::fs::symlink("eq.csv", d.join("eq_link.csv")).unwrap();
+    std::fs::hard_link(d.join("eq.csv"), d.join("eq_hard.csv")).unwrap();
+    let short = ["--duration", "1", "--elements", "4"];
+    let with = |extra: &[&'static str]| -> Vec<&'static str> {
+        let mut v = vec!["simulate", "--wind", "9"];
+        v.extend_from_slice(&short);
+        v.extend_from_slice(extra);
+        v
+    };
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (
+            with(&["--rivulet-equilibrium", "eq.csv", "--out", "eq.csv"]),
+            "the input --rivulet-equilibrium",
+        ),
+        (
+            with(&["--rivulet-equilibrium", "eq.csv", "--out", "./eq.csv"]),
+            "the input --rivulet-equilibrium",
+        ),
+        (
+            with(&["--rivulet-equilibrium", "eq.csv", "--out", "eq_link.csv"]),
+            "the input --rivulet-equilibrium",
+        ),
+        (
+            with(&["--rivulet-equilibrium", "eq.csv", "--plot", "eq_hard.csv"]),
+            "the input --rivulet-equilibrium",
+        ),
+        (
+            with(&["--config", "study.toml", "--out", "study.toml"]),
+            "the input --config",
+        ),
+        (
+            with(&["--config", "study.toml", "--out", "eq.csv"]),
+            "the input [data] rivulet_equilibrium",
+        ),
+        (
+            vec![
+                "sweep",
+                "--from",
+                "9",
+                "--to",
+                "9",
+                "--duration",
+                "1",
+                "--elements",
+                "4",
+                "--cases",
+                "none",
+                "--rivulet-equilibrium",
+                "eq.csv",
+                "--out",
+                "eq.csv",
+            ],
+            "the input --rivulet-equilibrium",
+        ),
+        (
+            vec![
+                "stability",
+                "--from",
+                "8",
+                "--to",
+                "10",
+                "--config",
+                "study.toml",
+                "--out",
+                "study.toml",
+            ],
+            "the input --config",
+        ),
+        (
+            vec![
+                "damper",
+                "--elements",
+                "4",
+                "--rivulet-equilibrium",
+                "eq.csv",
+                "--out",
+                "eq_link.csv",
+            ],
+            "the input --rivulet-equilibrium",
+        ),
+        (
+            vec![
+                "poles",
+                "--wind",
+                "9",
+                "--elements",
+                "4",
+                "--rivulet-equilibrium",
+                "eq.csv",
+                "--save-gain",
+                "eq.csv",
+            ],
+            "the input --rivulet-equilibrium",
+        ),
+    ];
+    for (args, needle) in &cases {
+        expect_failure(d, args, 2, &[needle, "would replace the input"]);
+        assert_eq!(
+            std::fs::read_to_string(d.join("eq.csv")).unwrap(),
+            eq,
+            "{args:?}"
+        );
+    }
+    assert_eq!(
+        std::fs::read_to_string(d.join("study.toml")).unwrap(),
+        "[data]\nrivulet_equilibrium = \"eq.csv\"\n"
+    );
+    assert_eq!(
+        files(d),
+        ["eq.csv", "eq_hard.csv", "eq_link.csv", "study.toml"]
+    );
+    // A gain file given with --gain cannot be the --save-gain of the same run.
+    let out = rwiv(
+        d,
+        &[
+            "poles",
+            "--wind",
+            "9",
+            "--elements",
+            "4",
+            "--design",
+            "lqr",
+            "--save-gain",
+            "k.txt",
+        ],
+    );
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let gain = std::fs::read_to_string(d.join("k.txt")).unwrap();
+    expect_failure(
+        d,
+        &[
+            "poles",
+            "--wind",
+            "9",
+            "--elements",
+            "4",
+            "--gain",
+            "k.txt",
+            "--save-gain",
+            "k.txt",
+        ],
+        2,
+        &["the input --gain", "would replace the input"],
+    );
+    assert_eq!(std::fs::read_to_string(d.join("k.txt")).unwrap(), gain);
+    // Another output path still works.
+    let out = rwiv(
+        d,
+        &with(&["--rivulet-equilibrium", "eq.csv", "--out", "run.csv"]),
+    );
+    assert!(out.status.success(), "{}", text(&out.stderr));
+}
