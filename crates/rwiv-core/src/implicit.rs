@@ -62,6 +62,8 @@ pub struct WOperator {
     g: f64,
     /// `1 / d_e`, `d_e = 1 + g c_e + g^2 omega_r^2` per element.
     inv_d: Vec<f64>,
+    /// `w_e / d_e` (`1 / d_e` to the bit on a uniform mesh).
+    w_inv_d: Vec<f64>,
     /// The factorised reduced tridiagonal.
     reduced: TridiagSolver,
     /// `q = W0^-1 b` and `g k.q`, with feedback.
@@ -114,6 +116,7 @@ impl WOperator {
             feedback,
             g: 0.0,
             inv_d: vec![1.0; ne],
+            w_inv_d: vec![1.0; ne],
             reduced: TridiagSolver::with_dim(nu),
             q: vec![0.0; layout.dim()],
             gkq: 0.0,
@@ -128,19 +131,19 @@ impl WOperator {
         let layout = self.layout;
         self.g = g;
         let w2 = self.rivulet.omega * self.rivulet.omega;
-        for (d, &td) in self.inv_d.iter_mut().zip(&z[layout.theta_dot()]) {
-            *d = 1.0 / (1.0 + g * self.rivulet.damping_derivative(td) + g * g * w2);
+        let theta_dot = &z[layout.theta_dot()];
+        for (e, &td) in theta_dot.iter().enumerate() {
+            let d = 1.0 / (1.0 + g * self.rivulet.damping_derivative(td) + g * g * w2);
+            self.inv_d[e] = d;
+            self.w_inv_d[e] = self.w[e] * d;
         }
-        // T = M0 + g Cu + g^2 K0 + g^2 ka mr S^T D^-1 S.
+        // T = M0 + g Cu + g^2 K0 + g^2 ka mr S^T W D^-1 S.
         let g2 = g * g;
         let km = g2 * self.ka * self.mr * 0.25;
-        let (m0, cu, k0, inv_d, w) = (&self.m0, &self.cu, &self.k0, &self.inv_d, &self.w);
+        let (m0, cu, k0, wd) = (&self.m0, &self.cu, &self.k0, &self.w_inv_d);
         self.reduced.refactor(
-            |k| {
-                let coupling = w[k] * inv_d[k] + w[k + 1] * inv_d[k + 1];
-                m0.diag[k] + g * cu.diag[k] + g2 * k0.diag[k] + km * coupling
-            },
-            |k| m0.off[k] + g * cu.off[k] + g2 * k0.off[k] + km * (w[k + 1] * inv_d[k + 1]),
+            |k| m0.diag[k] + g * cu.diag[k] + g2 * k0.diag[k] + km * (wd[k] + wd[k + 1]),
+            |k| m0.off[k] + g * cu.off[k] + g2 * k0.off[k] + km * wd[k + 1],
         );
         if let Some((gain, unit)) = self.feedback.take() {
             // q = W0^-1 b for b = [0; M^-1 e]: its reduced right-hand side is

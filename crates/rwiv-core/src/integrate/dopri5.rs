@@ -147,15 +147,12 @@ impl Work {
         }
     }
 
-    /// Scaled RMS norm of the embedded error estimate `h sum_j e_j k_j`; NaN
-    /// if the 5th-order solution is not finite.
+    /// Scaled RMS norm of the embedded error estimate `h sum_j e_j k_j`.
     fn error_norm(&self, h: f64, y: &[f64], opts: &SolverOptions) -> f64 {
         let e = &TABLEAU.e;
         let (k1, _, k3, k4, k5, k6, k7) = stages(&self.k, self.n);
         let mut acc = 0.0;
-        let mut finite = true;
         for i in 0..self.n {
-            finite &= self.y1[i].is_finite();
             let ei = k1[i] * e[0]
                 + k3[i] * e[2]
                 + k4[i] * e[3]
@@ -165,9 +162,6 @@ impl Work {
             let sk = opts.atol + opts.rtol * y[i].abs().max(self.y1[i].abs());
             let r = ei * h / sk;
             acc += r * r;
-        }
-        if !finite {
-            return f64::NAN;
         }
         (acc / self.n as f64).sqrt()
     }
@@ -242,7 +236,14 @@ impl<S: OdeSystem + ?Sized> Stepper<S> for Work {
     ) -> f64 {
         self.stages(sys, x, h, y);
         stats.n_rhs += 6;
-        self.error_norm(h, y, opts)
+        let err = self.error_norm(h, y, opts);
+        // A fixed step does not look at the error: its solution must be finite
+        // itself (an adaptive step's overflow shows in the error norm).
+        let fixed = matches!(opts.step_control, StepControl::Fixed(_));
+        if fixed && !all_finite(&self.y1) {
+            return f64::NAN;
+        }
+        err
     }
 
     /// FSAL: the last stage is already `f(y1)`.

@@ -193,7 +193,7 @@ impl Work {
         y: &[f64],
         stats: &mut Stats,
     ) {
-        let (n, tb) = (self.n, self.tb);
+        let (n, tb) = (self.n, &self.tb);
         let g = tb.gamma * h;
         sys.prepare(x, y, g);
         stats.n_jacobians += 1;
@@ -224,18 +224,23 @@ impl Work {
     /// The solution `y_1 = y + sum_j m_j u_j` into `y1` and the scaled RMS norm
     /// of the error `sum_j (m_j - m^_j) u_j` (NaN if `y_1` is not finite).
     fn solution_and_error(&mut self, y: &[f64], opts: &SolverOptions) -> f64 {
-        let (n, tb) = (self.n, self.tb);
+        let (n, tb) = (self.n, &self.tb);
+        // The stages as four slices of length n, so that the loop carries no
+        // bounds checks.
+        let (u0, rest) = self.u[..4 * n].split_at(n);
+        let (u1, rest) = rest.split_at(n);
+        let (u2, u3) = rest.split_at(n);
+        let (y, y1s) = (&y[..n], &mut self.y1[..n]);
         let mut acc = 0.0;
         let mut finite = true;
         for k in 0..n {
             let (mut s, mut e) = (0.0, 0.0);
-            for j in 0..4 {
-                let v = self.u[j * n + k];
+            for (j, v) in [u0[k], u1[k], u2[k], u3[k]].into_iter().enumerate() {
                 s += tb.m[j] * v;
                 e += tb.e[j] * v;
             }
             let y1 = y[k] + s;
-            self.y1[k] = y1;
+            y1s[k] = y1;
             let sk = opts.atol + opts.rtol * y[k].abs().max(y1.abs());
             acc += (e / sk) * (e / sk);
             finite &= y1.is_finite();
