@@ -68,6 +68,8 @@ fn a_constant_field_is_the_steady_wind_to_the_bit() {
         windy.system(None).rhs(3.0, &z, &mut b);
         assert!(a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()));
     }
+    // Another parameter set keeps the field.
+    assert!(windy.with_params(&p).unwrap().wind_field().is_some());
     let mut q = p.clone();
     q.simulation.duration_s = 20.0;
     let s1 = simulate_with(&model(&q, 9.0), None, Record::Midspan).unwrap();

@@ -156,9 +156,11 @@ impl CableRivuletModel {
     }
 
     /// The same cable and tables with other parameters (validated), at the
-    /// same wind speed.
+    /// same wind speed (and in the same wind field, if any).
     pub fn with_params(&self, params: &Params) -> Result<Self, RwivError> {
-        CableRivuletModel::assemble(params, &self.data, self.wind_speed)
+        let mut model = CableRivuletModel::assemble(params, &self.data, self.wind_speed)?;
+        model.wind_field = self.wind_field.clone();
+        Ok(model)
     }
 
     /// `U0` \[m/s\].

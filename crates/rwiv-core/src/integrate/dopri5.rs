@@ -196,9 +196,24 @@ impl Work {
 }
 
 impl<S: OdeSystem + ?Sized> Stepper<S> for Work {
-    /// The first stage at `t0` (checked finite) and the first step: fixed,
-    /// given, or Hairer's estimate (one extra evaluation).
-    fn start(
+    fn first_stage(
+        &mut self,
+        sys: &mut S,
+        t0: f64,
+        y: &[f64],
+        stats: &mut Stats,
+    ) -> Result<(), IntegrateError> {
+        let n = self.n;
+        sys.rhs(t0, y, &mut self.k[..n]);
+        stats.n_rhs += 1;
+        if !all_finite(&self.k[..n]) || !all_finite(y) {
+            return Err(IntegrateError::NonFiniteState { time: t0 });
+        }
+        Ok(())
+    }
+
+    /// Hairer's estimate (one extra evaluation).
+    fn estimate_step(
         &mut self,
         sys: &mut S,
         t0: f64,
@@ -206,23 +221,19 @@ impl<S: OdeSystem + ?Sized> Stepper<S> for Work {
         opts: &SolverOptions,
         h_max: f64,
         stats: &mut Stats,
-    ) -> Result<f64, IntegrateError> {
-        let n = self.n;
-        sys.rhs(t0, y, &mut self.k[..n]);
+    ) -> f64 {
+        let (f0, rest) = self.k.split_at_mut(self.n);
         stats.n_rhs += 1;
-        if !all_finite(&self.k[..n]) || !all_finite(y) {
-            return Err(IntegrateError::NonFiniteState { time: t0 });
-        }
-        Ok(match (opts.step_control, opts.initial_step) {
-            (StepControl::Fixed(hf), _) => hf,
-            (StepControl::Adaptive, Some(h0)) => h0.min(h_max),
-            (StepControl::Adaptive, None) => {
-                let (f0, rest) = self.k.split_at_mut(n);
-                let h0 = initial_step(sys, t0, y, f0, &mut rest[..n], &mut self.ytmp, opts, h_max);
-                stats.n_rhs += 1;
-                h0
-            }
-        })
+        initial_step(
+            sys,
+            t0,
+            y,
+            f0,
+            &mut rest[..self.n],
+            &mut self.ytmp,
+            opts,
+            h_max,
+        )
     }
 
     fn attempt(

@@ -21,12 +21,21 @@ pub(crate) const MAX_NON_FINITE_TRIALS: u32 = 40;
 /// One adaptive method: its stages, error estimate and dense output; the
 /// driver does everything else.
 pub(crate) trait Stepper<S: OdeSystem + ?Sized> {
-    /// Evaluates `f(t0, y0)` and returns the first step (fixed, given, or the
-    /// method's estimate), counting the evaluations in `stats`.
+    /// Evaluates `f(t0, y0)`, counting it in `stats`.
     ///
     /// # Errors
     /// [`IntegrateError::NonFiniteState`] if `y0` or `f(t0, y0)` is not finite.
-    fn start(
+    fn first_stage(
+        &mut self,
+        sys: &mut S,
+        t0: f64,
+        y: &[f64],
+        stats: &mut Stats,
+    ) -> Result<(), IntegrateError>;
+
+    /// The method's estimate of the first step (after [`Stepper::first_stage`];
+    /// used when the options give neither a fixed nor an initial step).
+    fn estimate_step(
         &mut self,
         sys: &mut S,
         t0: f64,
@@ -34,7 +43,7 @@ pub(crate) trait Stepper<S: OdeSystem + ?Sized> {
         opts: &SolverOptions,
         h_max: f64,
         stats: &mut Stats,
-    ) -> Result<f64, IntegrateError>;
+    ) -> f64;
 
     /// A trial step of size `h` from `(x, y)`: keeps the new solution and
     /// returns the scaled RMS error norm, not finite when the trial overflowed
@@ -193,7 +202,12 @@ where
     let mut ctrl = stepper.controller(opts);
     let mut stats = Stats::default();
     let mut out_idx = observe_start(t0, y, t_out, &mut observe)?;
-    let mut h = stepper.start(sys, t0, y, opts, h_max, &mut stats)?;
+    stepper.first_stage(sys, t0, y, &mut stats)?;
+    let mut h = match (opts.step_control, opts.initial_step) {
+        (StepControl::Fixed(hf), _) => hf,
+        (StepControl::Adaptive, Some(h0)) => h0.min(h_max),
+        (StepControl::Adaptive, None) => stepper.estimate_step(sys, t0, y, opts, h_max, &mut stats),
+    };
     let mut x = t0;
     let (mut reject, mut last) = (false, false);
     let mut n_step: u64 = 0;

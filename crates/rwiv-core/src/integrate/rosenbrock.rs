@@ -23,7 +23,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::driver::{StepSizeController, Stepper, drive};
-use super::{Observation, OdeSystem, SolverOptions, Stats, StepControl};
+use super::{Observation, OdeSystem, SolverOptions, Stats};
 use crate::error::IntegrateError;
 
 /// A system whose `I - g J` (for an approximation `J` of its Jacobian) can be
@@ -253,25 +253,32 @@ impl Work {
 }
 
 impl<S: LinearlyImplicit + ?Sized> Stepper<S> for Work {
-    fn start(
+    fn first_stage(
         &mut self,
         sys: &mut S,
         t0: f64,
         y: &[f64],
-        opts: &SolverOptions,
-        h_max: f64,
         stats: &mut Stats,
-    ) -> Result<f64, IntegrateError> {
+    ) -> Result<(), IntegrateError> {
         sys.rhs(t0, y, &mut self.f0);
         stats.n_rhs += 1;
         if !self.f0.iter().chain(y.iter()).all(|v| v.is_finite()) {
             return Err(IntegrateError::NonFiniteState { time: t0 });
         }
-        Ok(match (opts.step_control, opts.initial_step) {
-            (StepControl::Fixed(hf), _) => hf,
-            (StepControl::Adaptive, Some(h0)) => h0.min(h_max),
-            (StepControl::Adaptive, None) => starting_step(y, &self.f0, opts, h_max),
-        })
+        Ok(())
+    }
+
+    /// From the scale of `y` and `f(y)`; no evaluation.
+    fn estimate_step(
+        &mut self,
+        _sys: &mut S,
+        _t0: f64,
+        y: &[f64],
+        opts: &SolverOptions,
+        h_max: f64,
+        _stats: &mut Stats,
+    ) -> f64 {
+        starting_step(y, &self.f0, opts, h_max)
     }
 
     fn attempt(
