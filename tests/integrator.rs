@@ -529,6 +529,12 @@ fn the_step_size_options_reach_both_methods() {
             ..base.clone()
         };
         let (s2, z2) = run(&careful, implicit).unwrap();
+        // A step that may never grow (fac_max = 1) is allowed.
+        let flat = SolverOptions {
+            fac_max: Some(1.0),
+            ..base.clone()
+        };
+        assert!(run(&flat, implicit).is_ok(), "implicit {implicit}");
         assert!(
             s2.n_accepted > s0.n_accepted + s0.n_accepted / 4,
             "implicit {implicit}: {s2:?} vs {s0:?}"

@@ -68,8 +68,13 @@ fn a_constant_field_is_the_steady_wind_to_the_bit() {
         windy.system(None).rhs(3.0, &z, &mut b);
         assert!(a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()));
     }
-    // Another parameter set keeps the field.
+    // Another parameter set keeps the field, unless it changes the mesh the
+    // field speaks of.
     assert!(windy.with_params(&p).unwrap().wind_field().is_some());
+    let mut other = p.clone();
+    other.cable.elements = 14;
+    let e = windy.with_params(&other).unwrap_err().to_string();
+    assert!(e.contains("wind field") && e.contains("12-element"), "{e}");
     let mut q = p.clone();
     q.simulation.duration_s = 20.0;
     let s1 = simulate_with(&model(&q, 9.0), None, Record::Midspan).unwrap();

@@ -85,9 +85,10 @@ pub struct Dashpot {
 ///
 /// Uniform (`x_j = j L / N`) unless a port (a damper, an actuator) falls
 /// inside one of its elements: then it is *conforming*. The ports, midspan
-/// (where the response is reported) and the supports cut the cable into segments, each segment gets a share of the `N`
-/// elements in proportion to its length (at least one; largest remainders
-/// first), uniform inside the segment, so that every port is a node. A damper
+/// (where the response is reported; not if a port lies within `L / 2N` of it)
+/// and the supports cut the cable into segments; each segment gets a share of
+/// the `N` elements in proportion to its length (at least one), uniform inside
+/// it, so that every port is a node. A damper
 /// inside an element acts through the linear shape functions, which cannot bend
 /// the string at the damper: it then damps like a weaker damper at the
 /// neighbouring node and the FE optimum overstates the damping (2.6 times at
@@ -153,6 +154,9 @@ impl Mesh {
         cuts.extend([0.0, length]);
         cuts.sort_by(f64::total_cmp);
         cuts.dedup_by(|a, b| close(*a, *b));
+        // A port a rounding error from a support is the support.
+        let last = cuts.len() - 1;
+        (cuts[0], cuts[last]) = (0.0, length);
         let segments = cuts.len() - 1;
         if segments > elements {
             return Err(ModelError::TooManyPorts {
@@ -160,8 +164,14 @@ impl Mesh {
                 elements,
             });
         }
+        // Midspan only where it leaves no element shorter than h_ref / 2 (a
+        // port next to it would make a sliver, and the midspan reading
+        // interpolates inside an element as well).
         let mid = 0.5 * length;
-        if segments < elements && !cuts.iter().any(|&c| close(c, mid)) {
+        let room = cuts
+            .iter()
+            .all(|&c| (c - mid).abs() >= 0.5 * uniform.reference);
+        if segments < elements && room {
             cuts.push(mid);
             cuts.sort_by(f64::total_cmp);
         }
@@ -253,8 +263,10 @@ impl Mesh {
     }
 }
 
-/// How many elements each segment between `cuts` gets: `N l_s / L` each, at
-/// least one, rounded by largest remainders so that they add up to `N`.
+/// How many elements each segment between `cuts` gets: `N l_s / L` each
+/// rounded down, at least one; then, until they add up to `N`, the segment
+/// whose elements are longest gets one more (or, with too many, the one whose
+/// elements are shortest gives one up).
 fn segment_counts(cuts: &[f64], elements: usize) -> Vec<usize> {
     let length = cuts[cuts.len() - 1] - cuts[0];
     let share: Vec<f64> = cuts
@@ -289,7 +301,11 @@ fn segment_counts(cuts: &[f64], elements: usize) -> Vec<usize> {
 /// for symmetric tridiagonal `K` and positive definite `M`, by bisection on the
 /// Sturm count (the negative pivots of `K - lambda M`, Sylvester's law of
 /// inertia), to a relative 4 ulp.
+/// NaN for `n = 0` or `n` above the dimension.
 pub fn generalized_eigenvalue(k: &SymTridiag, m: &SymTridiag, n: usize) -> f64 {
+    if n == 0 || n > k.dim() {
+        return f64::NAN;
+    }
     let below = |lam: f64| {
         let mut count = 0;
         let mut d = 1.0;
@@ -313,6 +329,9 @@ pub fn generalized_eigenvalue(k: &SymTridiag, m: &SymTridiag, n: usize) -> f64 {
     while below(hi) < n {
         lo = hi;
         hi *= 2.0;
+        if !hi.is_finite() {
+            return f64::NAN;
+        }
     }
     while hi - lo > 4.0 * f64::EPSILON * hi {
         let mid = 0.5 * (lo + hi);
@@ -895,6 +914,23 @@ mod tests {
         }
     }
 
+    /// A port next to midspan does not add a sliver element at midspan; a
+    /// port a rounding error from a support leaves the support in place.
+    #[test]
+    fn no_sliver_elements_and_the_supports_stay() {
+        let m = Mesh::with_ports(150.0, 50, &[3.0, 74.99]).unwrap();
+        let shortest = (0..50)
+            .map(|e| m.element_length(e))
+            .fold(f64::INFINITY, f64::min);
+        assert!(shortest > 1.0, "{shortest}");
+        assert!((0..=50).any(|j| m.node(j) == 74.99));
+        for ports in [vec![7.0, 150.0 - 1e-13], vec![1e-13, 7.0]] {
+            let m = Mesh::with_ports(150.0, 10, &ports).unwrap();
+            assert_eq!((m.node(0), m.node(10)), (0.0, 150.0), "{ports:?}");
+            assert!((0..10).all(|e| m.element_length(e) > 1.0), "{ports:?}");
+        }
+    }
+
     #[test]
     fn a_port_outside_the_cable_or_too_many_ports_is_an_error() {
         assert!(matches!(
@@ -954,6 +990,9 @@ mod tests {
                 w * w
             );
         }
+        // No mode 0 and none above the dimension.
+        assert!(generalized_eigenvalue(&c.stiffness, &c.mass, 0).is_nan());
+        assert!(generalized_eigenvalue(&c.stiffness, &c.mass, nf + 1).is_nan());
         // Rayleigh still gives zeta_s on the conforming mesh's modes 1 and 2.
         let (a0, a1) = c.rayleigh;
         for n in [1, 2] {

@@ -181,9 +181,14 @@ pub enum ModelError {
     /// The damper or actuator position does not map onto a free node.
     #[error("device position {requested_m} m must lie strictly inside the cable (0, {length_m}) m")]
     Placement { requested_m: f64, length_m: f64 },
-    /// More distinct ports (devices and sensors) than the mesh has free nodes.
+    /// A model with a wind field was given parameters that change its mesh.
     #[error(
-        "{ports} distinct device and sensor positions need at least {} elements (one node at each); cable.elements = {elements}", ports + 1
+        "the wind field was given for the mesh of the {elements}-element model; the new parameters give another mesh ({now} elements, or nodes elsewhere): attach a field made for the new mesh"
+    )]
+    WindFieldMesh { elements: usize, now: usize },
+    /// More distinct force ports (dampers, actuators) than the mesh has free nodes.
+    #[error(
+        "{ports} distinct damper and actuator positions need at least {} elements (one node at each); cable.elements = {elements}", ports + 1
     )]
     TooManyPorts { ports: usize, elements: usize },
 }

@@ -15,7 +15,7 @@ use crate::cable::{Cable, CablePoint, Mesh, TridiagSolver};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use crate::error::RwivError;
+use crate::error::{ModelError, RwivError};
 pub use crate::implicit::LinearPart;
 use crate::implicit::WOperator;
 use crate::integrate::{LinearlyImplicit, OdeSystem, SolverOptions};
@@ -157,9 +157,24 @@ impl CableRivuletModel {
 
     /// The same cable and tables with other parameters (validated), at the
     /// same wind speed (and in the same wind field, if any).
+    ///
+    /// # Errors
+    /// As [`CableRivuletModel::assemble`], and [`ModelError::WindFieldMesh`]
+    /// when a model with a wind field gets another mesh (the field speaks of
+    /// elements).
     pub fn with_params(&self, params: &Params) -> Result<Self, RwivError> {
         let mut model = CableRivuletModel::assemble(params, &self.data, self.wind_speed)?;
-        model.wind_field = self.wind_field.clone();
+        if let Some(field) = &self.wind_field {
+            // The field is indexed by element: it only fits the same mesh.
+            if model.cable.mesh != self.cable.mesh {
+                return Err(ModelError::WindFieldMesh {
+                    elements: self.cable.elements,
+                    now: model.cable.elements,
+                }
+                .into());
+            }
+            model.wind_field = Some(Arc::clone(field));
+        }
         Ok(model)
     }
 

@@ -351,16 +351,19 @@ fn check_request(
             return bad(format!("max_step = {h} must be finite and > 0"));
         }
     }
+    // (name, value, the range, whether its lower end is allowed).
     let factors = [
-        ("safety", opts.safety, 0.0, 1.0),
-        ("fac_min", opts.fac_min, 0.0, 1.0),
-        ("fac_max", opts.fac_max, 1.0, f64::INFINITY),
-        ("beta", opts.beta, -1.0, 1.0),
+        ("safety", opts.safety, (0.0, 1.0), false),
+        ("fac_min", opts.fac_min, (0.0, 1.0), false),
+        ("fac_max", opts.fac_max, (1.0, f64::INFINITY), true),
+        ("beta", opts.beta, (-1.0, 1.0), false),
     ];
-    for (name, value, lo, hi) in factors {
+    for (name, value, (lo, hi), closed) in factors {
         if let Some(v) = value {
-            if !(v.is_finite() && v > lo && v <= hi) {
-                return bad(format!("{name} = {v} must lie in ({lo}, {hi}]"));
+            let above = if closed { v >= lo } else { v > lo };
+            if !(v.is_finite() && above && v <= hi) {
+                let open = if closed { "[" } else { "(" };
+                return bad(format!("{name} = {v} must lie in {open}{lo}, {hi}]"));
             }
         }
     }
