@@ -130,27 +130,27 @@ impl Mesh {
     /// [`ModelError::TooManyPorts`] for more distinct ports than free nodes.
     pub fn with_ports(length: f64, elements: usize, ports: &[f64]) -> Result<Mesh, ModelError> {
         let uniform = Mesh::uniform(length, elements);
-        let mut cuts: Vec<f64> = Vec::with_capacity(ports.len() + 2);
-        for &x in ports {
-            if !(x.is_finite() && x > 0.0 && x < length) {
-                return Err(ModelError::Placement {
-                    requested_m: x,
-                    length_m: length,
-                });
-            }
-            let j = x / uniform.reference;
-            if (j - j.round()).abs() > ON_NODE {
-                cuts.push(x);
-            }
+        if let Some(&x) = ports
+            .iter()
+            .find(|&&x| !(x.is_finite() && x > 0.0 && x < length))
+        {
+            return Err(ModelError::Placement {
+                requested_m: x,
+                length_m: length,
+            });
         }
-        if cuts.is_empty() {
+        let on_node = |x: f64| {
+            let j = x / uniform.reference;
+            (j - j.round()).abs() <= ON_NODE
+        };
+        if ports.iter().all(|&x| on_node(x)) {
             return Ok(uniform);
         }
         // Every port is a cut (those on a uniform node too, so that they stay
         // nodes), and midspan, where the response is reported, if there is
         // room for it.
         let close = |a: f64, b: f64| (a - b).abs() <= ON_NODE * uniform.reference;
-        cuts = ports.to_vec();
+        let mut cuts = ports.to_vec();
         cuts.extend([0.0, length]);
         cuts.sort_by(f64::total_cmp);
         cuts.dedup_by(|a, b| close(*a, *b));
