@@ -42,7 +42,7 @@ fn riccati(c: &mut Criterion) {
     let mut g = c.benchmark_group("riccati_N50");
     g.sample_size(10);
     let cable = linearize_cable_only(&model).unwrap();
-    let full = linearize(&model, None).unwrap();
+    let full = linearize(&model, &[]).unwrap();
     for (name, lin) in [("cable", &cable), ("full", &full)] {
         let (q, r) = lqr_weights(&model, &p.control.lqr);
         g.bench_function(format!("lqr_{name}"), |b| {
@@ -64,9 +64,9 @@ fn design(c: &mut Criterion) {
     let mut g = c.benchmark_group("design_N50");
     g.sample_size(20);
     g.bench_function("linearize", |b| {
-        b.iter(|| linearize(black_box(&model), None).unwrap())
+        b.iter(|| linearize(black_box(&model), &[]).unwrap())
     });
-    let lin = linearize(&model, None).unwrap();
+    let lin = linearize(&model, &[]).unwrap();
     g.bench_function("decompose", |b| {
         b.iter(|| decompose(black_box(lin.a.as_ref())).unwrap())
     });

@@ -5,7 +5,7 @@
 use rwiv::control::{PassiveDamper, design_active};
 use rwiv::faer::Mat;
 use rwiv::integrate::LinearlyImplicit;
-use rwiv::{AeroData, CableRivuletModel, Controller, Params, linearize};
+use rwiv::{AeroData, CableRivuletModel, Device, Params, linearize};
 
 fn viscous(n: usize) -> Params {
     let mut p = Params::default();
@@ -22,12 +22,7 @@ fn apply(a: &Mat<f64>, g: f64, x: &[f64]) -> Vec<f64> {
         .collect()
 }
 
-fn check_inverse(
-    model: &CableRivuletModel,
-    controller: Option<&dyn Controller>,
-    a: &Mat<f64>,
-    g: f64,
-) {
+fn check_inverse(model: &CableRivuletModel, controller: Option<&dyn Device>, a: &Mat<f64>, g: f64) {
     let nz = a.nrows();
     let mut sys = model.system(controller);
     let z = model.static_state();
@@ -54,12 +49,12 @@ fn the_structured_solve_inverts_i_minus_g_a() {
     for n in [4, 10, 30] {
         let p = viscous(n);
         let model = CableRivuletModel::assemble(&p, &AeroData::default(), 9.0).unwrap();
-        let lin = linearize(&model, None).unwrap();
+        let lin = linearize(&model, &[]).unwrap();
         for g in [1e-4, 1e-2, 0.3] {
             check_inverse(&model, None, &lin.a, g);
         }
         let damper = PassiveDamper::design(&model).unwrap();
-        let with = linearize(&model, Some(&damper.dashpot)).unwrap();
+        let with = linearize(&model, std::slice::from_ref(&damper.dashpot)).unwrap();
         for g in [1e-4, 1e-2, 0.3] {
             check_inverse(&model, Some(&damper), &with.a, g);
         }

@@ -80,7 +80,15 @@ fn jacobian_column(sys: &mut impl OdeSystem, z: &[f64], j: usize, h: f64) -> Vec
 fn check_a_against_jacobian(params: &Params, u0: f64, passive: bool) {
     let model = CableRivuletModel::assemble(params, &AeroData::default(), u0).unwrap();
     let damper = PassiveDamper::design(&model).unwrap();
-    let lin = linearize(&model, passive.then_some(&damper.dashpot)).unwrap();
+    let lin = linearize(
+        &model,
+        if passive {
+            std::slice::from_ref(&damper.dashpot)
+        } else {
+            &[]
+        },
+    )
+    .unwrap();
     let mut sys = model.system(if passive { Some(&damper) } else { None });
     let zs = model.static_state();
     let n = zs.len();
@@ -127,7 +135,7 @@ fn fluid_rivulet_damping_differs_only_by_the_equivalent_coefficient() {
     let mut p = Params::default();
     p.cable.elements = 6;
     let model = CableRivuletModel::assemble(&p, &AeroData::default(), 9.0).unwrap();
-    let lin = linearize(&model, None).unwrap();
+    let lin = linearize(&model, &[]).unwrap();
     let c_eq = equivalent_rivulet_damping(10.0, model.rivulet().omega, 1.0, 0.01);
     assert!((lin.rivulet_damping - c_eq).abs() < 1e-15);
     assert!(
@@ -172,12 +180,12 @@ fn fluid_rivulet_damping_differs_only_by_the_equivalent_coefficient() {
 fn input_vector_is_a_unit_force_at_the_actuator_point() {
     // b = d(z')/d(f) of the nonlinear system with a constant unit force there.
     struct UnitForce(rwiv::CablePoint);
-    impl rwiv::Controller for UnitForce {
-        fn point(&self) -> &rwiv::CablePoint {
-            &self.0
+    impl rwiv::Device for UnitForce {
+        fn ports(&self) -> &[rwiv::CablePoint] {
+            std::slice::from_ref(&self.0)
         }
-        fn force(&self, _t: f64, _z: &[f64]) -> f64 {
-            1.0
+        fn forces(&self, _t: f64, _z: &[f64], _own: &[f64], out: &mut [f64]) {
+            out[0] = 1.0;
         }
         fn describe(&self) -> String {
             String::new()
@@ -189,7 +197,7 @@ fn input_vector_is_a_unit_force_at_the_actuator_point() {
         p.control.actuator_position_m = Some(31.0);
         p.damper.snap_to_node = snap;
         let model = CableRivuletModel::assemble(&p, &AeroData::default(), 9.0).unwrap();
-        let lin = linearize(&model, None).unwrap();
+        let lin = linearize(&model, &[]).unwrap();
         let weights: Vec<(usize, f64)> = lin
             .actuator
             .weights()

@@ -201,7 +201,7 @@ fn separation_principle_to_1e_8() {
 fn sparse_linear_dynamics_equal_the_dense_state_matrix() {
     let mdl = model(&params(12), 9.0);
     for lin in [
-        linearize(&mdl, None).unwrap(),
+        linearize(&mdl, &[]).unwrap(),
         linearize_cable_only(&mdl).unwrap(),
     ] {
         let op = LinearDynamics::new(&lin);
@@ -353,7 +353,7 @@ fn a_fixed_gain_is_the_design_at_the_design_wind_speed() {
     // Its closed loop at 11 m/s: the fixed gain on the 11 m/s plant.
     let rows = wind_robustness(&model(&p, 9.0), &own, &[9.0, 11.0]).unwrap();
     let direct = fixed
-        .closed_loop_on(&linearize(&at11, None).unwrap())
+        .closed_loop_on(&linearize(&at11, &[]).unwrap())
         .unwrap()
         .max_real_part;
     assert!((rows[1].max_real_part - direct).abs() < 1e-10);

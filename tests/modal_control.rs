@@ -4,7 +4,7 @@
 
 use faer::Mat;
 use nalgebra::{DMatrix, DVector};
-use rwiv::control::{ControlError, Controller, PassiveDamper, design_active, place_poles};
+use rwiv::control::{ControlError, Device, PassiveDamper, design_active, place_poles};
 use rwiv::modal::{
     Complex64, ModeKind, classify, decompose, decompose_state_space, find_cable_mode,
 };
@@ -52,7 +52,7 @@ fn decomposition_residuals_are_at_rounding_level() {
     for (n, u0) in [(10, 9.0), (50, 9.0), (50, 13.0)] {
         let m = model(n, u0);
         let damper = PassiveDamper::design(&m).unwrap();
-        let lin = linearize(&m, Some(&damper.dashpot)).unwrap();
+        let lin = linearize(&m, std::slice::from_ref(&damper.dashpot)).unwrap();
         let d = decompose(lin.a.as_ref()).unwrap();
         let nz = lin.a.nrows();
         let tol = f64::EPSILON * (nz as f64).sqrt();
@@ -100,7 +100,7 @@ fn decomposition_residuals_are_at_rounding_level() {
 fn eigenvalues_match_an_independent_solver() {
     // nalgebra's real Schur form, a different code path from faer's.
     let m = model(12, 9.0);
-    let lin = linearize(&m, None).unwrap();
+    let lin = linearize(&m, &[]).unwrap();
     let nz = lin.a.nrows();
     let a = DMatrix::from_fn(nz, nz, |i, j| lin.a[(i, j)]);
     let theirs: Vec<Complex64> = a
@@ -286,7 +286,7 @@ fn modal_gains_equal_ackermann_on_a_small_system() {
     p.damper.position_m = 75.0;
     for u0 in [9.0, 10.0] {
         let m = CableRivuletModel::assemble(&p, &AeroData::default(), u0).unwrap();
-        let lin = linearize(&m, None).unwrap();
+        let lin = linearize(&m, &[]).unwrap();
         let d = decompose_state_space(&lin).unwrap();
         let modes = classify(&d).unwrap();
         let mode1 = find_cable_mode(&modes, 1).unwrap();
@@ -367,7 +367,7 @@ fn modal_gains_equal_ackermann_on_a_small_system() {
 #[test]
 fn bad_designs_are_refused() {
     let m = model(10, 9.0);
-    let lin = linearize(&m, None).unwrap();
+    let lin = linearize(&m, &[]).unwrap();
     let d = decompose_state_space(&lin).unwrap();
     let modes = classify(&d).unwrap();
     let m1 = find_cable_mode(&modes, 1).unwrap();
@@ -493,7 +493,7 @@ fn the_controller_never_takes_damping_away() {
 fn clusters_of_equal_eigenvalues_decompose_block_diagonally() {
     for (n, u0) in [(50, 0.0), (350, 9.0)] {
         let m = model(n, u0);
-        let lin = linearize(&m, None).unwrap();
+        let lin = linearize(&m, &[]).unwrap();
         let d = decompose_state_space(&lin).unwrap();
         assert!(
             d.condition < 1e8,

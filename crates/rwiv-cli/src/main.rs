@@ -253,7 +253,8 @@ struct SimulateArgs {
     /// Mean wind speed U0 [m/s].
     #[arg(long)]
     wind: f64,
-    /// Control: none, passive or active; several, comma-separated
+    /// Control: none, passive, active, or devices (the config's `[[device]]`
+    /// list, e.g. a damper near each support); several, comma-separated
     /// (`none,passive,active`), run one after the other into one CSV and one
     /// overlaid plot.
     #[arg(long, value_delimiter = ',', default_value = "none")]
@@ -286,7 +287,8 @@ struct SweepArgs {
     /// Wind-speed step [m/s].
     #[arg(long, default_value_t = 0.5)]
     step: f64,
-    /// Cases to run, comma-separated: none, passive, active.
+    /// Cases to run, comma-separated: none, passive, active, devices (the
+    /// config's `[[device]]` list).
     #[arg(long, value_delimiter = ',', default_value = "none,passive,active")]
     cases: Vec<ControlCase>,
     /// Also draw peak midspan response vs wind speed as SVG.
@@ -981,7 +983,7 @@ fn run_poles(a: &PolesArgs) -> Result<(), Failure> {
         .transpose()?;
     let model = CableRivuletModel::assemble(&params, &data, a.wind)?;
     let design = rwiv_core::control::design_controller(&model)?;
-    let plant = rwiv_core::linearize(&model, None)?;
+    let plant = rwiv_core::linearize(&model, &[])?;
     let dec = rwiv_core::modal::decompose_state_space(&plant).map_err(RwivError::from)?;
     let open_loop = rwiv_core::modal::classify(&dec).map_err(RwivError::from)?;
     let closed_loop = design.closed_loop_on(&plant).map_err(RwivError::from)?;

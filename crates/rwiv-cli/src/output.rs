@@ -239,12 +239,13 @@ pub fn write_timeseries_cases(
 ) -> io::Result<()> {
     let mut out = csv::Writer::from_writer(w);
     let mut header = vec!["t_s".to_owned()];
-    for (c, _) in runs {
+    for (c, s) in runs {
         header.extend([
             format!("midspan_m_{c}"),
             format!("force_n_{c}"),
             format!("demand_n_{c}"),
         ]);
+        header.extend(port_columns(s).map(|p| format!("force_port{p}_n_{c}")));
     }
     out.write_record(&header).map_err(csv_err)?;
     let nt = runs.first().map_or(0, |r| r.1.t.len());
@@ -256,15 +257,23 @@ pub fn write_timeseries_cases(
             row.push(format!("{:.9e}", s.midspan[i]));
             row.push(format!("{:.6e}", s.force[i]));
             row.push(format!("{:.6e}", s.demand[i]));
+            row.extend(s.more_forces.iter().map(|f| format!("{:.6e}", f[i])));
         }
         out.write_record(&row).map_err(csv_err)?;
     }
     out.flush()
 }
 
+/// The numbers of a run's ports after the first (2, 3, ...): their forces
+/// follow `demand_n` as `force_port<p>_n`.
+fn port_columns(sim: &Simulation) -> impl Iterator<Item = usize> {
+    2..sim.more_forces.len() + 2
+}
+
 /// `t_s,midspan_m,force_n,demand_n` (the applied force and the control law's
-/// demand before the actuator's limit and lag), and with a full record
-/// `u_1_m..` and `theta_1_rad..`.
+/// demand before the actuator's limit and lag, at the first port), the force
+/// at each further port (`force_port2_n..`, with several devices), and with a
+/// full record `u_1_m..` and `theta_1_rad..`.
 pub fn write_timeseries(w: &mut dyn Write, sim: &Simulation) -> io::Result<()> {
     let mut out = csv::Writer::from_writer(w);
     let mut header = vec![
@@ -273,6 +282,7 @@ pub fn write_timeseries(w: &mut dyn Write, sim: &Simulation) -> io::Result<()> {
         "force_n".to_owned(),
         "demand_n".to_owned(),
     ];
+    header.extend(port_columns(sim).map(|p| format!("force_port{p}_n")));
     let nt = sim.t.len();
     let nu = sim.displacement.as_ref().map_or(0, |d| d.len() / nt.max(1));
     let ne = sim
@@ -289,6 +299,7 @@ pub fn write_timeseries(w: &mut dyn Write, sim: &Simulation) -> io::Result<()> {
         row.push(format!("{:.9e}", sim.midspan[i]));
         row.push(format!("{:.6e}", sim.force[i]));
         row.push(format!("{:.6e}", sim.demand[i]));
+        row.extend(sim.more_forces.iter().map(|f| format!("{:.6e}", f[i])));
         if let Some(d) = &sim.displacement {
             row.extend(d[i * nu..(i + 1) * nu].iter().map(|v| format!("{v:.9e}")));
         }

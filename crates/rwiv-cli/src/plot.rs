@@ -17,6 +17,7 @@ fn case_color(case: ControlCase) -> RGBColor {
         ControlCase::None => RGBColor(200, 30, 30),
         ControlCase::Passive => RGBColor(30, 90, 200),
         ControlCase::Active => RGBColor(20, 150, 60),
+        ControlCase::Devices => RGBColor(150, 60, 170),
     }
 }
 
@@ -49,6 +50,7 @@ fn case_label(case: ControlCase, passive_optimal: bool) -> &'static str {
         ControlCase::Passive if passive_optimal => "optimal viscous damper (Krenk)",
         ControlCase::Passive => "viscous damper",
         ControlCase::Active => "active modal control",
+        ControlCase::Devices => "configured devices",
     }
 }
 
@@ -122,7 +124,7 @@ fn sweep_panel(
         .y_desc(y_desc)
         .draw()
         .map_err(err)?;
-    for case in ControlCase::ALL {
+    for case in ControlCase::EVERY {
         let pts: Vec<(f64, f64)> = ok
             .iter()
             .filter(|p| p.1 == case)

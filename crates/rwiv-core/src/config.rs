@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{ConfigError, RwivError};
 use crate::params::{
-    CableParams, ControlParams, DamperParams, InitialParams, Params, RivuletParams,
+    CableParams, ControlParams, DamperParams, DeviceParams, InitialParams, Params, RivuletParams,
     SimulationParams, SolverParams, WindParams,
 };
 
@@ -47,6 +47,8 @@ struct ConfigFile {
     initial: InitialParams,
     solver: SolverParams,
     simulation: SimulationParams,
+    #[serde(rename = "device")]
+    devices: Vec<DeviceParams>,
     data: DataPaths,
 }
 
@@ -72,6 +74,7 @@ impl StudyConfig {
             initial: f.initial,
             solver: f.solver,
             simulation: f.simulation,
+            devices: f.devices,
         };
         Ok(StudyConfig {
             params,
@@ -108,7 +111,12 @@ fn check_sections(text: &str) -> Result<(), String> {
     let Ok(table) = text.parse::<toml::Table>() else {
         return Ok(());
     };
-    match table.iter().find(|(_, v)| !v.is_table()) {
+    // `[[device]]` is the one array of tables.
+    let section = |key: &str, v: &toml::Value| {
+        v.is_table()
+            || (key == "device" && v.as_array().is_some_and(|a| a.iter().all(|t| t.is_table())))
+    };
+    match table.iter().find(|(k, v)| !section(k, v)) {
         Some((key, value)) => Err(format!(
             "top-level key `{key}` = {value} is not a section: fields go under their section, e.g. [cable] elements = 20"
         )),

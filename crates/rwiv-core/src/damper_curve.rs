@@ -96,9 +96,9 @@ impl Tracker<'_> {
             coefficient: c,
         };
         Ok(if self.with_wind {
-            linearize(self.model, Some(&dashpot))?.a
+            linearize(self.model, std::slice::from_ref(&dashpot))?.a
         } else {
-            cable_state_matrix(self.model, Some(&dashpot))
+            cable_state_matrix(self.model, std::slice::from_ref(&dashpot))
         })
     }
 

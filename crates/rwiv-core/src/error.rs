@@ -188,7 +188,7 @@ pub enum ModelError {
     WindFieldMesh { elements: usize, now: usize },
     /// More distinct force ports (dampers, actuators) than the mesh has free nodes.
     #[error(
-        "{ports} distinct damper and actuator positions need at least {} elements (one node at each); cable.elements = {elements}", ports + 1
+        "{ports} distinct damper, actuator and device positions need at least {} elements (one node at each); cable.elements = {elements}", ports + 1
     )]
     TooManyPorts { ports: usize, elements: usize },
 }

@@ -6,10 +6,10 @@
 //! coupling at the static state (Eq. 8), the rivulet oscillators with the
 //! *current* damping derivative of each element (`d/dtheta'` of
 //! `2 zeta_r omega_r |theta'|^alpha theta'`, refreshed at every step), and the
-//! controller's linear part: a dashpot (in `C`) or a state-feedback force
-//! (rank one, `-b k^T`, by Sherman-Morrison). Controller states (an observer,
-//! an actuator lag) stay explicit (`J = 0` there); a W-method keeps its order
-//! with such a `J`.
+//! devices' linear part: any number of dashpots (in `C`) and of state-feedback
+//! rows (rank m, `-B K`, by the Woodbury identity; Sherman-Morrison for one).
+//! Device states (an observer, an actuator lag) stay explicit (`J = 0` there);
+//! a W-method keeps its order with such a `J`.
 //!
 //! With `w = [u, theta]`, `x = [x_w, x_v]`, `(I - g J) x = r` reduces to
 //! `(M + g C + g^2 K) x_v = M r_v - g K r_w`, `x_w = r_w + g x_v`. The rivulet
@@ -18,25 +18,69 @@
 //! twisted factorisation of [`TridiagSolver`] (both ends at once).
 
 use crate::aero::ElementLoad;
-use crate::cable::{Cable, CablePoint, SymTridiag, TridiagSolver};
+use crate::cable::{Cable, CablePoint, Dashpot, SymTridiag, TridiagSolver};
 use crate::layout::StateLayout;
 use crate::rivulet::Rivulet;
 
-/// The linear part of a controller's force, for an implicit method's `J`.
-#[derive(Debug, Clone, Copy)]
-pub enum LinearPart<'a> {
-    /// Nothing linear to treat implicitly (or nothing at all).
-    None,
-    /// A dashpot `f = -c w^T u'` at `point`.
-    Dashpot {
-        point: &'a CablePoint,
-        coefficient: f64,
-    },
-    /// Full-state feedback `f = -k (z - z_s)` at `point`.
-    Feedback {
-        gain: &'a [f64],
-        point: &'a CablePoint,
-    },
+/// The linear part of a device's forces, for an implicit method's `J`.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct LinearPart {
+    /// Dashpots `f = -c w^T u'`, added to `C`.
+    pub dashpots: Vec<Dashpot>,
+    /// Full-state feedback rows `f = -k (z - z_s)`, one per port (a rank-m
+    /// update of `I - g J`, by Woodbury).
+    pub feedback: Vec<FeedbackRow>,
+    /// Whether some force is not in the parts above (an observer's, a lag's,
+    /// a nonlinear law's): it is then explicit.
+    pub explicit: bool,
+}
+
+impl LinearPart {
+    /// A force with no linear part: wholly explicit.
+    pub fn explicit() -> Self {
+        LinearPart {
+            explicit: true,
+            ..LinearPart::default()
+        }
+    }
+
+    /// One dashpot.
+    pub fn dashpot(d: Dashpot) -> Self {
+        LinearPart {
+            dashpots: vec![d],
+            ..LinearPart::default()
+        }
+    }
+
+    /// One feedback row.
+    pub fn feedback(gain: &[f64], point: CablePoint) -> Self {
+        LinearPart {
+            feedback: vec![FeedbackRow {
+                gain: gain.to_vec(),
+                point,
+            }],
+            ..LinearPart::default()
+        }
+    }
+
+    /// Whether the only force is linear feedback with some non-zero gain (an
+    /// active controller that applies force), or some force is explicit.
+    pub fn drives_actively(&self) -> bool {
+        self.explicit
+            || self
+                .feedback
+                .iter()
+                .any(|r| r.gain.iter().any(|&k| k != 0.0))
+    }
+}
+
+/// Full-state feedback `f = -k (z - z_s)` at `point`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FeedbackRow {
+    /// `k`, one entry per plant state.
+    pub gain: Vec<f64>,
+    /// Where the force acts.
+    pub point: CablePoint,
 }
 
 /// The prepared `I - g J` of one model with one controller.
@@ -55,9 +99,9 @@ pub struct WOperator {
     /// `(Mr a)_e = mr (a_{e-1} + a_e) / 2` (`mr = sin(theta0) / R`).
     mr: f64,
     rivulet: Rivulet,
-    /// State feedback `f = -k (z - z_s)`: the gain and the unit force `e` at
-    /// the actuator's point on the free nodes.
-    feedback: Option<(Vec<f64>, Vec<f64>)>,
+    /// State feedback rows `f_j = -k_j (z - z_s)`: each gain and the unit
+    /// force `e_j` at its port on the free nodes.
+    feedback: Vec<(Vec<f64>, Vec<f64>)>,
     // Prepared for `g`:
     g: f64,
     /// `1 / d_e`, `d_e = 1 + g c_e + g^2 omega_r^2` per element.
@@ -66,17 +110,20 @@ pub struct WOperator {
     w_inv_d: Vec<f64>,
     /// The factorised reduced tridiagonal.
     reduced: TridiagSolver,
-    /// `q = W0^-1 b` and `g k.q`, with feedback.
-    q: Vec<f64>,
-    gkq: f64,
+    /// `q_j = W0^-1 b_j`, one per feedback row.
+    q: Vec<Vec<f64>>,
+    /// The capacitance matrix `S = I + g K Q` (m x m, row-major).
+    capacitance: Vec<f64>,
+    /// The Woodbury solve's `S^-1 g K y` (one per row).
+    woodbury: Vec<f64>,
     bu: Vec<f64>,
     bt: Vec<f64>,
 }
 
 impl WOperator {
-    /// The operator of a model (its cable, element load and rivulet) with a
-    /// controller whose linear part is `part`.
-    pub fn new(cable: &Cable, load: &ElementLoad, riv: &Rivulet, part: LinearPart<'_>) -> Self {
+    /// The operator of a model (its cable, element load and rivulet) with
+    /// devices whose linear part is `part`.
+    pub fn new(cable: &Cable, load: &ElementLoad, riv: &Rivulet, part: &LinearPart) -> Self {
         let layout = StateLayout::new(cable.elements);
         let (nu, ne) = (layout.cable_dofs(), layout.rivulet_dofs());
         let h = cable.mesh.reference_length();
@@ -91,18 +138,21 @@ impl WOperator {
         for (k, v) in cu.off.iter_mut().enumerate() {
             *v += -p_v * 0.25 * (h * w[k + 1]);
         }
-        let mut feedback = None;
-        match part {
-            LinearPart::None => {}
-            LinearPart::Dashpot { point, coefficient } => add_dashpot(&mut cu, point, coefficient),
-            LinearPart::Feedback { gain, point } => {
-                // The unit force at the point on the free nodes, `e`; the
-                // state input `b = [0; M^-1 e]` is never formed (see `prepare`).
-                let mut unit = vec![0.0; nu];
-                point.spread(1.0, &mut unit);
-                feedback = Some((gain.to_vec(), unit));
-            }
+        for d in &part.dashpots {
+            add_dashpot(&mut cu, &d.point, d.coefficient);
         }
+        // Each row's unit force at its point on the free nodes, `e_j`; the
+        // state input `b_j = [0; M^-1 e_j]` is never formed (see `prepare`).
+        let feedback: Vec<(Vec<f64>, Vec<f64>)> = part
+            .feedback
+            .iter()
+            .map(|r| {
+                let mut unit = vec![0.0; nu];
+                r.point.spread(1.0, &mut unit);
+                (r.gain.clone(), unit)
+            })
+            .collect();
+        let m = feedback.len();
         let riv = *riv;
         WOperator {
             layout,
@@ -118,8 +168,9 @@ impl WOperator {
             inv_d: vec![1.0; ne],
             w_inv_d: vec![1.0; ne],
             reduced: TridiagSolver::with_dim(nu),
-            q: vec![0.0; layout.dim()],
-            gkq: 0.0,
+            q: vec![vec![0.0; layout.dim()]; m],
+            capacitance: vec![0.0; m * m],
+            woodbury: vec![0.0; m],
             bu: vec![0.0; nu],
             bt: vec![0.0; ne],
         }
@@ -145,32 +196,46 @@ impl WOperator {
             |k| m0.diag[k] + g * cu.diag[k] + g2 * k0.diag[k] + km * (wd[k] + wd[k + 1]),
             |k| m0.off[k] + g * cu.off[k] + g2 * k0.off[k] + km * wd[k + 1],
         );
-        if let Some((gain, unit)) = self.feedback.take() {
-            // q = W0^-1 b for b = [0; M^-1 e]: its reduced right-hand side is
-            // simply b_u = M0 (M0^-1 e) = e, b_t = 0 (the coupling cancels).
-            let mut q = std::mem::take(&mut self.q);
-            q.fill(0.0);
-            self.bu.copy_from_slice(&unit);
+        // q_j = W0^-1 b_j for b_j = [0; M^-1 e_j]: its reduced right-hand
+        // side is simply b_u = M0 (M0^-1 e_j) = e_j, b_t = 0 (the coupling
+        // cancels).
+        let mut q = std::mem::take(&mut self.q);
+        for (j, qj) in q.iter_mut().enumerate() {
+            qj.fill(0.0);
+            self.bu.copy_from_slice(&self.feedback[j].1);
             self.bt.fill(0.0);
-            self.finish_solve(&mut q);
-            let kq: f64 = gain.iter().zip(&q).map(|(k, v)| k * v).sum();
-            self.gkq = g * kq;
-            self.q = q;
-            self.feedback = Some((gain, unit));
+            self.finish_solve(qj);
         }
+        let m = self.feedback.len();
+        for (i, (gain, _)) in self.feedback.iter().enumerate() {
+            for (j, qj) in q.iter().enumerate() {
+                let kq: f64 = gain.iter().zip(qj).map(|(k, v)| k * v).sum();
+                self.capacitance[i * m + j] = f64::from(u8::from(i == j)) + g * kq;
+            }
+        }
+        self.q = q;
     }
 
     /// `x <- (I - g J)^-1 x` (the plant's part; controller states unchanged).
     pub fn solve(&mut self, x: &mut [f64]) {
         let nz = self.layout.dim();
         self.solve_plant(&mut x[..nz]);
-        if let Some((gain, _)) = &self.feedback {
-            let ky: f64 = gain.iter().zip(&x[..nz]).map(|(k, v)| k * v).sum();
-            let s = self.g * ky / (1.0 + self.gkq);
-            for (xi, qi) in x[..nz].iter_mut().zip(&self.q) {
-                *xi -= s * qi;
+        // Woodbury: (W0 + g B K)^-1 x = y - Q S^-1 (g K y), y = W0^-1 x.
+        let m = self.feedback.len();
+        if m == 0 {
+            return;
+        }
+        let mut s = std::mem::take(&mut self.woodbury);
+        for (sj, (gain, _)) in s.iter_mut().zip(&self.feedback) {
+            *sj = self.g * gain.iter().zip(&x[..nz]).map(|(k, v)| k * v).sum::<f64>();
+        }
+        solve_small(&self.capacitance, m, &mut s);
+        for (sj, qj) in s.iter().zip(&self.q) {
+            for (xi, qi) in x[..nz].iter_mut().zip(qj) {
+                *xi -= sj * qi;
             }
         }
+        self.woodbury = s;
     }
 
     fn solve_plant(&mut self, x: &mut [f64]) {
@@ -265,5 +330,37 @@ fn add_dashpot(c0: &mut SymTridiag, point: &CablePoint, coefficient: f64) {
                 c0.off[a] += coefficient * wi * wj;
             }
         }
+    }
+}
+
+/// `b <- A^-1 b` for a small dense `A` (m x m, row-major), by Gaussian
+/// elimination with partial pivoting (`b[0] / a[0]` when m = 1).
+fn solve_small(a: &[f64], m: usize, b: &mut [f64]) {
+    if m == 1 {
+        b[0] /= a[0];
+        return;
+    }
+    let mut a = a.to_vec();
+    for c in 0..m {
+        let p = (c..m)
+            .max_by(|&i, &j| a[i * m + c].abs().total_cmp(&a[j * m + c].abs()))
+            .unwrap_or(c);
+        if p != c {
+            for k in 0..m {
+                a.swap(c * m + k, p * m + k);
+            }
+            b.swap(c, p);
+        }
+        for r in c + 1..m {
+            let f = a[r * m + c] / a[c * m + c];
+            for k in c..m {
+                a[r * m + k] -= f * a[c * m + k];
+            }
+            b[r] -= f * b[c];
+        }
+    }
+    for c in (0..m).rev() {
+        let tail: f64 = (c + 1..m).map(|k| a[c * m + k] * b[k]).sum();
+        b[c] = (b[c] - tail) / a[c * m + c];
     }
 }

@@ -21,8 +21,9 @@
 //! | [`cable`] | FE cable `M0`, `K0`, `C0` (Eq. 1) on its [`cable::Mesh`] (a node at every force port), modes, device points |
 //! | [`rivulet`] | the rivulet oscillator terms (Eqs. 2-4) |
 //! | [`aero`] | `Cl, Cd(phi)` and `theta0(U0)` tables, wind geometry (Eq. 7), the load kernel (Eqs. 5-6), the [`WindField`] door |
-//! | [`implicit`] | `I - g J` of the cable-rivulet system in O(N), for ROS34PW2; the controllers' [`LinearPart`] |
-//! | [`system`] | the assembled model at one wind speed, its RHS, the [`Controller`] input |
+//! | [`implicit`] | `I - g J` of the cable-rivulet system in O(N), for ROS34PW2; the devices' [`LinearPart`] (dashpots, Woodbury feedback rows) |
+//! | [`device`] | the [`Device`] trait (force ports, own states, linear part) and [`Devices`], several devices acting as one |
+//! | [`system`] | the assembled model at one wind speed, its RHS, the [`Device`] input |
 //! | [`simulation`] | one nonlinear run with any controller: [`simulate_with`], [`Simulation`]; the integrator `auto` picks |
 //! | [`linearize`](mod@linearize) | the equivalent linear system and `A` (Eqs. 8-11) |
 //! | [`modal`] | the complex eigen-decomposition (faer), left/right vectors, mode classification |
@@ -45,7 +46,7 @@
 //!    rivulet oscillators ([`rivulet::Rivulet`], Eqs. 2-4), the quasi-steady load
 //!    ([`aero::ElementLoad`], Eqs. 5-7) and the static deflection.
 //! 3. [`simulate_with`] integrates the nonlinear system with the Dormand-Prince 5(4)
-//!    integrator of [`integrate`], with no control or any [`Controller`], and
+//!    integrator of [`integrate`], with no control or any [`Device`], and
 //!    returns a [`Simulation`] (time series, integrator [`integrate::Stats`]).
 //!    [`simulate`] does the same for a [`ControlCase`], building its controller
 //!    with [`control::build`].
@@ -81,6 +82,7 @@ pub mod cable;
 pub mod config;
 pub mod control;
 pub mod damper_curve;
+pub mod device;
 pub mod error;
 pub mod exact;
 pub mod fastmath;
@@ -102,6 +104,7 @@ pub use aero::{AeroCoefficients, AeroData, Inflow, RivuletEquilibrium, WindField
 pub use cable::{CablePoint, Dashpot};
 pub use config::{DataPaths, StudyConfig};
 pub use control::{ControlCase, PassiveDamper, StateFeedback};
+pub use device::{Device, Devices, FeedbackRow, LinearPart};
 pub use error::{
     ConfigError, ControlError, IntegrateError, ModalError, ModelError, ParamError, RwivError,
     TableError,
@@ -113,9 +116,9 @@ pub use linearize::{
 };
 pub use params::{
     CableParams, ControlParams, DamperCoefficient, DamperParams, DampingTarget, DesignMethod,
-    Feedback, InitialParams, LinearModel, LqrParams, ModeSelection, ObserverParams, OptimalTag,
-    Params, Quantity, RivuletParams, Schedule, SensorParams, SimulationParams, SolverMethod,
-    SolverParams, UnstableTag, WindParams,
+    DeviceParams, Feedback, InitialParams, LinearModel, LqrParams, ModeSelection, ObserverParams,
+    OptimalTag, Params, Quantity, RivuletParams, Schedule, SensorParams, SimulationParams,
+    SolverMethod, SolverParams, UnstableTag, WindParams,
 };
 pub use simulation::{
     Record, ResponseSummary, Simulation, check_record_size, output_times, simulate_with,
@@ -125,5 +128,5 @@ pub use sweep::{
     SWEEP_COLUMNS, SweepPoint, check_threads, grid_points, simulate, simulate_stoppable, sweep,
     sweep_points, wind_speed_grid,
 };
-pub use system::{CableRivuletModel, CableRivuletSystem, Controller, LinearPart};
+pub use system::{CableRivuletModel, CableRivuletSystem};
 pub use taut_string::{StringDamper, TautString};

@@ -69,7 +69,7 @@ pub struct StateSpace {
     pub layout: StateLayout,
     /// `M` (2N-1 square), Eq. 10: `[[M0, 0], [-Mr_bar, I]]`.
     pub m: Mat<f64>,
-    /// `C`, Eq. 10: `[[C0 + C_a (+ dashpot), 0], [0, c_eq I]]`.
+    /// `C`, Eq. 10: `[[C0 + C_a (+ dashpots), 0], [0, c_eq I]]`.
     pub c: Mat<f64>,
     /// `K`, Eq. 10: `[[K0, K_a], [0, omega_r^2 I]]`.
     pub k: Mat<f64>,
@@ -93,8 +93,8 @@ pub struct StateSpace {
     pub actuator: CablePoint,
     /// The static state `z_s` about which the system was linearised (`A z_s + f = 0`).
     pub static_state: Vec<f64>,
-    /// The dashpot that is part of `C`, if any.
-    pub dashpot: Option<Dashpot>,
+    /// The dashpots that are part of `C` (none for the bare cable).
+    pub dashpots: Vec<Dashpot>,
     /// The cable's FE mesh (where its free nodes are, for the mode shapes).
     pub mesh: Mesh,
 }
@@ -148,13 +148,13 @@ fn add_dashpot(c0: &mut Mat<f64>, d: &Dashpot) {
 
 /// The state matrix of the cable alone, `[[0, I], [-M0^-1 K0, -M0^-1 (C0 + c w w^T)]]`
 /// for `z = [u, u']` (2 (N-1) states): no rivulet, no wind, the structural
-/// damping and the dashpot (if any) at its point. The classic damped-cable
-/// eigenproblem behind the damper curve.
-pub fn cable_state_matrix(model: &CableRivuletModel, dashpot: Option<&Dashpot>) -> Mat<f64> {
+/// damping and the dashpots (if any) at their points. The classic
+/// damped-cable eigenproblem behind the damper curve.
+pub fn cable_state_matrix(model: &CableRivuletModel, dashpots: &[Dashpot]) -> Mat<f64> {
     let cable = model.cable();
     let nu = cable.free_nodes();
     let mut c0 = dense(&cable.damping);
-    if let Some(d) = dashpot {
+    for d in dashpots {
         add_dashpot(&mut c0, d);
     }
     let k0 = dense(&cable.stiffness);
@@ -180,7 +180,7 @@ pub fn cable_state_matrix(model: &CableRivuletModel, dashpot: Option<&Dashpot>) 
 fn second_order_blocks(
     model: &CableRivuletModel,
     loads: &LinearLoads,
-    dashpot: Option<&Dashpot>,
+    dashpots: &[Dashpot],
 ) -> (Mat<f64>, Mat<f64>, Mat<f64>) {
     let layout = model.layout();
     let (nu, ne, nw) = (layout.cable_dofs(), layout.rivulet_dofs(), layout.dofs());
@@ -189,7 +189,7 @@ fn second_order_blocks(
     let m0 = dense(&cable.mass);
     let mut c0 = dense(&cable.damping);
     let k0 = dense(&cable.stiffness);
-    if let Some(d) = dashpot {
+    for d in dashpots {
         add_dashpot(&mut c0, d);
     }
     let mut m = Mat::<f64>::zeros(nw, nw);
@@ -274,23 +274,21 @@ fn as_state_input(minv: &MassInverse<'_>, x: &[f64]) -> Vec<f64> {
     out
 }
 
-/// Linearises `model` about its static equilibrium (Eqs. 8-11). A `dashpot` (for
-/// example the passive damper's, [`crate::control::PassiveDamper::dashpot`])
-/// enters `C`. The actuator acts at [`CableRivuletModel::actuator_point`].
+/// Linearises `model` about its static equilibrium (Eqs. 8-11). The
+/// `dashpots` (for example the passive damper's,
+/// [`crate::control::PassiveDamper::dashpot`], or both of two dampers) enter
+/// `C`. The actuator acts at [`CableRivuletModel::actuator_point`].
 ///
 /// # Example
 /// ```
 /// use rwiv_core::{linearize, AeroData, CableRivuletModel, Params};
 /// let model = CableRivuletModel::assemble(&Params::default(), &AeroData::default(), 9.0).unwrap();
-/// let lin = linearize(&model, None).unwrap();
+/// let lin = linearize(&model, &[]).unwrap();
 /// assert_eq!(lin.a.nrows(), 4 * 50 - 2);
 /// assert_eq!(lin.actuator.node.number(), 1);
 /// ```
-pub fn linearize(
-    model: &CableRivuletModel,
-    dashpot: Option<&Dashpot>,
-) -> Result<StateSpace, RwivError> {
-    linearize_at_sigma(model, dashpot, model.params().control.rivulet_velocity_std)
+pub fn linearize(model: &CableRivuletModel, dashpots: &[Dashpot]) -> Result<StateSpace, RwivError> {
+    linearize_at_sigma(model, dashpots, model.params().control.rivulet_velocity_std)
 }
 
 /// [`linearize()`] with the rivulet damping linearised for the rivulet velocity
@@ -299,10 +297,10 @@ pub fn linearize(
 /// `sigma` meets when the rivulet moves more (or less).
 pub fn linearize_at_sigma(
     model: &CableRivuletModel,
-    dashpot: Option<&Dashpot>,
+    dashpots: &[Dashpot],
     sigma: f64,
 ) -> Result<StateSpace, RwivError> {
-    state_space(model, dashpot, linear_loads(model, sigma))
+    state_space(model, dashpots, linear_loads(model, sigma))
 }
 
 /// The cable's part of [`linearize()`]: the same layout and the cable's
@@ -314,17 +312,17 @@ pub fn linearize_cable_only(model: &CableRivuletModel) -> Result<StateSpace, Rwi
     let mut loads = linear_loads(model, model.params().control.rivulet_velocity_std);
     loads.aero_stiffness.fill(0.0);
     loads.rivulet_coupling.fill(0.0);
-    state_space(model, None, loads)
+    state_space(model, &[], loads)
 }
 
 fn state_space(
     model: &CableRivuletModel,
-    dashpot: Option<&Dashpot>,
+    dashpots: &[Dashpot],
     loads: LinearLoads,
 ) -> Result<StateSpace, RwivError> {
     let layout = model.layout();
     let (nu, nw) = (layout.cable_dofs(), layout.dofs());
-    let (m, c, k) = second_order_blocks(model, &loads, dashpot);
+    let (m, c, k) = second_order_blocks(model, &loads, dashpots);
     let minv = MassInverse {
         m0: model.cable().mass.factor(),
         coupling: &loads.rivulet_coupling,
@@ -354,7 +352,7 @@ fn state_space(
         b,
         actuator,
         static_state: model.static_state(),
-        dashpot: dashpot.copied(),
+        dashpots: dashpots.to_vec(),
         mesh: model.cable().mesh.clone(),
     })
 }

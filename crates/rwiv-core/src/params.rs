@@ -22,6 +22,61 @@ pub struct Params {
     pub initial: InitialParams,
     pub solver: SolverParams,
     pub simulation: SimulationParams,
+    /// The devices of the `devices` case (`[[device]]` in a config), in
+    /// order. Default none. Valid: at most one `active` device.
+    #[serde(rename = "device", skip_serializing_if = "Vec::is_empty")]
+    pub devices: Vec<DeviceParams>,
+}
+
+/// One device of the `devices` case (`[[device]]`, told apart by `kind`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
+pub enum DeviceParams {
+    /// A linear viscous damper between the cable and the ground.
+    Viscous {
+        /// `a` \[m\], distance from the lower support. Valid: 0 < a < L.
+        position_m: f64,
+        /// `c` \[N s/m\] or `"optimal"` (Krenk's optimum for `target_mode` at
+        /// the distance to the nearer support). Default `"optimal"`. Valid as
+        /// `damper.coefficient`.
+        #[serde(default = "optimal_coefficient")]
+        coefficient: DamperCoefficient,
+        /// `n` \[-\], the mode an optimal coefficient is tuned to. Default 1.
+        /// Valid: 1 <= n <= N - 1.
+        #[serde(default = "first_mode")]
+        target_mode: usize,
+    },
+    /// The active controller of `[control]` (its design, feedback, sensors,
+    /// limit and lag), acting at `control.actuator_position_m`. It is
+    /// designed as in the `active` case, on the cable without the other
+    /// devices; they are in the plant it runs on and is checked on.
+    Active,
+}
+
+fn optimal_coefficient() -> DamperCoefficient {
+    DamperCoefficient::Named(OptimalTag::Optimal)
+}
+
+fn first_mode() -> usize {
+    1
+}
+
+impl DeviceParams {
+    /// The cable point the device acts at.
+    pub fn position_m(&self, control: &ControlParams, damper: &DamperParams) -> f64 {
+        match self {
+            DeviceParams::Viscous { position_m, .. } => *position_m,
+            DeviceParams::Active => control.actuator_position_m.unwrap_or(damper.position_m),
+        }
+    }
+
+    /// `kind` as written in a config.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            DeviceParams::Viscous { .. } => "viscous",
+            DeviceParams::Active => "active",
+        }
+    }
 }
 
 /// The taut cable (paper Section 2.1, Table 1).
@@ -758,7 +813,13 @@ impl Params {
             return Vec::new();
         }
         let actuator = self.control.actuator_position_m.unwrap_or(d.position_m);
-        vec![d.position_m, actuator]
+        let mut ports = vec![d.position_m, actuator];
+        ports.extend(
+            self.devices
+                .iter()
+                .map(|dev| dev.position_m(&self.control, d)),
+        );
+        ports
     }
 
     /// Checks every field against its documented range, section by section; the
@@ -773,8 +834,84 @@ impl Params {
         self.simulation.validate()?;
         self.initial
             .validate(c, self.simulation.max_displacement_ratio)?;
-        self.solver.validate(self.simulation.duration_s)
+        self.solver.validate(self.simulation.duration_s)?;
+        self.validate_devices()
     }
+
+    /// Each `[[device]]` (fields named `device[i].field`, 1-based), and at
+    /// most one active.
+    fn validate_devices(&self) -> Result<(), ParamError> {
+        let c = &self.cable;
+        let mut active = 0;
+        for (i, dev) in self.devices.iter().enumerate() {
+            let field = |f: &str| format!("device[{}].{f}", i + 1);
+            match dev {
+                DeviceParams::Viscous {
+                    position_m,
+                    coefficient,
+                    target_mode,
+                } => {
+                    inside_cable(&field("position_m"), *position_m, c.length)?;
+                    if let DamperCoefficient::Value(cv) = coefficient {
+                        check_damper_coefficient(&field("coefficient"), *cv, *position_m, c)?;
+                    }
+                    check_target_mode(&field("target_mode"), *target_mode, c)?;
+                }
+                DeviceParams::Active => {
+                    active += 1;
+                    if active > 1 {
+                        return Err(ParamError::new(
+                            &field("kind"),
+                            "active",
+                            "at most one active device: it is the one controller of [control]",
+                        ));
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A damper coefficient `cv` at `position` on `cable`: finite, >= 0, at most
+/// 1000 x Krenk's mode-1 optimum there.
+fn check_damper_coefficient(
+    field: &str,
+    cv: f64,
+    position: f64,
+    cable: &CableParams,
+) -> Result<(), ParamError> {
+    non_negative(field, cv)?;
+    // Krenk's mode-1 optimum at the distance to the nearer support.
+    let a = position.min(cable.length - position);
+    let c1 =
+        (cable.tension * cable.mass_per_length).sqrt() * cable.length / (std::f64::consts::PI * a);
+    if cv > 1000.0 * c1 {
+        return Err(ParamError::number(
+            field,
+            cv,
+            &format!(
+                "must be <= 1000 x Krenk's mode-1 optimum = {} N s/m (beyond it the damper is a fixed support)",
+                Num(1000.0 * c1)
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// The mode `n` a damper is tuned to: 1 <= n <= N - 1.
+fn check_target_mode(field: &str, n: usize, cable: &CableParams) -> Result<(), ParamError> {
+    if !(1..cable.elements).contains(&n) {
+        return Err(ParamError::new(
+            field,
+            n,
+            &format!(
+                "must lie in [1, cable.elements - 1 = {}]",
+                cable.elements - 1
+            ),
+        ));
+    }
+    Ok(())
 }
 
 impl CableParams {
@@ -849,33 +986,9 @@ impl DamperParams {
     fn validate(&self, cable: &CableParams) -> Result<(), ParamError> {
         inside_cable("damper.position_m", self.position_m, cable.length)?;
         if let DamperCoefficient::Value(cv) = self.coefficient {
-            non_negative("damper.coefficient", cv)?;
-            // Krenk's mode-1 optimum at the distance to the nearer support.
-            let a = self.position_m.min(cable.length - self.position_m);
-            let c1 = (cable.tension * cable.mass_per_length).sqrt() * cable.length
-                / (std::f64::consts::PI * a);
-            if cv > 1000.0 * c1 {
-                return Err(ParamError::number(
-                    "damper.coefficient",
-                    cv,
-                    &format!(
-                        "must be <= 1000 x Krenk's mode-1 optimum = {} N s/m (beyond it the damper is a fixed support)",
-                        Num(1000.0 * c1)
-                    ),
-                ));
-            }
+            check_damper_coefficient("damper.coefficient", cv, self.position_m, cable)?;
         }
-        if !(1..cable.elements).contains(&self.target_mode) {
-            return Err(ParamError::new(
-                "damper.target_mode",
-                self.target_mode,
-                &format!(
-                    "must lie in [1, cable.elements - 1 = {}]",
-                    cable.elements - 1
-                ),
-            ));
-        }
-        Ok(())
+        check_target_mode("damper.target_mode", self.target_mode, cable)
     }
 }
 

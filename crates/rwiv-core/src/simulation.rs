@@ -5,11 +5,12 @@
 use std::sync::atomic::AtomicBool;
 
 use crate::aero::Inflow;
+use crate::device::Device;
 use crate::error::{IntegrateError, ModelError, Num, RwivError};
 use crate::integrate::{Stats, dopri5, ros34pw2};
 use crate::layout::StateLayout;
 use crate::params::SolverMethod;
-use crate::system::{CableRivuletModel, Controller, LinearPart};
+use crate::system::CableRivuletModel;
 
 /// What a simulation keeps at each output time.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -27,11 +28,17 @@ pub struct Simulation {
     pub t: Vec<f64>,
     /// Midspan displacement minus its static value \[m\].
     pub midspan: Vec<f64>,
-    /// Force of the damper/actuator on the cable \[N\] (0 without one).
+    /// Force of the damper/actuator on the cable \[N\] (0 without one); with
+    /// several ports, the first port's.
     pub force: Vec<f64>,
     /// The force the control law demanded before the actuator's limit and lag
-    /// \[N\] (equal to `force` without them).
+    /// \[N\] (equal to `force` without them), at the first port.
     pub demand: Vec<f64>,
+    /// With several ports, the force at each port after the first \[N\]
+    /// (one record per port; empty with one port or none).
+    pub more_forces: Vec<Vec<f64>>,
+    /// The demand at each port after the first \[N\], as `more_forces`.
+    pub more_demands: Vec<Vec<f64>>,
     /// The actuator's force limit \[N\], if any.
     pub force_limit_n: Option<f64>,
     /// With [`Record::Full`]: nodal displacements minus static \[m\], row-major
@@ -65,12 +72,14 @@ pub struct ResponseSummary {
     pub steady_midspan_m: f64,
     /// RMS of u_mid - u_static over the last 25 % of the record \[m\].
     pub rms_midspan_m: f64,
-    /// Max over the record of |force| \[N\] (the applied force).
+    /// Max over the record of |force| \[N\] (the applied force; with
+    /// several ports, the largest at any of them).
     pub peak_force_n: f64,
-    /// RMS of the applied force over the last 25 % of the record \[N\].
+    /// RMS of the applied force over the last 25 % of the record \[N\] (at
+    /// the first port).
     pub rms_force_n: f64,
     /// Max over the record of the law's demanded force \[N\] (before the
-    /// actuator's limit and lag).
+    /// actuator's limit and lag; with several ports, the largest at any).
     pub peak_demand_n: f64,
     /// The fraction of output samples at which the demand exceeded the force
     /// limit (0 without a limit).
@@ -125,6 +134,8 @@ impl Simulation {
             midspan: Vec::with_capacity(nt),
             force: Vec::with_capacity(nt),
             demand: Vec::with_capacity(nt),
+            more_forces: Vec::new(),
+            more_demands: Vec::new(),
             force_limit_n: None,
             displacement: full.then(|| Vec::with_capacity(nt * layout.cable_dofs())),
             rivulet_angle: full.then(|| Vec::with_capacity(nt * layout.rivulet_dofs())),
@@ -180,9 +191,17 @@ impl Simulation {
             peak_midspan_m: peak,
             steady_midspan_m: e_last,
             rms_midspan_m: rms,
-            peak_force_n: absmax(&self.force),
+            peak_force_n: self
+                .more_forces
+                .iter()
+                .map(|f| absmax(f))
+                .fold(absmax(&self.force), f64::max),
             rms_force_n: rms_of(&self.force[first.min(self.force.len())..]),
-            peak_demand_n: absmax(&self.demand),
+            peak_demand_n: self
+                .more_demands
+                .iter()
+                .map(|f| absmax(f))
+                .fold(absmax(&self.demand), f64::max),
             saturated_fraction,
             envelope_ratio,
             settled,
@@ -344,7 +363,7 @@ impl<'a> ValidityGuard<'a> {
     }
 }
 
-/// The integrator `method` means for a run with `controller`: `auto` takes
+/// The integrator `method` means for a run with `device`: `auto` takes
 /// ROS34PW2 where an explicit method is bound by stability rather than
 /// accuracy (a dashpot, whose rate c / m_node is ~1200 1/s at N = 50, and the
 /// bare cable's highest FE modes at sweep tolerances) and DOPRI5 for an
@@ -352,16 +371,14 @@ impl<'a> ValidityGuard<'a> {
 /// rivulet angles at 9 m/s, a slowly growing response, is resolved by the
 /// order-3 method only at much tighter tolerances (19 % off at rtol 5e-5,
 /// where DOPRI5 is within 0.01 %; benches/README.md).
-pub fn resolve_method(method: SolverMethod, controller: Option<&dyn Controller>) -> SolverMethod {
+pub fn resolve_method(method: SolverMethod, device: Option<&dyn Device>) -> SolverMethod {
     match method {
-        SolverMethod::Auto => match controller.map(|c| c.linear_part()) {
-            None | Some(LinearPart::Dashpot { .. }) => SolverMethod::Ros34pw2,
-            // A controller that applies no force (every selected mode already
-            // damped beyond its target) leaves the bare cable.
-            Some(LinearPart::Feedback { gain, .. }) if gain.iter().all(|&k| k == 0.0) => {
-                SolverMethod::Ros34pw2
-            }
-            Some(_) => SolverMethod::Dopri5,
+        // Dashpots only, or a controller that applies no force (every
+        // selected mode already damped beyond its target), leave a damped
+        // cable: stiff, not active.
+        SolverMethod::Auto => match device.map(|d| d.linear_part()) {
+            Some(part) if part.drives_actively() => SolverMethod::Dopri5,
+            _ => SolverMethod::Ros34pw2,
         },
         m => m,
     }
@@ -396,10 +413,10 @@ pub fn output_times(duration: f64, dt: f64) -> Vec<f64> {
 /// ```
 pub fn simulate_with(
     model: &CableRivuletModel,
-    controller: Option<&dyn Controller>,
+    device: Option<&dyn Device>,
     record: Record,
 ) -> Result<Simulation, RwivError> {
-    simulate_with_stop(model, controller, record, &AtomicBool::new(false))
+    simulate_with_stop(model, device, record, &AtomicBool::new(false))
 }
 
 /// [`simulate_with`] that stops with [`IntegrateError::Interrupted`] soon after
@@ -410,7 +427,7 @@ pub fn simulate_with(
 /// [`IntegrateError::Diverged`] when the response leaves the model's validity.
 pub fn simulate_with_stop(
     model: &CableRivuletModel,
-    controller: Option<&dyn Controller>,
+    device: Option<&dyn Device>,
     record: Record,
     stop: &AtomicBool,
 ) -> Result<Simulation, RwivError> {
@@ -419,23 +436,38 @@ pub fn simulate_with_stop(
     let times = output_times(sp.duration_s, sp.output_interval_s);
     let layout = model.layout();
     let mut sim = Simulation::with_capacity(times.len(), layout, record);
-    sim.controller = controller.map(|c| c.describe());
-    sim.force_limit_n = controller.and_then(|c| c.force_limit());
+    sim.controller = device.map(|d| d.describe());
+    sim.force_limit_n = device.and_then(|d| d.force_limit());
+    let ports = device.map_or(0, |d| d.ports().len());
+    sim.more_forces = vec![Vec::with_capacity(times.len()); ports.saturating_sub(1)];
+    sim.more_demands = sim.more_forces.clone();
     let mut z = model.initial_state();
-    if let Some(c) = controller.filter(|c| c.states() > 0) {
+    if let Some(d) = device.filter(|d| d.states() > 0) {
         let n = z.len();
-        z.resize(n + c.states(), 0.0);
-        c.initial_states(&mut z[n..]);
+        z.resize(n + d.states(), 0.0);
+        d.initial_states(&mut z[n..]);
     }
     let us = model.static_displacement();
-    let mut system = model.system(controller).with_stop(stop);
+    let mut system = model.system(device).with_stop(stop);
     let mut guard = ValidityGuard::new(model);
     guard.check_static()?;
+    let (mut forces, mut demands) = (vec![0.0; ports.max(1)], vec![0.0; ports.max(1)]);
     let mut observe = |t: f64, zt: &[f64]| {
         sim.t.push(t);
         sim.midspan.push(model.midspan_dynamic(zt));
-        sim.force.push(controller.map_or(0.0, |c| c.force(t, zt)));
-        sim.demand.push(controller.map_or(0.0, |c| c.demand(t, zt)));
+        if let Some(d) = device {
+            let (plant, own) = zt.split_at(layout.dim());
+            d.forces(t, plant, own, &mut forces);
+            d.demands(t, plant, own, &mut demands);
+        }
+        sim.force.push(forces[0]);
+        sim.demand.push(demands[0]);
+        for (rec, &f) in sim.more_forces.iter_mut().zip(&forces[1..]) {
+            rec.push(f);
+        }
+        for (rec, &f) in sim.more_demands.iter_mut().zip(&demands[1..]) {
+            rec.push(f);
+        }
         if let Some(d) = sim.displacement.as_mut() {
             d.extend(zt[layout.u()].iter().zip(us).map(|(u, s)| u - s));
         }
@@ -451,7 +483,7 @@ pub fn simulate_with_stop(
         guard.check(t, zt)
     };
     let opts = model.solver_options();
-    let method = resolve_method(model.params().solver.method, controller);
+    let method = resolve_method(model.params().solver.method, device);
     let stats = match method {
         SolverMethod::Dopri5 => dopri5(
             &mut system,

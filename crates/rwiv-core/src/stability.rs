@@ -9,7 +9,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::aero::AeroData;
-use crate::control::{ControlCase, PassiveDamper, design_controller};
+use crate::control::{ControlCase, case_dashpots, case_is_active, design_controller};
 use crate::error::{ModalError, ParamError, RwivError};
 use crate::linearize::linearize;
 use crate::modal::{classify, decompose, find_cable_mode, mac};
@@ -21,17 +21,14 @@ pub fn case_state_matrix(
     model: &CableRivuletModel,
     case: ControlCase,
 ) -> Result<faer::Mat<f64>, RwivError> {
-    Ok(match case {
-        ControlCase::None => linearize(model, None)?.a,
-        ControlCase::Passive => {
-            let d = PassiveDamper::design(model)?;
-            linearize(model, Some(&d.dashpot))?.a
-        }
+    // The plant: the cable with the case's viscous dampers in `C`.
+    let plant = linearize(model, &case_dashpots(model, case)?)?;
+    Ok(if case_is_active(model.params(), case) {
         // The controller (designed on its own model, perhaps at another wind
         // speed or without the rivulet) on the full plant at this wind speed.
-        ControlCase::Active => {
-            design_controller(model)?.closed_loop_matrix(&linearize(model, None)?)
-        }
+        design_controller(model)?.closed_loop_matrix(&plant)
+    } else {
+        plant.a
     })
 }
 

@@ -6,75 +6,23 @@
 //! `M0 u'' = P(u', theta) - C0 u' - K0 u + e_k f_c` (one banded solve), then each
 //! rivulet's from Eq. 3 with the element-midpoint cable acceleration.
 //!
-//! The control force enters through a [`Controller`], the one thing the ODE needs
-//! to know about control; the controllers themselves are built in
-//! [`crate::control`].
+//! The control forces enter through a [`Device`] (one force per port), the one
+//! thing the ODE needs to know about control; the devices themselves are built
+//! in [`crate::control`].
 
 use crate::aero::{AeroData, ElementLoad, Inflow, WindField, WindGeometry};
 use crate::cable::{Cable, CablePoint, Mesh, TridiagSolver};
+pub use crate::device::{Device, Devices};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use crate::error::{ModelError, RwivError};
-pub use crate::implicit::LinearPart;
 use crate::implicit::WOperator;
+pub use crate::implicit::{FeedbackRow, LinearPart};
 use crate::integrate::{LinearlyImplicit, OdeSystem, SolverOptions};
 use crate::layout::{StateLayout, element_mean};
 use crate::params::Params;
 use crate::rivulet::Rivulet;
-
-/// A force law at one free node of the cable: the control input `b_c f_c` of
-/// Eq. 11 (a damper, an actuator with its feedback law).
-///
-/// A controller may carry states of its own (an observer's estimate, an
-/// actuator's lag): [`Controller::states`] of them, appended to the plant's
-/// state, integrated in the same ODE. Every method sees the whole state
-/// `[plant (StateLayout::dim), controller states]`.
-pub trait Controller: Send + Sync {
-    /// Where the force acts.
-    fn point(&self) -> &CablePoint;
-    /// Force applied on the cable \[N\] (positive in +y) at time `t` and state `z`.
-    fn force(&self, t: f64, z: &[f64]) -> f64;
-    /// The force the law demands before the actuator's limits and lag \[N\]
-    /// (the applied force when there are none).
-    fn demand(&self, t: f64, z: &[f64]) -> f64 {
-        self.force(t, z)
-    }
-    /// The actuator's force limit \[N\], if any.
-    fn force_limit(&self) -> Option<f64> {
-        None
-    }
-    /// Number of controller states appended after the plant's. Default 0.
-    fn states(&self) -> usize {
-        0
-    }
-    /// The controller states at t = 0 (default: zero).
-    fn initial_states(&self, x: &mut [f64]) {
-        x.fill(0.0);
-    }
-    /// The controller states' derivatives into `dx`, given the whole state `z`,
-    /// the plant's cable accelerations `accel` (u'' at the free nodes, what an
-    /// accelerometer reads) and the applied force `force`.
-    /// `scratch` has one entry per free node.
-    #[allow(clippy::too_many_arguments)]
-    fn state_derivative(
-        &self,
-        _t: f64,
-        _z: &[f64],
-        _accel: &[f64],
-        _force: f64,
-        _dx: &mut [f64],
-        _scratch: &mut [f64],
-    ) {
-    }
-    /// The force's linear part for an implicit integrator (default: none; the
-    /// force is then explicit).
-    fn linear_part(&self) -> LinearPart<'_> {
-        LinearPart::None
-    }
-    /// A one-line description for reports (law, node, distance, coefficient).
-    fn describe(&self) -> String;
-}
 
 /// A cable-rivulet model assembled for one mean wind speed; immutable and shareable
 /// between threads.
@@ -314,11 +262,13 @@ impl CableRivuletModel {
         Ok(self.cable.locate(x, self.params.damper.snap_to_node)?)
     }
 
-    /// The ODE right-hand side with the given controller, ready to integrate.
-    pub fn system<'a>(&'a self, controller: Option<&'a dyn Controller>) -> CableRivuletSystem<'a> {
+    /// The ODE right-hand side with the given device (none: the bare cable),
+    /// ready to integrate.
+    pub fn system<'a>(&'a self, device: Option<&'a dyn Device>) -> CableRivuletSystem<'a> {
         CableRivuletSystem {
             model: self,
-            controller,
+            forces: vec![0.0; device.map_or(0, |d| d.ports().len())],
+            device,
             element_load: vec![0.0; self.layout.rivulet_dofs()],
             load_scratch: vec![0.0; 2 * self.layout.rivulet_dofs()],
             accel: vec![0.0; self.layout.cable_dofs()],
@@ -375,16 +325,19 @@ fn load_of(params: &Params, data: &AeroData, wind_speed: f64, theta0: f64) -> El
     )
 }
 
-/// The nonlinear right-hand side `z' = F(t, z)` of one model with one controller.
-/// Owns its scratch buffers: evaluating it does not allocate.
+/// The nonlinear right-hand side `z' = F(t, z)` of one model with one device
+/// (which may be a [`Devices`] set). Owns its scratch buffers: evaluating it
+/// does not allocate.
 pub struct CableRivuletSystem<'a> {
     model: &'a CableRivuletModel,
-    controller: Option<&'a dyn Controller>,
+    device: Option<&'a dyn Device>,
+    /// The device's force at each port.
+    forces: Vec<f64>,
     element_load: Vec<f64>,
     /// The element-load kernel's scratch (two per element).
     load_scratch: Vec<f64>,
     accel: Vec<f64>,
-    /// The controller's scratch (one entry per free node).
+    /// The device's scratch (one entry per free node).
     scratch: Vec<f64>,
     /// Each element's inflow at the current time (with a wind field only).
     inflows: Vec<Inflow>,
@@ -451,7 +404,7 @@ impl CableRivuletSystem<'_> {
 
 impl OdeSystem for CableRivuletSystem<'_> {
     fn dim(&self) -> usize {
-        self.model.layout.dim() + self.controller.map_or(0, |c| c.states())
+        self.model.layout.dim() + self.device.map_or(0, |d| d.states())
     }
 
     fn interrupted(&self) -> bool {
@@ -463,9 +416,13 @@ impl OdeSystem for CableRivuletSystem<'_> {
         let s = layout.split(z);
         let rivulet = self.element_loads(t, s.u_dot, s.theta);
         self.nodal_residual(s.u, s.u_dot);
-        let force = self.controller.map_or(0.0, |c| c.force(t, z));
-        if let Some(c) = self.controller {
-            c.point().spread(force, &mut self.accel);
+        let n = layout.dim();
+        let (plant, own) = z.split_at(n);
+        if let Some(d) = self.device {
+            d.forces(t, plant, own, &mut self.forces);
+            for (p, &f) in d.ports().iter().zip(&self.forces) {
+                p.spread(f, &mut self.accel);
+            }
         }
         self.model.mass_solver.solve_in_place(&mut self.accel);
 
@@ -474,23 +431,19 @@ impl OdeSystem for CableRivuletSystem<'_> {
         dz[layout.u_dot()].copy_from_slice(a);
         // Eq. 3: the rivulet driven by the element-midpoint cable acceleration.
         rivulet.accelerations(s.theta, s.theta_dot, a, &mut dz[layout.theta_dot()]);
-        if let Some(c) = self.controller.filter(|c| c.states() > 0) {
-            let n = layout.dim();
-            c.state_derivative(t, z, a, force, &mut dz[n..], &mut self.scratch);
+        if let Some(d) = self.device.filter(|d| d.states() > 0) {
+            let (forces, scratch) = (&self.forces, &mut self.scratch);
+            d.state_derivative(t, plant, own, a, forces, &mut dz[n..], scratch);
         }
     }
 }
 
 impl LinearlyImplicit for CableRivuletSystem<'_> {
     fn prepare(&mut self, _t: f64, y: &[f64], g: f64) {
-        let (model, controller) = (self.model, self.controller);
+        let (model, device) = (self.model, self.device);
         let w = self.implicit.get_or_insert_with(|| {
-            WOperator::new(
-                &model.cable,
-                &model.load,
-                &model.rivulet,
-                controller.map_or(LinearPart::None, |c| c.linear_part()),
-            )
+            let part = device.map_or_else(LinearPart::default, |d| d.linear_part());
+            WOperator::new(&model.cable, &model.load, &model.rivulet, &part)
         });
         w.prepare(y, g);
     }

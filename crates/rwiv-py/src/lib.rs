@@ -19,8 +19,8 @@ use rwiv_core::control::{self, ActiveDesign, PassiveDamper, design_active};
 use rwiv_core::damper_curve::Coefficients;
 use rwiv_core::modal::{ModeInfo, classify, decompose, decompose_state_space};
 use rwiv_core::{
-    AeroCoefficients, AeroData, CableRivuletModel, ControlCase, Controller, OdeSystem, Params,
-    Record, RivuletEquilibrium, RwivError, StateLayout, StateSpace, StudyConfig, check_record_size,
+    AeroCoefficients, AeroData, CableRivuletModel, ControlCase, Device, OdeSystem, Params, Record,
+    RivuletEquilibrium, RwivError, StateLayout, StateSpace, StudyConfig, check_record_size,
     simulate_with_stop, sweep_points,
 };
 use std::sync::Arc;
@@ -118,6 +118,20 @@ fn detached<T: Send + 'static>(
     }
 }
 
+/// `params.devices = [...]`: a list (or None: no devices) of device dicts.
+fn devices_from(value: &Bound<'_, PyAny>) -> PyResult<Vec<rwiv_core::DeviceParams>> {
+    if value.is_none() {
+        return Ok(Vec::new());
+    }
+    let list = value.cast::<PyList>().map_err(|_| {
+        PyTypeError::new_err("devices: expected a list of dicts, e.g. [{\"kind\": \"viscous\", \"position_m\": 3.0}]")
+    })?;
+    list.iter()
+        .enumerate()
+        .map(|(i, d)| device_from_dict(i, &d))
+        .collect()
+}
+
 fn to_py_err(e: RwivError) -> PyErr {
     if matches!(
         e,
@@ -161,6 +175,8 @@ struct PyParams {
     /// The `theta0(U0)` table: None, a path, CSV text or columns `u0_mps, theta0_deg`.
     #[pyo3(get)]
     rivulet_equilibrium: Option<Py<PyAny>>,
+    /// The devices of the `devices` case (`[[device]]`).
+    devices: Vec<rwiv_core::DeviceParams>,
 }
 
 /// What `Params` pickles to: its TOML and its two tables.
@@ -195,6 +211,7 @@ impl PyParams {
             )?,
             aero: None,
             rivulet_equilibrium: None,
+            devices: p.devices,
         })
     }
 
@@ -209,6 +226,7 @@ impl PyParams {
             initial: self.initial.borrow(py).inner.clone(),
             solver: self.solver.borrow(py).inner.clone(),
             simulation: self.simulation.borrow(py).inner.clone(),
+            devices: self.devices.clone(),
         }
     }
 
@@ -266,6 +284,10 @@ impl PyParams {
         if let Some(s) = sections {
             for (name, fields) in s.iter() {
                 let name: String = name.extract()?;
+                if name == "devices" {
+                    p.devices = devices_from(&fields)?;
+                    continue;
+                }
                 let fields = fields.cast_into::<PyDict>().map_err(|_| {
                     PyTypeError::new_err(format!("`{name}`: expected a dict of fields"))
                 })?;
@@ -329,7 +351,23 @@ impl PyParams {
         for name in SECTIONS {
             d.set_item(name, self.section_dict(py, name)?)?;
         }
+        if !self.devices.is_empty() {
+            d.set_item("devices", self.get_devices(py)?)?;
+        }
         Ok(d)
+    }
+
+    /// The devices of the `devices` case, as a list of dicts (a copy: assign
+    /// `params.devices = [...]` to change them), e.g.
+    /// `[{"kind": "viscous", "position_m": 3.0, "coefficient": "optimal"}]`.
+    #[getter(devices)]
+    fn get_devices<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let items = self
+            .devices
+            .iter()
+            .map(|d| device_to_dict(py, d))
+            .collect::<PyResult<Vec<_>>>()?;
+        PyList::new(py, items)
     }
 
     /// Raises `ValueError` naming the first invalid field or table line.
@@ -354,6 +392,10 @@ impl PyParams {
     }
 
     fn __setattr__(&mut self, name: &str, value: Bound<'_, PyAny>) -> PyResult<()> {
+        if name == "devices" {
+            self.devices = devices_from(&value)?;
+            return Ok(());
+        }
         let table = (!value.is_none()).then(|| value.unbind());
         match name {
             "aero" => {
@@ -370,7 +412,7 @@ impl PyParams {
             format!("set fields of {name:?} one by one, e.g. params.{name}.<field> = value")
         } else {
             format!(
-                "Params has no attribute {name:?}; sections: {}, tables: aero, rivulet_equilibrium",
+                "Params has no attribute {name:?}; sections: {}, tables: aero, rivulet_equilibrium; devices",
                 SECTIONS.join(", ")
             )
         }))
@@ -699,7 +741,7 @@ impl LinearSystem {
     }
     #[getter]
     fn includes_passive_damper(&self) -> bool {
-        self.ss.dashpot.is_some()
+        !self.ss.dashpots.is_empty()
     }
     /// `(A, B, C, D)` for `control.ss(A, B, C, D)`: `B` the actuator's input
     /// column; `C`, `D` the sensors' output equation `y = C (z - z_s) + D f`
@@ -1235,7 +1277,7 @@ fn stability<'py>(
 struct Model {
     model: Arc<CableRivuletModel>,
     case: ControlCase,
-    controller: Option<Box<dyn Controller>>,
+    controller: Option<Box<dyn Device>>,
 }
 
 impl Model {
@@ -1293,7 +1335,8 @@ impl Model {
             let damper = include_passive_damper
                 .then(|| PassiveDamper::design(&model))
                 .transpose()?;
-            let ss = rwiv_core::linearize(&model, damper.as_ref().map(|d| &d.dashpot))?;
+            let dashpots: Vec<_> = damper.iter().map(|d| d.dashpot).collect();
+            let ss = rwiv_core::linearize(&model, &dashpots)?;
             let outputs = if sensors.is_empty() {
                 None
             } else {
@@ -1324,7 +1367,7 @@ impl Model {
         let model = Arc::clone(&self.model);
         let (design, closed, robust) = detached(py, move || -> Result<_, RwivError> {
             let d = control::design_controller(&model)?;
-            let plant = rwiv_core::linearize(&model, None)?;
+            let plant = rwiv_core::linearize(&model, &[])?;
             let closed = d
                 .closed_loop_on(&plant)
                 .map_err(control::ControlError::from)?;
@@ -1363,10 +1406,23 @@ impl Model {
         Ok(PyArray1::from_vec(py, dz))
     }
 
-    /// The controller's force on the cable \[N\] at state `z` (0 without one).
+    /// The controller's force on the cable \[N\] at state `z` (0 without one;
+    /// with several ports, the first port's: see `forces`).
     fn force(&self, t: f64, z: PyReadonlyArray1<'_, f64>) -> PyResult<f64> {
+        Ok(self.forces(t, z)?.first().copied().unwrap_or(0.0))
+    }
+
+    /// The force on the cable at each of the devices' ports \[N\] at state `z`
+    /// (empty without a device).
+    fn forces(&self, t: f64, z: PyReadonlyArray1<'_, f64>) -> PyResult<Vec<f64>> {
         let zv = state_arg_with("z", &z, self.model.layout(), self.controller_states())?;
-        Ok(self.controller.as_ref().map_or(0.0, |c| c.force(t, &zv)))
+        let Some(d) = self.controller.as_ref() else {
+            return Ok(Vec::new());
+        };
+        let mut out = vec![0.0; d.ports().len()];
+        let (plant, own) = zv.split_at(self.model.layout().dim());
+        d.forces(t, plant, own, &mut out);
+        Ok(out)
     }
 
     /// The initial state of `params.initial`.

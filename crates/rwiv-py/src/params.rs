@@ -578,3 +578,57 @@ section!(
 pub fn value_error(e: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(e.to_string())
 }
+
+/// One `[[device]]` from a Python dict such as
+/// `{"kind": "viscous", "position_m": 3.0, "coefficient": "optimal"}`; errors
+/// name `devices[i]` (0-based, as Python indexes the list) and the field.
+pub fn device_from_dict(i: usize, d: &Bound<'_, PyAny>) -> PyResult<rwiv_core::DeviceParams> {
+    use serde::Deserialize as _;
+    let dict = d.cast::<PyDict>().map_err(|_| {
+        PyTypeError::new_err(format!(
+            "devices[{i}]: expected a dict such as {{\"kind\": \"viscous\", \"position_m\": 3.0}}"
+        ))
+    })?;
+    let mut table = toml::Table::new();
+    for (k, v) in dict.iter() {
+        let key: String = k
+            .extract()
+            .map_err(|_| PyTypeError::new_err(format!("devices[{i}]: keys must be strings")))?;
+        let value = if v.is_instance_of::<PyBool>() {
+            toml::Value::Boolean(v.extract()?)
+        } else if v.is_instance_of::<pyo3::types::PyInt>() {
+            toml::Value::Integer(v.extract()?)
+        } else if let Some(x) = number(&v) {
+            toml::Value::Float(x)
+        } else if let Ok(s) = v.extract::<String>() {
+            toml::Value::String(s)
+        } else {
+            return Err(PyTypeError::new_err(format!(
+                "devices[{i}].{key}: expected a number or a string"
+            )));
+        };
+        table.insert(key, value);
+    }
+    rwiv_core::DeviceParams::deserialize(toml::Value::Table(table))
+        .map_err(|e| PyValueError::new_err(format!("devices[{i}]: {e}")))
+}
+
+/// A device as the dict `device_from_dict` reads.
+pub fn device_to_dict<'py>(
+    py: Python<'py>,
+    d: &rwiv_core::DeviceParams,
+) -> PyResult<Bound<'py, PyDict>> {
+    let out = PyDict::new(py);
+    out.set_item("kind", d.kind())?;
+    if let rwiv_core::DeviceParams::Viscous {
+        position_m,
+        coefficient,
+        target_mode,
+    } = d
+    {
+        out.set_item("position_m", *position_m)?;
+        out.set_item("coefficient", coefficient.to_object(py)?)?;
+        out.set_item("target_mode", *target_mode)?;
+    }
+    Ok(out)
+}

@@ -70,7 +70,7 @@ pub fn design_controller(model: &CableRivuletModel) -> Result<ControllerDesign, 
         _ => model,
     };
     let lin = match cp.model {
-        LinearModel::Full => linearize(at, None)?,
+        LinearModel::Full => linearize(at, &[])?,
         LinearModel::Cable => linearize_cable_only(at)?,
     };
     let (state_space, gain, modal, lqr_design) = match cp.design {
@@ -384,7 +384,7 @@ pub fn sigma_robustness(
     sigmas
         .iter()
         .map(|&s| {
-            let plant = linearize_at_sigma(model, None, s)?;
+            let plant = linearize_at_sigma(model, &[], s)?;
             robustness_row(s, design, &plant)
         })
         .collect()
@@ -423,7 +423,7 @@ pub fn wind_robustness(
     speeds
         .iter()
         .map(|&u| {
-            let plant = linearize(&model.at_wind_speed(u)?, None)?;
+            let plant = linearize(&model.at_wind_speed(u)?, &[])?;
             robustness_row(u, design, &plant)
         })
         .collect()

@@ -14,10 +14,10 @@ use faer::Mat;
 
 use super::lqg::PlacedSensor;
 use crate::cable::CablePoint;
+use crate::device::{Device, LinearPart};
 use crate::layout::StateLayout;
 use crate::linearize::LinearDynamics;
 use crate::params::{MAX_SENSORS, Quantity};
-use crate::system::Controller;
 
 /// The observer inside the running controller.
 #[derive(Debug, Clone)]
@@ -28,6 +28,8 @@ pub struct RunningObserver {
     sensors: Vec<PlacedSensor>,
     /// Each displacement sensor's static reading (removed from the output).
     offsets: Vec<f64>,
+    /// The plant's layout.
+    layout: StateLayout,
 }
 
 impl RunningObserver {
@@ -57,6 +59,7 @@ impl RunningObserver {
             gain,
             sensors,
             offsets,
+            layout,
         }
     }
 }
@@ -101,42 +104,91 @@ pub struct ActiveController {
 }
 
 impl ActiveController {
-    /// Index of the lag state in the whole state.
+    /// Index of the lag state among the controller's own states.
     fn lag_index(&self) -> usize {
-        self.layout.dim() + self.observer.as_ref().map_or(0, |_| self.layout.dim())
-    }
-}
-
-impl Controller for ActiveController {
-    fn point(&self) -> &CablePoint {
-        &self.actuator.point
+        self.observer.as_ref().map_or(0, |_| self.layout.dim())
     }
 
+    /// `-k e`: the law's demand before the actuator.
     #[inline]
-    fn demand(&self, _t: f64, z: &[f64]) -> f64 {
+    fn demand(&self, plant: &[f64], own: &[f64]) -> f64 {
         let nz = self.layout.dim();
         let mut s = 0.0;
         if self.observer.is_some() {
-            for (k, e) in self.gain.iter().zip(&z[nz..2 * nz]) {
+            for (k, e) in self.gain.iter().zip(&own[..nz]) {
                 s += k * e;
             }
         } else {
-            for ((k, zi), zs) in self.gain.iter().zip(&z[..nz]).zip(&self.static_state) {
+            for ((k, zi), zs) in self.gain.iter().zip(&plant[..nz]).zip(&self.static_state) {
                 s += k * (zi - zs);
             }
         }
         -s
     }
 
+    /// The applied force: the demand through the limit, or the lag state.
     #[inline]
-    fn force(&self, t: f64, z: &[f64]) -> f64 {
+    fn force(&self, plant: &[f64], own: &[f64]) -> f64 {
         if self.actuator.time_constant_s.is_some() {
             // The lag state stays inside the limit in exact arithmetic; the
             // integrator's stages may overshoot it by round-off.
-            self.actuator.limit(z[self.lag_index()])
+            self.actuator.limit(own[self.lag_index()])
         } else {
-            self.actuator.limit(self.demand(t, z))
+            self.actuator.limit(self.demand(plant, own))
         }
+    }
+}
+
+impl RunningObserver {
+    /// `e_hat' = A e_hat + b f + L (y - C e_hat)` into `dxhat`.
+    fn derivative(
+        &self,
+        z: &[f64],
+        xhat: &[f64],
+        accel: &[f64],
+        force: f64,
+        dxhat: &mut [f64],
+        scratch: &mut [f64],
+    ) {
+        let layout = self.layout;
+        self.dynamics.apply(xhat, force, dxhat, scratch);
+        let (u, ud) = (&z[layout.u()], &z[layout.u_dot()]);
+        let (hu, hud) = (&xhat[layout.u()], &dxhat[layout.u_dot()]);
+        let m = self.sensors.len();
+        // Innovations first (they read the estimate's rates before L is added).
+        let mut innovation = [0.0f64; MAX_SENSORS];
+        for (i, s) in self.sensors.iter().enumerate() {
+            let p = &s.point;
+            innovation[i] = match s.quantity {
+                Quantity::Displacement => p.interpolate(u) - self.offsets[i] - p.interpolate(hu),
+                Quantity::Velocity => p.interpolate(ud) - p.interpolate(&xhat[layout.u_dot()]),
+                Quantity::Acceleration => p.interpolate(accel) - p.interpolate(hud),
+            };
+        }
+        for (j, d) in dxhat.iter_mut().enumerate() {
+            let row = &self.gain[j * m..(j + 1) * m];
+            *d += row
+                .iter()
+                .zip(&innovation[..m])
+                .map(|(l, v)| l * v)
+                .sum::<f64>();
+        }
+    }
+}
+
+impl Device for ActiveController {
+    fn ports(&self) -> &[CablePoint] {
+        std::slice::from_ref(&self.actuator.point)
+    }
+
+    #[inline]
+    fn forces(&self, _t: f64, plant: &[f64], own: &[f64], out: &mut [f64]) {
+        out[0] = self.force(plant, own);
+    }
+
+    #[inline]
+    fn demands(&self, _t: f64, plant: &[f64], own: &[f64], out: &mut [f64]) {
+        out[0] = self.demand(plant, own);
     }
 
     fn force_limit(&self) -> Option<f64> {
@@ -144,63 +196,40 @@ impl Controller for ActiveController {
     }
 
     fn states(&self) -> usize {
-        self.lag_index() - self.layout.dim() + usize::from(self.actuator.time_constant_s.is_some())
+        self.lag_index() + usize::from(self.actuator.time_constant_s.is_some())
     }
 
     fn state_derivative(
         &self,
-        t: f64,
-        z: &[f64],
+        _t: f64,
+        plant: &[f64],
+        own: &[f64],
         accel: &[f64],
-        force: f64,
-        dx: &mut [f64],
+        forces: &[f64],
+        d_own: &mut [f64],
         scratch: &mut [f64],
     ) {
         let layout = self.layout;
         let nz = layout.dim();
         if let Some(obs) = &self.observer {
-            let (xhat, dxhat) = (&z[nz..2 * nz], &mut dx[..nz]);
-            obs.dynamics.apply(xhat, force, dxhat, scratch);
-            let (u, ud) = (&z[layout.u()], &z[layout.u_dot()]);
-            let (hu, hud) = (&xhat[layout.u()], &dxhat[layout.u_dot()]);
-            let m = obs.sensors.len();
-            // Innovations first (they read the estimate's rates before L is added).
-            let mut innovation = [0.0f64; MAX_SENSORS];
-            for (i, s) in obs.sensors.iter().enumerate() {
-                let p = &s.point;
-                innovation[i] = match s.quantity {
-                    Quantity::Displacement => p.interpolate(u) - obs.offsets[i] - p.interpolate(hu),
-                    Quantity::Velocity => p.interpolate(ud) - p.interpolate(&xhat[layout.u_dot()]),
-                    Quantity::Acceleration => p.interpolate(accel) - p.interpolate(hud),
-                };
-            }
-            for (j, d) in dxhat.iter_mut().enumerate() {
-                let row = &obs.gain[j * m..(j + 1) * m];
-                *d += row
-                    .iter()
-                    .zip(&innovation[..m])
-                    .map(|(l, v)| l * v)
-                    .sum::<f64>();
-            }
+            let (xhat, dxhat) = (&own[..nz], &mut d_own[..nz]);
+            obs.derivative(plant, xhat, accel, forces[0], dxhat, scratch);
         }
         if let Some(tau) = self.actuator.time_constant_s {
-            let cmd = self.actuator.limit(self.demand(t, z));
-            let i = self.lag_index() - nz;
-            dx[i] = (cmd - z[self.lag_index()]) / tau;
+            let cmd = self.actuator.limit(self.demand(plant, own));
+            let i = self.lag_index();
+            d_own[i] = (cmd - own[i]) / tau;
         }
     }
 
     /// Full-state feedback without a lag is linear (a force limit is not:
     /// a W-method tolerates the difference); an observer's or a lag's force is
     /// left explicit.
-    fn linear_part(&self) -> crate::system::LinearPart<'_> {
+    fn linear_part(&self) -> LinearPart {
         if self.observer.is_none() && self.actuator.time_constant_s.is_none() {
-            crate::system::LinearPart::Feedback {
-                gain: &self.gain,
-                point: &self.actuator.point,
-            }
+            LinearPart::feedback(&self.gain, self.actuator.point)
         } else {
-            crate::system::LinearPart::None
+            LinearPart::explicit()
         }
     }
 

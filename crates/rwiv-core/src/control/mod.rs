@@ -1,8 +1,9 @@
 //! Controllers, built from the model and its linearisation: the passive viscous
 //! damper ([`PassiveDamper`], Krenk's optimum by default) and the active modal
 //! state feedback ([`StateFeedback`], designed by [`design_active`] with the pole
-//! placement of Eq. 12). Each implements [`Controller`], the force law the
-//! nonlinear system takes (`b_c f_c` of Eq. 11).
+//! placement of Eq. 12). Each implements [`Device`], the force law the
+//! nonlinear system takes (`b_c f_c` of Eq. 11); [`build`] makes the device of
+//! a case, [`build_devices`] the configured list.
 //!
 //! Designing computes only what the controller needs; checking a design (the
 //! eigenvalues of `A - b k`) is a separate call, [`ActiveDesign::verify_closed_loop`].
@@ -32,10 +33,11 @@ pub use modal::{
 pub use passive::{PassiveDamper, krenk_optimal_coefficient, krenk_optimal_damping_ratio};
 pub use riccati::{CareSolution, solve_care};
 
+pub use crate::device::{Device, Devices};
 pub use crate::error::ControlError;
-pub use crate::system::Controller;
 
-use crate::error::RwivError;
+use crate::error::{ParamError, RwivError};
+use crate::params::DeviceParams;
 use crate::system::CableRivuletModel;
 
 /// Which control a simulation or sweep point runs with.
@@ -49,6 +51,9 @@ pub enum ControlCase {
     /// The active modal controller of `Params::control` (pole placement on the
     /// linearised system, applied to the nonlinear one).
     Active,
+    /// The devices listed in `Params::devices` (`[[device]]` in a config),
+    /// all at once: e.g. a viscous damper near each support.
+    Devices,
 }
 
 impl ControlCase {
@@ -56,12 +61,21 @@ impl ControlCase {
     pub const ALL: [ControlCase; 3] =
         [ControlCase::None, ControlCase::Passive, ControlCase::Active];
 
+    /// The paper's cases and the configured devices, in report order.
+    pub const EVERY: [ControlCase; 4] = [
+        ControlCase::None,
+        ControlCase::Passive,
+        ControlCase::Active,
+        ControlCase::Devices,
+    ];
+
     /// The lowercase name used in files and on the command line.
     pub fn name(self) -> &'static str {
         match self {
             ControlCase::None => "none",
             ControlCase::Passive => "passive",
             ControlCase::Active => "active",
+            ControlCase::Devices => "devices",
         }
     }
 }
@@ -79,23 +93,111 @@ impl std::str::FromStr for ControlCase {
             "none" => Ok(ControlCase::None),
             "passive" => Ok(ControlCase::Passive),
             "active" => Ok(ControlCase::Active),
+            "devices" => Ok(ControlCase::Devices),
             other => Err(format!(
-                "unknown control case `{other}`: expected one of none, passive, active"
+                "unknown control case `{other}`: expected one of none, passive, active, devices"
             )),
         }
     }
 }
 
-/// The controller of a case for `model` (`None` for the bare cable): the passive
-/// damper of `Params::damper`, or the active controller of `Params::control`
-/// ([`design_controller`]).
+/// The device of a case for `model` (`None` for the bare cable): the passive
+/// damper of `Params::damper`, the active controller of `Params::control`
+/// ([`design_controller`]), or the [`Devices`] of `Params::devices`.
+///
+/// # Errors
+/// A design's failure, or the `devices` case without any `[[device]]`.
 pub fn build(
     model: &CableRivuletModel,
     case: ControlCase,
-) -> Result<Option<Box<dyn Controller>>, RwivError> {
+) -> Result<Option<Box<dyn Device>>, RwivError> {
     Ok(match case {
         ControlCase::None => None,
         ControlCase::Passive => Some(Box::new(PassiveDamper::design(model)?)),
         ControlCase::Active => Some(Box::new(design_controller(model)?.controller)),
+        ControlCase::Devices => Some(Box::new(build_devices(model)?)),
     })
+}
+
+/// The devices of `Params::devices` for `model`, in order.
+///
+/// # Errors
+/// An empty list ([`ParamError`] on `device`), or a member's design failure.
+pub fn build_devices(model: &CableRivuletModel) -> Result<Devices, RwivError> {
+    let list = &model.params().devices;
+    if list.is_empty() {
+        return Err(ParamError::new(
+            "device",
+            "[]",
+            "the `devices` case needs at least one [[device]] in the config",
+        )
+        .into());
+    }
+    let members = list
+        .iter()
+        .map(|d| build_device(model, d))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(Devices::new(members))
+}
+
+/// One device of the config: the registry of device kinds.
+fn build_device(model: &CableRivuletModel, d: &DeviceParams) -> Result<Box<dyn Device>, RwivError> {
+    Ok(match d {
+        DeviceParams::Viscous {
+            position_m,
+            coefficient,
+            target_mode,
+        } => Box::new(PassiveDamper::at(
+            model,
+            *position_m,
+            *coefficient,
+            *target_mode,
+        )?),
+        DeviceParams::Active => Box::new(design_controller(model)?.controller),
+    })
+}
+
+/// The dashpots of the viscous devices of a case, which enter the plant's `C`
+/// (`[]` for none and active; the passive damper's; those of `Params::devices`).
+///
+/// # Errors
+/// A position off the cable.
+pub fn case_dashpots(
+    model: &CableRivuletModel,
+    case: ControlCase,
+) -> Result<Vec<crate::cable::Dashpot>, RwivError> {
+    let p = model.params();
+    let viscous = match case {
+        ControlCase::None | ControlCase::Active => return Ok(Vec::new()),
+        ControlCase::Passive => vec![(
+            p.damper.position_m,
+            p.damper.coefficient,
+            p.damper.target_mode,
+        )],
+        ControlCase::Devices => p
+            .devices
+            .iter()
+            .filter_map(|d| match d {
+                DeviceParams::Viscous {
+                    position_m,
+                    coefficient,
+                    target_mode,
+                } => Some((*position_m, *coefficient, *target_mode)),
+                DeviceParams::Active => None,
+            })
+            .collect(),
+    };
+    viscous
+        .into_iter()
+        .map(|(x, c, n)| Ok(PassiveDamper::at(model, x, c, n)?.dashpot))
+        .collect()
+}
+
+/// Whether a case has an active controller.
+pub fn case_is_active(params: &crate::params::Params, case: ControlCase) -> bool {
+    match case {
+        ControlCase::Active => true,
+        ControlCase::Devices => params.devices.contains(&DeviceParams::Active),
+        ControlCase::None | ControlCase::Passive => false,
+    }
 }

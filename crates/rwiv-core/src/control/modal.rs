@@ -10,8 +10,8 @@
 use num_complex::Complex64;
 use serde::Serialize;
 
-use super::Controller;
 use crate::cable::CablePoint;
+use crate::device::{Device, LinearPart};
 use crate::error::{ControlError, ModalError, RwivError};
 use crate::layout::{FreeNode, StateLayout};
 use crate::linearize::{StateSpace, linearize};
@@ -165,25 +165,22 @@ pub struct StateFeedback {
     pub controlled: Vec<ControlledMode>,
 }
 
-impl Controller for StateFeedback {
-    fn point(&self) -> &CablePoint {
-        &self.actuator
+impl Device for StateFeedback {
+    fn ports(&self) -> &[CablePoint] {
+        std::slice::from_ref(&self.actuator)
     }
 
     #[inline]
-    fn force(&self, _t: f64, z: &[f64]) -> f64 {
+    fn forces(&self, _t: f64, z: &[f64], _own: &[f64], out: &mut [f64]) {
         let mut s = 0.0;
         for ((k, zi), zs) in self.gain.iter().zip(z).zip(&self.static_state) {
             s += k * (zi - zs);
         }
-        -s
+        out[0] = -s;
     }
 
-    fn linear_part(&self) -> crate::system::LinearPart<'_> {
-        crate::system::LinearPart::Feedback {
-            gain: &self.gain,
-            point: &self.actuator,
-        }
+    fn linear_part(&self) -> LinearPart {
+        LinearPart::feedback(&self.gain, self.actuator)
     }
 
     fn describe(&self) -> String {
@@ -400,7 +397,7 @@ fn eigen_indices(modes: &[ModeInfo]) -> Vec<usize> {
 /// assert!(cl.eigenvalues.iter().any(|l| (l - target).norm() < 1e-6 * target.norm()));
 /// ```
 pub fn design_active(model: &CableRivuletModel) -> Result<ActiveDesign, RwivError> {
-    design_active_on(model, linearize(model, None)?)
+    design_active_on(model, linearize(model, &[])?)
 }
 
 /// [`design_active`] on a given linearisation of `model` (e.g.

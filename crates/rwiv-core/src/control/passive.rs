@@ -1,7 +1,7 @@
 //! The passive linear viscous (oil) damper and Krenk's optimum.
 
-use super::Controller;
 use crate::cable::{CablePoint, Dashpot, TautString};
+use crate::device::{Device, LinearPart};
 use crate::error::RwivError;
 use crate::layout::StateLayout;
 use crate::params::DamperCoefficient;
@@ -49,17 +49,35 @@ impl PassiveDamper {
     /// assert!((d.dashpot.coefficient - 1.21727e5).abs() < 1.0);
     /// ```
     pub fn design(model: &CableRivuletModel) -> Result<Self, RwivError> {
-        let point = model.damper_point()?;
         let d = &model.params().damper;
-        let (coefficient, optimal_for_mode) = match d.coefficient {
+        Self::at(model, d.position_m, d.coefficient, d.target_mode)
+    }
+
+    /// A damper at `position_m` \[m\] from the lower support of `model`'s
+    /// cable (placed as `damper.snap_to_node` says), of coefficient
+    /// `coefficient`; `"optimal"` is Krenk's optimum for `target_mode` at the
+    /// distance to the nearer support (a damper near the upper anchorage is
+    /// tuned as its mirror image near the lower).
+    ///
+    /// # Errors
+    /// A position off the cable.
+    pub fn at(
+        model: &CableRivuletModel,
+        position_m: f64,
+        coefficient: DamperCoefficient,
+        target_mode: usize,
+    ) -> Result<Self, RwivError> {
+        let snap = model.params().damper.snap_to_node;
+        let point = model.cable().locate(position_m, snap)?;
+        let (coefficient, optimal_for_mode) = match coefficient {
             DamperCoefficient::Value(c) => (c, None),
             DamperCoefficient::Named(_) => (
                 krenk_optimal_coefficient(
                     &model.cable().string(),
-                    d.target_mode,
+                    target_mode,
                     point.support_distance_m(model.cable().length),
                 ),
-                Some(d.target_mode),
+                Some(target_mode),
             ),
         };
         Ok(PassiveDamper {
@@ -85,22 +103,19 @@ fn velocity_weights(layout: &StateLayout, point: &CablePoint) -> [(usize, f64); 
     out
 }
 
-impl Controller for PassiveDamper {
-    fn point(&self) -> &CablePoint {
-        &self.dashpot.point
+impl Device for PassiveDamper {
+    fn ports(&self) -> &[CablePoint] {
+        std::slice::from_ref(&self.dashpot.point)
     }
 
     #[inline]
-    fn force(&self, _t: f64, z: &[f64]) -> f64 {
+    fn forces(&self, _t: f64, z: &[f64], _own: &[f64], out: &mut [f64]) {
         let [(i, a), (j, b)] = self.velocity_weights;
-        -self.dashpot.coefficient * (a * z[i] + b * z[j])
+        out[0] = -self.dashpot.coefficient * (a * z[i] + b * z[j]);
     }
 
-    fn linear_part(&self) -> crate::system::LinearPart<'_> {
-        crate::system::LinearPart::Dashpot {
-            point: &self.dashpot.point,
-            coefficient: self.dashpot.coefficient,
-        }
+    fn linear_part(&self) -> LinearPart {
+        LinearPart::dashpot(self.dashpot)
     }
 
     fn describe(&self) -> String {

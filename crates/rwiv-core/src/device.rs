@@ -1,0 +1,198 @@
+//! Devices: everything that acts on the cable through force ports (a viscous
+//! damper, an active controller with its actuator, several of them at once).
+//!
+//! A [`Device`] has
+//! - **ports**, the cable points where it applies force (one force per port);
+//! - **states** of its own (an observer's estimate, an actuator's lag, an MR
+//!   damper's hysteresis), appended after the plant's state and integrated
+//!   with it;
+//! - a **linear part** for the implicit solve ([`LinearPart`]: dashpots go into
+//!   `C`, full-state feedback rows into a rank-m Woodbury update);
+//! - a description for reports.
+//!
+//! Every method sees the plant's state `plant` (`StateLayout::dim` entries)
+//! and the device's own states `own` apart, so that devices compose:
+//! [`Devices`] is itself a device, whose ports, forces and states are those of
+//! its members in order. A new kind of device is one file implementing this
+//! trait and one arm of `control::build_device`.
+
+use crate::cable::CablePoint;
+pub use crate::implicit::{FeedbackRow, LinearPart};
+
+/// Force ports on the cable: the control input `B f` of Eq. 11.
+pub trait Device: Send + Sync {
+    /// Where the forces act, one per port.
+    fn ports(&self) -> &[CablePoint];
+    /// The force on the cable at each port \[N\] (positive in +y) at time `t`,
+    /// plant state `plant` and own states `own`, into `out` (one per port).
+    fn forces(&self, t: f64, plant: &[f64], own: &[f64], out: &mut [f64]);
+    /// The force the law demands at each port before the actuator's limit and
+    /// lag \[N\] (the applied force when there are none).
+    fn demands(&self, t: f64, plant: &[f64], own: &[f64], out: &mut [f64]) {
+        self.forces(t, plant, own, out);
+    }
+    /// The actuator's force limit \[N\], if any.
+    fn force_limit(&self) -> Option<f64> {
+        None
+    }
+    /// Number of own states, appended after the plant's. Default 0.
+    fn states(&self) -> usize {
+        0
+    }
+    /// The own states at t = 0 (default: zero).
+    fn initial_states(&self, x: &mut [f64]) {
+        x.fill(0.0);
+    }
+    /// The own states' derivatives into `d_own`, given the plant state, the own
+    /// states, the plant's cable accelerations `accel` (u'' at the free nodes,
+    /// what an accelerometer reads) and the applied `forces` (one per port).
+    /// `scratch` has one entry per free node.
+    #[allow(clippy::too_many_arguments)]
+    fn state_derivative(
+        &self,
+        _t: f64,
+        _plant: &[f64],
+        _own: &[f64],
+        _accel: &[f64],
+        _forces: &[f64],
+        _d_own: &mut [f64],
+        _scratch: &mut [f64],
+    ) {
+    }
+    /// The forces' linear part for an implicit integrator (default: none, the
+    /// force is explicit).
+    fn linear_part(&self) -> LinearPart {
+        LinearPart::explicit()
+    }
+    /// A one-line description for reports (law, node, distance, coefficient).
+    fn describe(&self) -> String;
+}
+
+/// Several devices on one cable, acting as one: the ports, forces and states
+/// of each member in order.
+pub struct Devices {
+    members: Vec<Box<dyn Device>>,
+    ports: Vec<CablePoint>,
+    /// Port `p` of member `i` is port `port_start[i] + p` of the set.
+    port_start: Vec<usize>,
+    /// Own state `s` of member `i` is state `state_start[i] + s` of the set.
+    state_start: Vec<usize>,
+}
+
+impl Devices {
+    /// The devices `members`, in order (their ports and states are numbered
+    /// in that order).
+    pub fn new(members: Vec<Box<dyn Device>>) -> Self {
+        let (mut port_start, mut state_start) = (vec![0], vec![0]);
+        let mut ports = Vec::new();
+        for d in &members {
+            ports.extend_from_slice(d.ports());
+            port_start.push(ports.len());
+            state_start.push(state_start.last().copied().unwrap_or(0) + d.states());
+        }
+        Devices {
+            members,
+            ports,
+            port_start,
+            state_start,
+        }
+    }
+
+    /// The members.
+    pub fn members(&self) -> &[Box<dyn Device>] {
+        &self.members
+    }
+
+    fn ranges(&self, i: usize) -> (std::ops::Range<usize>, std::ops::Range<usize>) {
+        (
+            self.port_start[i]..self.port_start[i + 1],
+            self.state_start[i]..self.state_start[i + 1],
+        )
+    }
+}
+
+impl std::fmt::Debug for Devices {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Devices")
+            .field("members", &self.describe())
+            .finish()
+    }
+}
+
+impl Device for Devices {
+    fn ports(&self) -> &[CablePoint] {
+        &self.ports
+    }
+
+    fn forces(&self, t: f64, plant: &[f64], own: &[f64], out: &mut [f64]) {
+        for (i, d) in self.members.iter().enumerate() {
+            let (p, s) = self.ranges(i);
+            d.forces(t, plant, &own[s], &mut out[p]);
+        }
+    }
+
+    fn demands(&self, t: f64, plant: &[f64], own: &[f64], out: &mut [f64]) {
+        for (i, d) in self.members.iter().enumerate() {
+            let (p, s) = self.ranges(i);
+            d.demands(t, plant, &own[s], &mut out[p]);
+        }
+    }
+
+    /// The first member's limit: a simulation's saturation figures are those
+    /// of its first port (list a limited actuator first to have them).
+    fn force_limit(&self) -> Option<f64> {
+        self.members.first().and_then(|d| d.force_limit())
+    }
+
+    fn states(&self) -> usize {
+        self.state_start.last().copied().unwrap_or(0)
+    }
+
+    fn initial_states(&self, x: &mut [f64]) {
+        for (i, d) in self.members.iter().enumerate() {
+            let (_, s) = self.ranges(i);
+            d.initial_states(&mut x[s]);
+        }
+    }
+
+    fn state_derivative(
+        &self,
+        t: f64,
+        plant: &[f64],
+        own: &[f64],
+        accel: &[f64],
+        forces: &[f64],
+        d_own: &mut [f64],
+        scratch: &mut [f64],
+    ) {
+        for (i, d) in self.members.iter().enumerate() {
+            let (p, s) = self.ranges(i);
+            if !s.is_empty() {
+                let own_i = &own[s.clone()];
+                d.state_derivative(t, plant, own_i, accel, &forces[p], &mut d_own[s], scratch);
+            }
+        }
+    }
+
+    fn linear_part(&self) -> LinearPart {
+        let mut all = LinearPart::default();
+        for d in &self.members {
+            let part = d.linear_part();
+            all.dashpots.extend(part.dashpots);
+            all.feedback.extend(part.feedback);
+            all.explicit |= part.explicit;
+        }
+        all
+    }
+
+    fn describe(&self) -> String {
+        if self.members.is_empty() {
+            return "no device".to_owned();
+        }
+        self.members
+            .iter()
+            .map(|d| d.describe())
+            .collect::<Vec<_>>()
+            .join("; ")
+    }
+}
