@@ -79,6 +79,7 @@ __all__ = [
 ]
 
 #: The control cases: bare cable, optimal viscous damper, active modal control.
+#: A fourth, ``"devices"``, runs the devices of ``params.devices`` (``[[device]]``).
 CASES = ("none", "passive", "active")
 
 
@@ -102,7 +103,10 @@ class Simulation:
     that fails raises instead), ``success`` and ``message`` (which also says
     when the response has not settled). ``wind_speed`` [m/s], ``case``,
     ``params``, ``node_x`` and ``element_x`` [m] (positions from the lower
-    support) label the record; :meth:`to_xarray` makes a Dataset of it.
+    support) label the record; :meth:`to_xarray` makes a Dataset of it. With
+    several force ports (the ``devices`` case, e.g. a damper near each
+    support), ``force`` and ``demand`` are the first port's and
+    ``more_forces`` [N] (times x further ports) holds the others.
     """
 
     t: np.ndarray
@@ -128,6 +132,7 @@ class Simulation:
     element_x: np.ndarray | None = field(default=None, repr=False)
     status: int = 0
     message: str = ""
+    more_forces: np.ndarray | None = field(default=None, repr=False)
 
     @property
     def success(self) -> bool:
@@ -164,6 +169,7 @@ class Simulation:
             n_solves=d["n_solves"],
             method=d["method"],
             controller=d["controller"],
+            more_forces=d.get("more_forces"),
             response=summary,
             wind_speed=wind_speed,
             case=case,
@@ -565,8 +571,13 @@ class Model:
         return self._m.rhs(float(t), np.asarray(z, dtype=np.float64))
 
     def force(self, t: float, z: np.ndarray) -> float:
-        """The controller's force on the cable [N] (0 without one)."""
+        """The controller's force on the cable [N] (0 without one; with several
+        ports, the first port's)."""
         return self._m.force(float(t), np.asarray(z, dtype=np.float64))
+
+    def forces(self, t: float, z: np.ndarray) -> list[float]:
+        """The force at each of the devices' ports [N] (empty without one)."""
+        return self._m.forces(float(t), np.asarray(z, dtype=np.float64))
 
     def initial_state(self) -> np.ndarray:
         return self._m.initial_state()
@@ -791,7 +802,8 @@ def stability(
     modes: int = 5,
 ) -> dict[str, Any]:
     """The stability diagram of the linear model (open loop for ``"none"``,
-    with the damper for ``"passive"``, closed loop for ``"active"``) over
+    with the damper for ``"passive"``, closed loop for ``"active"``, the
+    configured ``params.devices`` for ``"devices"``) over
     increasing ``wind_speeds`` [m/s]: ``wind_speed_mps`` and
     ``max_real_part_per_s`` arrays, ``modes`` (one dict per tracked cable mode
     with ``frequency_hz``, ``damping_ratio`` and ``real_part_per_s`` arrays),

@@ -1022,6 +1022,9 @@ fn run_poles(a: &PolesArgs) -> Result<(), Failure> {
         modal_check,
         sigma_robustness,
         wind_robustness,
+        devices: (!params.devices.is_empty())
+            .then(|| rwiv_core::stability::case_modes(&model, ControlCase::Devices))
+            .transpose()?,
         list_all: a.all,
     });
     if let Some(path) = &a.save_gain {

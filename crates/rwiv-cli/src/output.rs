@@ -755,6 +755,10 @@ pub struct PolesReport {
     pub gain_imag_ratio: Option<f64>,
     /// The controller's design figures.
     pub controller: ControllerSummary,
+    /// With `[[device]]` in the config: the modes of the cable with those
+    /// devices (the `devices` case's linear model).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub devices: Option<rwiv_core::stability::CaseModes>,
     #[serde(skip)]
     list_all: bool,
 }
@@ -771,6 +775,7 @@ pub struct PolesInput<'a> {
     pub modal_check: Option<ClosedLoop>,
     pub sigma_robustness: Vec<rwiv_core::control::RobustnessRow>,
     pub wind_robustness: Vec<rwiv_core::control::RobustnessRow>,
+    pub devices: Option<rwiv_core::stability::CaseModes>,
     pub list_all: bool,
 }
 
@@ -844,6 +849,7 @@ impl PolesReport {
                 sigma_robustness: i.sigma_robustness,
                 wind_robustness: i.wind_robustness,
             },
+            devices: i.devices,
             list_all: i.list_all,
         }
     }
@@ -855,6 +861,9 @@ impl PolesReport {
         }
         s.push_str(&self.controller_table());
         s.push_str(&self.gain_table());
+        if let Some(d) = &self.devices {
+            s.push_str(&devices_table(d));
+        }
         s
     }
 
@@ -1109,4 +1118,47 @@ impl PolesReport {
         }
         s
     }
+}
+
+/// The configured devices' modes: the first cable modes and every growing one.
+fn devices_table(d: &rwiv_core::stability::CaseModes) -> String {
+    let mut s = format!(
+        "\nwith the configured devices ({}):\n",
+        d.devices.as_deref().unwrap_or("none")
+    );
+    s.push_str(&format!(
+        "max Re = {:.5e} 1/s, {} unstable eigenvalue(s)\n",
+        d.max_real_part_per_s, d.unstable
+    ));
+    if d.modes.is_empty() {
+        s.push_str("(the devices add states of their own: modes not classified)\n");
+        return s;
+    }
+    s.push_str(&format!(
+        "{:>6} {:>12} {:>12} {:>9} {:>10}\n",
+        "cable", "Re [1/s]", "Im [rad/s]", "f [Hz]", "zeta"
+    ));
+    // Cable modes 1-5 (the best representative of each) and every growing mode.
+    let mut cable: Vec<&ModeInfo> = (1..=5)
+        .filter_map(|n| rwiv_core::modal::find_cable_mode(&d.modes, n))
+        .collect();
+    let growing: Vec<&ModeInfo> = d
+        .modes
+        .iter()
+        .filter(|m| m.re > 0.0 && !cable.contains(m))
+        .collect();
+    cable.extend(growing);
+    cable.sort_by_key(|m| m.cable_mode);
+    for m in cable {
+        s.push_str(&format!(
+            "{:>6} {:>12.5} {:>12.5} {:>9.4} {:>10.5}{}\n",
+            m.cable_mode,
+            m.re,
+            m.im,
+            m.natural_frequency_hz,
+            m.damping_ratio,
+            if m.re > 0.0 { "  UNSTABLE" } else { "" }
+        ));
+    }
+    s
 }

@@ -12,7 +12,7 @@ use crate::aero::AeroData;
 use crate::control::{ControlCase, case_dashpots, case_is_active, design_controller};
 use crate::error::{ModalError, ParamError, RwivError};
 use crate::linearize::linearize;
-use crate::modal::{classify, decompose, find_cable_mode, mac};
+use crate::modal::{ModeInfo, classify, decompose, find_cable_mode, mac};
 use crate::params::Params;
 use crate::system::CableRivuletModel;
 
@@ -29,6 +29,51 @@ pub fn case_state_matrix(
         design_controller(model)?.closed_loop_matrix(&plant)
     } else {
         plant.a
+    })
+}
+
+/// The linear model of one case at one wind speed, assessed: its devices,
+/// its modes and whether any grows.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CaseModes {
+    /// The case.
+    pub case: ControlCase,
+    /// `U0` \[m/s\].
+    pub wind_speed_mps: f64,
+    /// The case's devices, described (`None` for the bare cable).
+    pub devices: Option<String>,
+    /// Every mode (conjugate pairs), classified, by natural frequency; empty
+    /// when a device adds states of its own (an observer, a lag), whose modes
+    /// the classification (by the plant's layout) cannot name.
+    pub modes: Vec<ModeInfo>,
+    /// `max Re(lambda)` \[1/s\] over every eigenvalue.
+    pub max_real_part_per_s: f64,
+    /// The eigenvalues with `Re > 0`.
+    pub unstable: usize,
+}
+
+/// The modes of `case`'s linear model (plant, dampers and closed loop) for an
+/// assembled model: what `rwiv poles` shows for the configured devices.
+///
+/// # Errors
+/// As [`case_state_matrix`], and a failed decomposition or classification.
+pub fn case_modes(model: &CableRivuletModel, case: ControlCase) -> Result<CaseModes, RwivError> {
+    let a = case_state_matrix(model, case)?;
+    let mut dec = decompose(a.as_ref())?;
+    let modes = if a.nrows() == model.layout().dim() {
+        dec.layout = Some(model.layout());
+        dec.mesh = Some(model.cable().mesh.clone());
+        classify(&dec)?
+    } else {
+        Vec::new()
+    };
+    Ok(CaseModes {
+        case,
+        wind_speed_mps: model.wind_speed(),
+        devices: crate::control::build(model, case)?.map(|d| d.describe()),
+        modes,
+        max_real_part_per_s: largest_real_part(&dec.eigenvalues),
+        unstable: dec.eigenvalues.iter().filter(|l| l.re > 0.0).count(),
     })
 }
 

@@ -970,6 +970,14 @@ fn simulation_to_py<'py>(
     let matrix = |v: Vec<f64>, w: usize| {
         Array2::from_shape_vec((nt, w), v).map(|a| a.into_pyarray(py).into_any())
     };
+    if !sim.more_forces.is_empty() {
+        // Times x ports after the first, like the other records.
+        let m = sim.more_forces.len();
+        let flat: Vec<f64> = (0..nt)
+            .flat_map(|i| sim.more_forces.iter().map(move |f| f[i]))
+            .collect();
+        d.set_item("more_forces", matrix(flat, m).map_err(value_error)?)?;
+    }
     if let Some(u) = sim.displacement {
         d.set_item(
             "displacement",

@@ -586,14 +586,15 @@ pub fn device_from_dict(i: usize, d: &Bound<'_, PyAny>) -> PyResult<rwiv_core::D
     use serde::Deserialize as _;
     let dict = d.cast::<PyDict>().map_err(|_| {
         PyTypeError::new_err(format!(
-            "devices[{i}]: expected a dict such as {{\"kind\": \"viscous\", \"position_m\": 3.0}}"
+            "device[{}]: expected a dict such as {{\"kind\": \"viscous\", \"position_m\": 3.0}}",
+            i + 1
         ))
     })?;
     let mut table = toml::Table::new();
     for (k, v) in dict.iter() {
-        let key: String = k
-            .extract()
-            .map_err(|_| PyTypeError::new_err(format!("devices[{i}]: keys must be strings")))?;
+        let key: String = k.extract().map_err(|_| {
+            PyTypeError::new_err(format!("device[{}]: keys must be strings", i + 1))
+        })?;
         let value = if v.is_instance_of::<PyBool>() {
             toml::Value::Boolean(v.extract()?)
         } else if v.is_instance_of::<pyo3::types::PyInt>() {
@@ -604,13 +605,14 @@ pub fn device_from_dict(i: usize, d: &Bound<'_, PyAny>) -> PyResult<rwiv_core::D
             toml::Value::String(s)
         } else {
             return Err(PyTypeError::new_err(format!(
-                "devices[{i}].{key}: expected a number or a string"
+                "device[{}].{key}: expected a number or a string",
+                i + 1
             )));
         };
         table.insert(key, value);
     }
     rwiv_core::DeviceParams::deserialize(toml::Value::Table(table))
-        .map_err(|e| PyValueError::new_err(format!("devices[{i}]: {e}")))
+        .map_err(|e| PyValueError::new_err(format!("device[{}]: {e}", i + 1)))
 }
 
 /// A device as the dict `device_from_dict` reads.
