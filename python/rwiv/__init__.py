@@ -76,6 +76,7 @@ __all__ = [
     "damper_curve",
     "stability",
     "CASES",
+    "SWEEP_SCHEMA",
 ]
 
 #: The control cases: bare cable, optimal viscous damper, active modal control.
@@ -252,6 +253,10 @@ class Simulation:
 
 #: The columns of a sweep, in the order of ``rwiv sweep``'s CSV (rwiv-core's list).
 SWEEP_COLUMNS: tuple[str, ...] = tuple(_rwiv.SWEEP_COLUMNS)
+#: ``(name, kind, unit)`` of each sweep column, core's one schema: kind
+#: ``float`` (NaN where a point did not run), ``count`` (-1), ``flag``
+#: (False; its ``status`` says why) or ``text`` ("").
+SWEEP_SCHEMA: tuple[tuple[str, str, str], ...] = tuple(tuple(c) for c in _rwiv.SWEEP_SCHEMA)
 
 
 @dataclass(frozen=True)

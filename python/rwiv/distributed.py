@@ -26,26 +26,27 @@ import numpy as np
 
 import rwiv
 
-_INT_COLUMNS = ("n_rhs", "n_accepted", "n_rejected", "n_solves")
-_STR_COLUMNS = ("case", "method", "status")
+#: Each column's kind (float, count, flag, text) from core's one schema: what a
+#: point that did not run holds there (NaN, -1, False, "").
+_KINDS: dict[str, str] = {name: kind for name, kind, _unit in rwiv.SWEEP_SCHEMA}
 
 
 def _error_rows(index: int, wind_speeds: Sequence[float], cases: Sequence[str], why: str) -> dict[str, Any]:
-    """Rows for points that did not run: NaN figures, -1 counters, ``why``."""
+    """Rows for points that did not run: each column's placeholder, ``why``."""
     n = len(wind_speeds) * len(cases)
     d: dict[str, Any] = {}
-    for col in rwiv.SWEEP_COLUMNS:
+    for col, kind in _KINDS.items():
         if col == "wind_speed_mps":
             d[col] = np.repeat(np.asarray(wind_speeds, dtype=np.float64), len(cases))
         elif col == "case":
             d[col] = np.array(list(cases) * len(wind_speeds), dtype=object)
         elif col == "status":
             d[col] = np.array([why] * n, dtype=object)
-        elif col == "method":
+        elif kind == "text":
             d[col] = np.array([""] * n, dtype=object)
-        elif col in _INT_COLUMNS:
+        elif kind == "count":
             d[col] = np.full(n, -1, dtype=np.int64)
-        elif col == "settled":
+        elif kind == "flag":
             d[col] = np.zeros(n, dtype=bool)
         else:
             d[col] = np.full(n, np.nan)
@@ -224,14 +225,16 @@ class _Stream:
         n = len(d["case"])
         for r in range(n):
             row = []
+            ran = d["status"][r] == "ok"
             for c in self.columns:
-                v = d[c][r]
-                if isinstance(v, float) and np.isnan(v):
+                v, kind = d[c][r], _KINDS.get(c)
+                # The CLI's CSV: an empty cell where a point did not run.
+                if kind == "float" and np.isnan(v):
                     v = ""
-                elif c in _INT_COLUMNS and int(v) < 0:
+                elif kind == "count" and int(v) < 0:
                     v = ""
-                elif isinstance(v, (bool, np.bool_)):
-                    v = "true" if v else "false"
+                elif kind == "flag":
+                    v = ("true" if v else "false") if ran else ""
                 row.append(v)
             self.csv.writerow(row)
         self.rows += n

@@ -131,3 +131,37 @@ def test_sweep_result_fields_are_the_core_columns(small):
     assert tuple(f.name for f in dataclasses.fields(rwiv.SweepResult)) == rwiv.SWEEP_COLUMNS
     r = rwiv.sweep(small, [9.0], ["none"])
     assert r.n_rhs.dtype == np.int64 and len(r) == 1 and r["status"][0] == "ok"
+
+
+def test_the_sweep_schema_is_core_s_and_failed_rows_follow_it():
+    # One schema (core's SWEEP_SCHEMA): the columns and, for a point that did
+    # not run, each kind's placeholder, the same in-process and on Dask.
+    from rwiv import distributed
+
+    assert tuple(n for n, _, _ in rwiv.SWEEP_SCHEMA) == rwiv.SWEEP_COLUMNS
+    kinds = {n: k for n, k, _ in rwiv.SWEEP_SCHEMA}
+    assert (kinds["peak_force_n"], kinds["n_rhs"], kinds["settled"], kinds["method"]) == (
+        "float",
+        "count",
+        "flag",
+        "text",
+    )
+    assert dict((n, u) for n, _, u in rwiv.SWEEP_SCHEMA)["linear_max_real_part_per_s"] == "1/s"
+    p = rwiv.Params()
+    p.simulation.duration_s = 2.0
+    p.cable.elements = 10
+    p.control.design = "given"
+    p.control.gain = [1e12] * 38  # the step size collapses: the point fails
+    r = rwiv.sweep(p, [9.0], cases=["active"])
+    assert r.status[0].startswith("error: the step size collapsed")
+    rows = distributed._error_rows(0, [9.0], ["active"], "why")
+    placeholder = {"float": np.nan, "count": -1, "flag": False, "text": ""}
+    for name, kind, _ in rwiv.SWEEP_SCHEMA:
+        if name in ("wind_speed_mps", "case", "status", "linear_max_real_part_per_s"):
+            continue
+        for got in (getattr(r, name)[0], rows[name][0]):
+            want = placeholder[kind]
+            if kind == "float":
+                assert np.isnan(got), name
+            else:
+                assert got == want, name

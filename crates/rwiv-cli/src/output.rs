@@ -368,47 +368,39 @@ pub struct SweepRow(pub Vec<String>);
 impl SweepRow {
     /// The row of a computed point.
     pub fn of(p: &SweepPoint) -> Self {
-        let mut row = vec![Num(p.wind_speed).to_string(), p.case.to_string()];
-        match &p.result {
-            Ok(s) => {
-                row.push(format!("{:.6e}", s.peak_midspan_m));
-                row.push(format!("{:.6e}", s.steady_midspan_m));
-                row.push(format!("{:.6e}", s.rms_midspan_m));
-                row.push(format!("{:.6e}", s.peak_force_n));
-                row.push(s.stats.n_rhs.to_string());
-                row.push(s.stats.n_accepted.to_string());
-                row.push(s.stats.n_rejected.to_string());
-            }
-            Err(_) => row.extend(std::iter::repeat_n(String::new(), 7)),
-        }
-        row.push(
-            p.linear_max_real_part
-                .map_or(String::new(), |r| format!("{r:.6e}")),
-        );
-        row.push(
-            p.result
-                .as_ref()
-                .map_or(String::new(), |s| s.settled.to_string()),
-        );
-        match &p.result {
-            Ok(s) => {
-                row.push(format!("{:.6e}", s.rms_force_n));
-                row.push(format!("{:.6e}", s.peak_demand_n));
-                row.push(format!("{:.6}", s.saturated_fraction));
-                row.push(s.method.name().to_owned());
-                row.push(s.stats.n_solves.to_string());
-            }
-            Err(_) => row.extend(std::iter::repeat_n(String::new(), 5)),
-        }
-        row.push(p.status());
-        SweepRow(row)
+        Self::from_record(&rwiv_core::SweepRecord::of(p))
     }
 
     /// A point that was not computed (its status `interrupted`).
     pub fn not_computed(wind: String, case: String) -> Self {
-        let mut row = vec![wind, case];
-        row.extend(std::iter::repeat_n(String::new(), 14));
-        row.push("interrupted".to_owned());
+        let mut row =
+            Self::from_record(&rwiv_core::SweepRecord::not_run(0.0, &case, "interrupted"));
+        // The wind speed as the grid wrote it.
+        row.0[0] = wind;
+        row
+    }
+
+    /// Core's record as text: a number to 7 significant digits (the wind
+    /// speed as given, the saturated fraction to 6 decimals), an empty cell
+    /// for a point that did not run.
+    fn from_record(r: &rwiv_core::SweepRecord) -> Self {
+        use rwiv_core::Cell;
+        let row = r
+            .cells()
+            .iter()
+            .zip(rwiv_core::SWEEP_SCHEMA)
+            .map(|(cell, col)| match cell {
+                Cell::Float(None) | Cell::Count(None) | Cell::Flag(None) => String::new(),
+                Cell::Float(Some(v)) => match col.name {
+                    "wind_speed_mps" => Num(*v).to_string(),
+                    "saturated_fraction" => format!("{v:.6}"),
+                    _ => format!("{v:.6e}"),
+                },
+                Cell::Count(Some(n)) => n.to_string(),
+                Cell::Flag(Some(b)) => b.to_string(),
+                Cell::Text(t) => (*t).to_owned(),
+            })
+            .collect();
         SweepRow(row)
     }
 

@@ -125,8 +125,8 @@ pub use simulation::{
     simulate_with_stop,
 };
 pub use sweep::{
-    SWEEP_COLUMNS, SweepPoint, check_threads, grid_points, simulate, simulate_stoppable, sweep,
-    sweep_points, wind_speed_grid,
+    Cell, ColumnKind, SWEEP_COLUMNS, SWEEP_SCHEMA, SweepColumn, SweepPoint, SweepRecord,
+    check_threads, grid_points, simulate, simulate_stoppable, sweep, sweep_points, wind_speed_grid,
 };
 pub use system::{CableRivuletModel, CableRivuletSystem};
 pub use taut_string::{StringDamper, TautString};

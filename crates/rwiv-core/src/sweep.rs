@@ -6,7 +6,10 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use rayon::prelude::*;
 
+use serde::Serialize;
+
 use crate::aero::AeroData;
+
 use crate::control::{self, ControlCase};
 use crate::error::{ModelError, Num, ParamError, RwivError};
 use crate::params::{Params, first_repeat};
@@ -52,26 +55,178 @@ pub fn simulate_stoppable(
     simulate_with_stop(model, controller.as_deref(), record, stop)
 }
 
-/// The columns of a sweep's table (the CLI's CSV, Python's `SweepResult`), in order.
-pub const SWEEP_COLUMNS: [&str; 17] = [
-    "wind_speed_mps",
-    "case",
-    "peak_midspan_m",
-    "steady_midspan_m",
-    "rms_midspan_m",
-    "peak_force_n",
-    "n_rhs",
-    "n_accepted",
-    "n_rejected",
-    "linear_max_real_part_per_s",
-    "settled",
-    "rms_force_n",
-    "peak_demand_n",
-    "saturated_fraction",
-    "method",
-    "n_solves",
-    "status",
+/// How a sweep-table column holds its values, and what a point that did not
+/// run (failed, diverged or interrupted: its `status` says which) holds there.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ColumnKind {
+    /// A number: NaN in arrays (Python) for a point that did not run; an
+    /// empty cell in the CSV.
+    Float,
+    /// A counter: -1 in arrays; an empty cell in the CSV.
+    Count,
+    /// A flag: false in arrays; an empty cell in the CSV.
+    Flag,
+    /// Text: `""` (the status column always has its word).
+    Text,
+}
+
+/// One column of a sweep's table: its name, kind and unit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct SweepColumn {
+    pub name: &'static str,
+    pub kind: ColumnKind,
+    /// The SI unit (`""` for none).
+    pub unit: &'static str,
+}
+
+const fn column(name: &'static str, kind: ColumnKind, unit: &'static str) -> SweepColumn {
+    SweepColumn { name, kind, unit }
+}
+
+/// The schema of a sweep's table (the CLI's CSV, Python's `SweepResult`, the
+/// Dask path's rows), in order: one [`SweepRecord`] field per column. A table
+/// of data, so longer than a function should be.
+pub const SWEEP_SCHEMA: [SweepColumn; 17] = [
+    column("wind_speed_mps", ColumnKind::Float, "m/s"),
+    column("case", ColumnKind::Text, ""),
+    column("peak_midspan_m", ColumnKind::Float, "m"),
+    column("steady_midspan_m", ColumnKind::Float, "m"),
+    column("rms_midspan_m", ColumnKind::Float, "m"),
+    column("peak_force_n", ColumnKind::Float, "N"),
+    column("n_rhs", ColumnKind::Count, ""),
+    column("n_accepted", ColumnKind::Count, ""),
+    column("n_rejected", ColumnKind::Count, ""),
+    column("linear_max_real_part_per_s", ColumnKind::Float, "1/s"),
+    column("settled", ColumnKind::Flag, ""),
+    column("rms_force_n", ColumnKind::Float, "N"),
+    column("peak_demand_n", ColumnKind::Float, "N"),
+    column("saturated_fraction", ColumnKind::Float, ""),
+    column("method", ColumnKind::Text, ""),
+    column("n_solves", ColumnKind::Count, ""),
+    column("status", ColumnKind::Text, ""),
 ];
+
+/// The columns' names, in [`SWEEP_SCHEMA`] order.
+pub const SWEEP_COLUMNS: [&str; 17] = {
+    let mut names = [""; 17];
+    let mut k = 0;
+    while k < 17 {
+        names[k] = SWEEP_SCHEMA[k].name;
+        k += 1;
+    }
+    names
+};
+
+/// One value of a [`SweepRecord`], as its column's kind holds it (`None`: the
+/// point did not run).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Cell<'a> {
+    Float(Option<f64>),
+    Count(Option<u64>),
+    Flag(Option<bool>),
+    Text(&'a str),
+}
+
+/// One row of a sweep's table, failure placeholders included (`None`): the
+/// record every front-end writes, field for field the columns of
+/// [`SWEEP_SCHEMA`].
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SweepRecord {
+    pub wind_speed_mps: f64,
+    pub case: String,
+    pub peak_midspan_m: Option<f64>,
+    pub steady_midspan_m: Option<f64>,
+    pub rms_midspan_m: Option<f64>,
+    pub peak_force_n: Option<f64>,
+    pub n_rhs: Option<u64>,
+    pub n_accepted: Option<u64>,
+    pub n_rejected: Option<u64>,
+    /// The linear prediction (`None` if it failed, even when the run did not).
+    pub linear_max_real_part_per_s: Option<f64>,
+    pub settled: Option<bool>,
+    pub rms_force_n: Option<f64>,
+    pub peak_demand_n: Option<f64>,
+    pub saturated_fraction: Option<f64>,
+    /// The integrator used (`""` if the point did not run).
+    pub method: String,
+    pub n_solves: Option<u64>,
+    /// `ok`, `interrupted`, `diverged: ...` or `error: ...`.
+    pub status: String,
+}
+
+impl SweepRecord {
+    /// The row of a finished point.
+    pub fn of(p: &SweepPoint) -> Self {
+        let s = p.result.as_ref().ok();
+        SweepRecord {
+            wind_speed_mps: p.wind_speed,
+            case: p.case.to_string(),
+            peak_midspan_m: s.map(|s| s.peak_midspan_m),
+            steady_midspan_m: s.map(|s| s.steady_midspan_m),
+            rms_midspan_m: s.map(|s| s.rms_midspan_m),
+            peak_force_n: s.map(|s| s.peak_force_n),
+            n_rhs: s.map(|s| s.stats.n_rhs),
+            n_accepted: s.map(|s| s.stats.n_accepted),
+            n_rejected: s.map(|s| s.stats.n_rejected),
+            linear_max_real_part_per_s: p.linear_max_real_part,
+            settled: s.map(|s| s.settled),
+            rms_force_n: s.map(|s| s.rms_force_n),
+            peak_demand_n: s.map(|s| s.peak_demand_n),
+            saturated_fraction: s.map(|s| s.saturated_fraction),
+            method: s.map_or(String::new(), |s| s.method.name().to_owned()),
+            n_solves: s.map(|s| s.stats.n_solves),
+            status: p.status(),
+        }
+    }
+
+    /// The row of a point that did not run, with `status` saying why.
+    pub fn not_run(wind_speed_mps: f64, case: &str, status: &str) -> Self {
+        SweepRecord {
+            wind_speed_mps,
+            case: case.to_owned(),
+            peak_midspan_m: None,
+            steady_midspan_m: None,
+            rms_midspan_m: None,
+            peak_force_n: None,
+            n_rhs: None,
+            n_accepted: None,
+            n_rejected: None,
+            linear_max_real_part_per_s: None,
+            settled: None,
+            rms_force_n: None,
+            peak_demand_n: None,
+            saturated_fraction: None,
+            method: String::new(),
+            n_solves: None,
+            status: status.to_owned(),
+        }
+    }
+
+    /// The values in [`SWEEP_SCHEMA`] order.
+    pub fn cells(&self) -> [Cell<'_>; 17] {
+        use Cell::{Count, Flag, Float, Text};
+        [
+            Float(Some(self.wind_speed_mps)),
+            Text(&self.case),
+            Float(self.peak_midspan_m),
+            Float(self.steady_midspan_m),
+            Float(self.rms_midspan_m),
+            Float(self.peak_force_n),
+            Count(self.n_rhs),
+            Count(self.n_accepted),
+            Count(self.n_rejected),
+            Float(self.linear_max_real_part_per_s),
+            Flag(self.settled),
+            Float(self.rms_force_n),
+            Float(self.peak_demand_n),
+            Float(self.saturated_fraction),
+            Text(&self.method),
+            Count(self.n_solves),
+            Text(&self.status),
+        ]
+    }
+}
 
 /// One finished point of a sweep.
 #[derive(Debug, Clone, PartialEq)]
@@ -314,6 +469,38 @@ fn run_point(model: &CableRivuletModel, case: ControlCase, stop: &AtomicBool) ->
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_record_has_the_schema_s_columns_and_kinds() {
+        // serde's field names are the columns, in order; each cell's kind is
+        // its column's.
+        let mut r = SweepRecord::not_run(9.0, "none", "interrupted");
+        let keys = |r: &SweepRecord| {
+            let text = toml::to_string(r).unwrap();
+            text.lines()
+                .filter_map(|l| l.split(" = ").next().map(str::to_owned))
+                .collect::<Vec<_>>()
+        };
+        // None fields are left out of TOML: the ones present, in order.
+        assert_eq!(keys(&r), ["wind_speed_mps", "case", "method", "status"]);
+        (r.peak_midspan_m, r.steady_midspan_m, r.rms_midspan_m) = (Some(1.0), Some(1.0), Some(1.0));
+        (r.peak_force_n, r.rms_force_n, r.peak_demand_n) = (Some(1.0), Some(1.0), Some(1.0));
+        (r.n_rhs, r.n_accepted, r.n_rejected, r.n_solves) = (Some(1), Some(1), Some(1), Some(1));
+        (r.linear_max_real_part_per_s, r.saturated_fraction) = (Some(1.0), Some(0.0));
+        r.settled = Some(true);
+        assert_eq!(keys(&r), SWEEP_COLUMNS);
+        for (c, col) in r.cells().iter().zip(SWEEP_SCHEMA) {
+            let kind = match c {
+                Cell::Float(_) => ColumnKind::Float,
+                Cell::Count(_) => ColumnKind::Count,
+                Cell::Flag(_) => ColumnKind::Flag,
+                Cell::Text(_) => ColumnKind::Text,
+            };
+            assert_eq!(kind, col.kind, "{}", col.name);
+        }
+        assert_eq!(SWEEP_COLUMNS[16], "status");
+        assert_eq!(SWEEP_COLUMNS.len(), SWEEP_SCHEMA.len());
+    }
 
     #[test]
     fn grid_includes_the_end() {

@@ -1090,80 +1090,48 @@ fn sweep_to_py<'py>(
     py: Python<'py>,
     points: &[rwiv_core::SweepPoint],
 ) -> PyResult<Bound<'py, PyDict>> {
+    use rwiv_core::{Cell, ColumnKind};
+    let records: Vec<rwiv_core::SweepRecord> =
+        points.iter().map(rwiv_core::SweepRecord::of).collect();
     let d = PyDict::new(py);
-    let col = |f: &dyn Fn(&rwiv_core::ResponseSummary) -> f64| -> Vec<f64> {
-        points
-            .iter()
-            .map(|p| p.result.as_ref().map_or(f64::NAN, f))
-            .collect()
-    };
-    let count = |f: &dyn Fn(&rwiv_core::Stats) -> u64| -> Vec<i64> {
-        points
-            .iter()
-            .map(|p| p.result.as_ref().map_or(-1, |s| f(&s.stats) as i64))
-            .collect()
-    };
-    let speeds: Vec<f64> = points.iter().map(|p| p.wind_speed).collect();
-    d.set_item("wind_speed_mps", PyArray1::from_vec(py, speeds))?;
-    d.set_item(
-        "case",
-        points.iter().map(|p| p.case.name()).collect::<Vec<_>>(),
-    )?;
-    d.set_item(
-        "peak_midspan_m",
-        PyArray1::from_vec(py, col(&|s| s.peak_midspan_m)),
-    )?;
-    d.set_item(
-        "steady_midspan_m",
-        PyArray1::from_vec(py, col(&|s| s.steady_midspan_m)),
-    )?;
-    d.set_item(
-        "rms_midspan_m",
-        PyArray1::from_vec(py, col(&|s| s.rms_midspan_m)),
-    )?;
-    d.set_item(
-        "peak_force_n",
-        PyArray1::from_vec(py, col(&|s| s.peak_force_n)),
-    )?;
-    d.set_item("n_rhs", PyArray1::from_vec(py, count(&|s| s.n_rhs)))?;
-    d.set_item(
-        "n_accepted",
-        PyArray1::from_vec(py, count(&|s| s.n_accepted)),
-    )?;
-    d.set_item(
-        "n_rejected",
-        PyArray1::from_vec(py, count(&|s| s.n_rejected)),
-    )?;
-    let linear: Vec<f64> = points
-        .iter()
-        .map(|p| p.linear_max_real_part.unwrap_or(f64::NAN))
-        .collect();
-    d.set_item("linear_max_real_part_per_s", PyArray1::from_vec(py, linear))?;
-    let settled: Vec<bool> = points
-        .iter()
-        .map(|p| p.result.as_ref().is_ok_and(|s| s.settled))
-        .collect();
-    d.set_item("settled", PyArray1::from_vec(py, settled))?;
-    d.set_item(
-        "rms_force_n",
-        PyArray1::from_vec(py, col(&|s| s.rms_force_n)),
-    )?;
-    d.set_item(
-        "peak_demand_n",
-        PyArray1::from_vec(py, col(&|s| s.peak_demand_n)),
-    )?;
-    d.set_item(
-        "saturated_fraction",
-        PyArray1::from_vec(py, col(&|s| s.saturated_fraction)),
-    )?;
-    let method: Vec<&str> = points
-        .iter()
-        .map(|p| p.result.as_ref().map_or("", |s| s.method.name()))
-        .collect();
-    d.set_item("method", method)?;
-    d.set_item("n_solves", PyArray1::from_vec(py, count(&|s| s.n_solves)))?;
-    let status: Vec<String> = points.iter().map(|p| p.status()).collect();
-    d.set_item("status", status)?;
+    // Core's schema, column by column; a point that did not run holds its
+    // kind's placeholder: NaN, -1, false, "".
+    for (k, col) in rwiv_core::SWEEP_SCHEMA.iter().enumerate() {
+        let cells = records.iter().map(|r| r.cells()[k].clone());
+        match col.kind {
+            ColumnKind::Float => {
+                let v: Vec<f64> = cells
+                    .map(|c| match c {
+                        Cell::Float(x) => x.unwrap_or(f64::NAN),
+                        _ => f64::NAN,
+                    })
+                    .collect();
+                d.set_item(col.name, PyArray1::from_vec(py, v))?;
+            }
+            ColumnKind::Count => {
+                let v: Vec<i64> = cells
+                    .map(|c| match c {
+                        Cell::Count(Some(n)) => i64::try_from(n).unwrap_or(i64::MAX),
+                        _ => -1,
+                    })
+                    .collect();
+                d.set_item(col.name, PyArray1::from_vec(py, v))?;
+            }
+            ColumnKind::Flag => {
+                let v: Vec<bool> = cells.map(|c| matches!(c, Cell::Flag(Some(true)))).collect();
+                d.set_item(col.name, PyArray1::from_vec(py, v))?;
+            }
+            ColumnKind::Text => {
+                let v: Vec<String> = cells
+                    .map(|c| match c {
+                        Cell::Text(t) => t.to_owned(),
+                        _ => String::new(),
+                    })
+                    .collect();
+                d.set_item(col.name, v)?;
+            }
+        }
+    }
     Ok(d)
 }
 
@@ -1508,6 +1476,20 @@ fn _rwiv(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let _ = PyArray1::<f64>::zeros(m.py(), 0, false);
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("SWEEP_COLUMNS", rwiv_core::SWEEP_COLUMNS.to_vec())?;
+    // (name, kind, unit) of each column: kind float, count, flag or text.
+    let schema: Vec<(&str, &str, &str)> = rwiv_core::SWEEP_SCHEMA
+        .iter()
+        .map(|c| {
+            let kind = match c.kind {
+                rwiv_core::ColumnKind::Float => "float",
+                rwiv_core::ColumnKind::Count => "count",
+                rwiv_core::ColumnKind::Flag => "flag",
+                rwiv_core::ColumnKind::Text => "text",
+            };
+            (c.name, kind, c.unit)
+        })
+        .collect();
+    m.add("SWEEP_SCHEMA", schema)?;
     m.add_class::<PyParams>()?;
     m.add_class::<CableSection>()?;
     m.add_class::<WindSection>()?;
