@@ -27,8 +27,9 @@ given gain; full state or a Kalman observer) and :func:`rwiv.distributed.sweep`
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Any, Iterable, Iterator, Sequence
+import json
+from dataclasses import dataclass, field, fields
+from typing import Any, Iterable, Iterator, NamedTuple, Sequence
 
 import numpy as np
 
@@ -77,6 +78,12 @@ __all__ = [
     "stability",
     "CASES",
     "SWEEP_SCHEMA",
+    "DamperCurve",
+    "CurvePoint",
+    "Optimum",
+    "StabilityDiagram",
+    "TrackedMode",
+    "Band",
 ]
 
 #: The control cases: bare cable, optimal viscous damper, active modal control.
@@ -323,18 +330,18 @@ class SweepResult:
             ) from e
         ok = self.status == "ok"
         cols: dict[str, Any] = {}
-        for name in SWEEP_COLUMNS:
+        for name, kind, _unit in SWEEP_SCHEMA:
             v = getattr(self, name)
             if name in ("case", "method"):
                 cols[name] = pd.Categorical(np.where(ok, v, None) if name == "method" else v)
-            elif name in ("n_rhs", "n_accepted", "n_rejected", "n_solves"):
+            elif kind == "count":
                 cols[name] = pd.array(np.where(ok, v, 0), dtype="Int64")
                 cols[name][~ok] = pd.NA
-            elif name == "settled":
+            elif kind == "flag":
                 s = pd.array(v.astype(bool), dtype="boolean")
                 s[~ok] = pd.NA
                 cols[name] = s
-            elif name == "status":
+            elif kind == "text":
                 cols[name] = pd.array(v, dtype="string")
             else:
                 cols[name] = np.asarray(v, dtype=np.float64)
@@ -781,23 +788,203 @@ def design_modal_controller(params: Params, wind_speed: float) -> ModalDesign:
     return Model(params, wind_speed).design_modal_controller()
 
 
+class _Keyed:
+    """Read a typed result like the dict it used to be (``r["key"]``), with
+    the keys of the CLI's ``--json``."""
+
+    def __getitem__(self, key: str) -> Any:
+        if key not in self.keys():
+            raise KeyError(f"no field {key!r}; fields: {', '.join(self.keys())}")
+        return getattr(self, key)
+
+    def keys(self) -> tuple[str, ...]:
+        return tuple(f.name for f in fields(self))  # type: ignore[arg-type]
+
+
+class Optimum(NamedTuple):
+    """The largest damping of a damper curve: ``coefficient`` c_opt [N s/m]
+    and ``damping_ratio`` zeta_max (a pair: ``c, zeta = curve.fe_optimum``)."""
+
+    coefficient: float
+    damping_ratio: float
+
+
+@dataclass(frozen=True)
+class CurvePoint(_Keyed):
+    """One coefficient of a damper curve: ``coefficient`` [N s/m], the FE
+    model's ``fe_damping_ratio`` and ``fe_frequency_hz`` [Hz], the exact
+    string's ``exact_damping_ratio`` (NaN where Newton fails) and Krenk's
+    ``krenk_damping_ratio``."""
+
+    coefficient: float
+    fe_damping_ratio: float
+    fe_frequency_hz: float
+    exact_damping_ratio: float
+    krenk_damping_ratio: float
+
+
+@dataclass(frozen=True)
+class DamperCurve(_Keyed):
+    """The damping of cable mode ``mode`` against the damper coefficient, as
+    ``rwiv damper --json`` gives it: the damper's ``position_m`` and
+    ``support_distance_m`` [m], ``with_wind`` (the FE model included the
+    rivulet and the wind), ``points`` (one :class:`CurvePoint` per
+    coefficient) and the optima ``fe_optimum``, ``exact_optimum`` (None if
+    Newton failed) and ``krenk_optimum`` (:class:`Optimum`). The columns
+    ``coefficient_ns_per_m``, ``fe_damping_ratio``, ``fe_frequency_hz``,
+    ``exact_damping_ratio`` and ``krenk_damping_ratio`` are arrays over the
+    points."""
+
+    mode: int
+    position_m: float
+    support_distance_m: float
+    with_wind: bool
+    points: list[CurvePoint]
+    fe_optimum: Optimum
+    exact_optimum: Optimum | None
+    krenk_optimum: Optimum
+
+    @classmethod
+    def _from(cls, d: dict[str, Any]) -> "DamperCurve":
+        def nan(v: Any) -> float:
+            return float("nan") if v is None else float(v)
+
+        opt = lambda o: None if o is None else Optimum(o["coefficient"], o["damping_ratio"])  # noqa: E731
+        return cls(
+            mode=d["mode"],
+            position_m=d["position_m"],
+            support_distance_m=d["support_distance_m"],
+            with_wind=d["with_wind"],
+            points=[CurvePoint(**{k: nan(v) for k, v in p.items()}) for p in d["points"]],
+            fe_optimum=opt(d["fe_optimum"]),
+            exact_optimum=opt(d["exact_optimum"]),
+            krenk_optimum=opt(d["krenk_optimum"]),
+        )
+
+    def _column(self, name: str) -> np.ndarray:
+        return np.array([getattr(p, name) for p in self.points], dtype=np.float64)
+
+    @property
+    def coefficient_ns_per_m(self) -> np.ndarray:
+        return self._column("coefficient")
+
+    @property
+    def fe_damping_ratio(self) -> np.ndarray:
+        return self._column("fe_damping_ratio")
+
+    @property
+    def fe_frequency_hz(self) -> np.ndarray:
+        return self._column("fe_frequency_hz")
+
+    @property
+    def exact_damping_ratio(self) -> np.ndarray:
+        return self._column("exact_damping_ratio")
+
+    @property
+    def krenk_damping_ratio(self) -> np.ndarray:
+        return self._column("krenk_damping_ratio")
+
+    def __getitem__(self, key: str) -> Any:
+        # The columns too, as the dict this used to be had them.
+        if key in _CURVE_COLUMNS:
+            return getattr(self, key)
+        return super().__getitem__(key)
+
+
+_CURVE_COLUMNS = (
+    "coefficient_ns_per_m",
+    "fe_damping_ratio",
+    "fe_frequency_hz",
+    "exact_damping_ratio",
+    "krenk_damping_ratio",
+)
+
+
 def damper_curve(
     params: Params,
     mode: int = 1,
     coefficients: Iterable[float] | None = None,
     wind_speed: float | None = None,
-) -> dict[str, Any]:
+) -> DamperCurve:
     """Damping ratio of cable mode ``mode`` against the damper coefficient at
     ``params.damper.position_m``: the FE model (the cable alone, or with the
     rivulet and the wind at ``wind_speed``; the mode tracked by its eigenvector
     through the optimum), the exact taut string and Krenk's asymptote.
     ``coefficients`` [N s/m] default to 81 values from 1/100 to 100 x Krenk's
-    optimum. Arrays ``coefficient_ns_per_m``, ``fe_damping_ratio``,
-    ``fe_frequency_hz``, ``exact_damping_ratio`` (NaN where Newton fails),
-    ``krenk_damping_ratio``, and ``(c_opt, zeta_max)`` pairs ``fe_optimum``,
-    ``exact_optimum``, ``krenk_optimum``."""
+    optimum. A :class:`DamperCurve` with the keys of ``rwiv damper --json``."""
     cs = None if coefficients is None else np.ascontiguousarray(list(coefficients), dtype=np.float64)
-    return _rwiv.damper_curve(params, mode, cs, wind_speed)
+    return DamperCurve._from(json.loads(_rwiv.damper_curve(params, mode, cs, wind_speed)))
+
+
+@dataclass(frozen=True)
+class TrackedMode(_Keyed):
+    """One cable mode followed across the wind speeds: ``cable_mode`` and,
+    per speed, ``frequency_hz`` [Hz], ``damping_ratio`` and
+    ``real_part_per_s`` [1/s]."""
+
+    cable_mode: int
+    frequency_hz: np.ndarray
+    damping_ratio: np.ndarray
+    real_part_per_s: np.ndarray
+
+
+@dataclass(frozen=True)
+class Band(_Keyed):
+    """A wind-speed range where some eigenvalue has Re > 0: ``from_mps``,
+    ``to_mps`` [m/s], and whether each is a located edge (``from_is_edge``,
+    ``to_is_edge``; else the range's own end)."""
+
+    from_mps: float
+    to_mps: float
+    from_is_edge: bool
+    to_is_edge: bool
+
+
+@dataclass(frozen=True)
+class StabilityDiagram(_Keyed):
+    """The stability diagram of one ``case``, as ``rwiv stability --json``
+    gives it: ``wind_speed_mps`` [m/s] and ``max_real_part_per_s`` [1/s]
+    arrays, ``modes`` (:class:`TrackedMode`), ``bands`` (:class:`Band`, edges
+    bisected to ``edge_tolerance_mps``). :meth:`to_pandas` gives one row per
+    speed with each tracked mode's damping ratio."""
+
+    case: str
+    wind_speed_mps: np.ndarray
+    max_real_part_per_s: np.ndarray
+    modes: list[TrackedMode]
+    bands: list[Band]
+    edge_tolerance_mps: float
+
+    @classmethod
+    def _from(cls, d: dict[str, Any]) -> "StabilityDiagram":
+        arr = lambda v: np.array(v, dtype=np.float64)  # noqa: E731
+        return cls(
+            case=d["case"],
+            wind_speed_mps=arr(d["wind_speed_mps"]),
+            max_real_part_per_s=arr(d["max_real_part_per_s"]),
+            modes=[
+                TrackedMode(
+                    cable_mode=m["cable_mode"],
+                    frequency_hz=arr(m["frequency_hz"]),
+                    damping_ratio=arr(m["damping_ratio"]),
+                    real_part_per_s=arr(m["real_part_per_s"]),
+                )
+                for m in d["modes"]
+            ],
+            bands=[Band(**b) for b in d["bands"]],
+            edge_tolerance_mps=d["edge_tolerance_mps"],
+        )
+
+    def to_pandas(self) -> Any:
+        import pandas as pd
+
+        return pd.DataFrame(
+            {
+                "wind_speed_mps": self.wind_speed_mps,
+                "max_real_part_per_s": self.max_real_part_per_s,
+                **{f"zeta_{m.cable_mode}": m.damping_ratio for m in self.modes},
+            }
+        )
 
 
 def stability(
@@ -805,16 +992,11 @@ def stability(
     wind_speeds: Iterable[float],
     control: str = "none",
     modes: int = 5,
-) -> dict[str, Any]:
+) -> StabilityDiagram:
     """The stability diagram of the linear model (open loop for ``"none"``,
     with the damper for ``"passive"``, closed loop for ``"active"``, the
-    configured ``params.devices`` for ``"devices"``) over
-    increasing ``wind_speeds`` [m/s]: ``wind_speed_mps`` and
-    ``max_real_part_per_s`` arrays, ``modes`` (one dict per tracked cable mode
-    with ``frequency_hz``, ``damping_ratio`` and ``real_part_per_s`` arrays),
-    ``bands`` (``from_mps``, ``to_mps``: where some eigenvalue has Re > 0,
-    edges bisected to ``edge_tolerance_mps``). For a DataFrame:
-    ``pd.DataFrame({"U0": d["wind_speed_mps"], **{f"zeta_{m['cable_mode']}":
-    m["damping_ratio"] for m in d["modes"]}})``."""
+    configured ``params.devices`` for ``"devices"``) over increasing
+    ``wind_speeds`` [m/s]: a :class:`StabilityDiagram` with the keys of
+    ``rwiv stability --json``."""
     speeds = np.ascontiguousarray(list(wind_speeds), dtype=np.float64)
-    return _rwiv.stability(params, speeds, control, modes)
+    return StabilityDiagram._from(json.loads(_rwiv.stability(params, speeds, control, modes)))

@@ -228,10 +228,10 @@ def sweep(
 def modal(a: LinearSystem | FloatArray) -> dict[str, Any]: ...
 def stability(
     params: Params, wind_speeds: FloatArray, control: str = "none", modes: int = 5
-) -> dict[str, Any]: ...
+) -> str: ...  # the JSON of `rwiv stability --json`
 def damper_curve(
     params: Params,
     mode: int = 1,
     coefficients: FloatArray | None = None,
     wind_speed: float | None = None,
-) -> dict[str, Any]: ...
+) -> str: ...  # the JSON of `rwiv damper --json`

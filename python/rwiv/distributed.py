@@ -20,11 +20,50 @@ import csv
 import os
 import pathlib
 import tempfile
+from dataclasses import dataclass, field
 from typing import Any, Callable, Iterable, Sequence
 
 import numpy as np
 
 import rwiv
+
+
+@dataclass(frozen=True)
+class ClusterSweepResult(rwiv.SweepResult):
+    """The table of :func:`sweep`: the columns of :class:`rwiv.SweepResult`
+    and ``params_index`` (each row's position in ``params_list``)."""
+
+    params_index: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+
+    def __getitem__(self, column: str) -> np.ndarray:
+        if column == "params_index":
+            return self.params_index
+        return super().__getitem__(column)
+
+    def keys(self) -> tuple[str, ...]:
+        return ("params_index", *rwiv.SWEEP_COLUMNS)
+
+    def __iter__(self) -> Any:
+        return iter(self.keys())
+
+    def to_pandas(self) -> Any:
+        df = super().to_pandas()
+        df.insert(0, "params_index", self.params_index)
+        return df
+
+
+@dataclass(frozen=True)
+class StreamedSweep:
+    """What :func:`sweep` with ``out=`` returns: the CSV's ``path``, its
+    ``rows`` and how many of them are ``ok``."""
+
+    rows: int
+    ok: int
+    path: str
+
+
+#: The cases a point can run (the paper's three and the configured devices).
+_CASES = (*rwiv.CASES, "devices")
 
 #: Each column's kind (float, count, flag, text) from core's one schema: what a
 #: point that did not run holds there (NaN, -1, False, "").
@@ -115,7 +154,7 @@ def sweep(
     retries: int = 1,
     progress: Any = None,
     out: str | os.PathLike[str] | None = None,
-) -> dict[str, np.ndarray]:
+) -> ClusterSweepResult | StreamedSweep:
     """Runs every (params, wind speed, case) on the cluster behind ``client``.
 
     The wind speeds of each ``Params`` are split into chunks of ``chunk``
@@ -133,7 +172,7 @@ def sweep(
     turn, with failed points as rows. With ``out``, rows are instead written to
     that CSV as tasks finish (in completion order, so memory stays bounded),
     the file is renamed into place when every row is in, and the return value
-    counts the rows by status (``{"rows": n, "ok": k, "path": out}``).
+    is a :class:`StreamedSweep` (``rows``, ``ok``, ``path``).
     """
     from dask.distributed import as_completed
 
@@ -144,8 +183,8 @@ def sweep(
     speeds = [float(u) for u in wind_speeds]
     cases = list(cases)
     for c in cases:
-        if c not in rwiv.CASES:
-            raise ValueError(f"unknown control case {c!r}: expected one of {', '.join(rwiv.CASES)}")
+        if c not in _CASES:
+            raise ValueError(f"unknown control case {c!r}: expected one of {', '.join(_CASES)}")
     prepared = []
     for p in params_list:
         p.validate()
@@ -201,9 +240,21 @@ def sweep(
             writer.abandon()
         raise
     if not parts:
-        return {}
+        return _table({c: [] for c in ("params_index", *rwiv.SWEEP_COLUMNS)})
     ordered = [parts[key] for key in sorted(parts)]
-    return {k: np.concatenate([np.asarray(part[k]) for part in ordered]) for k in ordered[0]}
+    return _table({k: np.concatenate([np.asarray(part[k]) for part in ordered]) for k in ordered[0]})
+
+
+def _table(columns: dict[str, Any]) -> ClusterSweepResult:
+    """The columns as a typed table (text columns as object arrays, as
+    :func:`rwiv.sweep` gives them; counters int64)."""
+    out: dict[str, Any] = {}
+    for name, kind, _unit in rwiv.SWEEP_SCHEMA:
+        v = columns[name]
+        out[name] = np.asarray(
+            v, dtype={"text": object, "count": np.int64, "flag": bool, "float": np.float64}[kind]
+        )
+    return ClusterSweepResult(**out, params_index=np.asarray(columns["params_index"], dtype=np.int64))
 
 
 class _Stream:
@@ -241,10 +292,10 @@ class _Stream:
         self.ok += int(np.sum(np.asarray(d["status"]) == "ok"))
         self.file.flush()
 
-    def finish(self) -> dict[str, Any]:
+    def finish(self) -> StreamedSweep:
         self.file.close()
         os.replace(self.tmp, self.path)
-        return {"rows": self.rows, "ok": self.ok, "path": str(self.path)}
+        return StreamedSweep(rows=self.rows, ok=self.ok, path=str(self.path))
 
     def abandon(self) -> None:
         self.file.close()

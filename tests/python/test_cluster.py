@@ -98,7 +98,9 @@ def test_a_real_cluster_equals_the_in_process_sweep_with_a_bad_point(cluster_add
         assert list(got["status"][rows]) == ["ok"] * len(expected)
     assert seen[-1] == (2 * n, 2 * n)
     # Streamed: every row once (in completion order), the file renamed into place.
-    assert streamed == {"rows": 2 * n, "ok": 2 * n - 4, "path": str(tmp_path / "s.csv")}
+    assert streamed == rwiv.distributed.StreamedSweep(rows=2 * n, ok=2 * n - 4, path=str(tmp_path / "s.csv"))
+    assert isinstance(got, rwiv.distributed.ClusterSweepResult) and isinstance(got, rwiv.SweepResult)
+    assert got.keys() == ("params_index", *rwiv.SWEEP_COLUMNS)
     rows = list(csv.DictReader((tmp_path / "s.csv").open()))
     assert len(rows) == 2 * n
     key = lambda r: (int(r["params_index"]), float(r["wind_speed_mps"]), r["case"])  # noqa: E731

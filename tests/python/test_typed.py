@@ -165,3 +165,40 @@ def test_the_sweep_schema_is_core_s_and_failed_rows_follow_it():
                 assert np.isnan(got), name
             else:
                 assert got == want, name
+
+
+def test_stability_and_damper_curve_are_typed_with_the_cli_json_keys():
+    # The keys `rwiv stability --json` and `rwiv damper --json` print
+    # (crates/rwiv-cli/tests/stability.rs pins the same lists).
+    p = rwiv.Params()
+    p.cable.elements = 10
+    d = rwiv.stability(p, [8.0, 9.0], modes=2)
+    assert isinstance(d, rwiv.StabilityDiagram)
+    assert d.keys() == ("case", "wind_speed_mps", "max_real_part_per_s", "modes", "bands", "edge_tolerance_mps")
+    assert d.modes[0].keys() == ("cable_mode", "frequency_hz", "damping_ratio", "real_part_per_s")
+    assert d["modes"][0]["damping_ratio"] is d.modes[0].damping_ratio
+    assert d.max_real_part_per_s.dtype == np.float64 and d.max_real_part_per_s.shape == (2,)
+    c = rwiv.damper_curve(p, coefficients=[1e4, 1e5, 1e6])
+    assert isinstance(c, rwiv.DamperCurve)
+    assert c.keys() == (
+        "mode",
+        "position_m",
+        "support_distance_m",
+        "with_wind",
+        "points",
+        "fe_optimum",
+        "exact_optimum",
+        "krenk_optimum",
+    )
+    assert c.points[0].keys() == (
+        "coefficient",
+        "fe_damping_ratio",
+        "fe_frequency_hz",
+        "exact_damping_ratio",
+        "krenk_damping_ratio",
+    )
+    # The optimum is an object with the JSON's keys and still a (c, zeta) pair.
+    c_opt, zeta_max = c.krenk_optimum
+    assert (c_opt, zeta_max) == (c.krenk_optimum.coefficient, c.krenk_optimum.damping_ratio)
+    np.testing.assert_array_equal(c.coefficient_ns_per_m, [1e4, 1e5, 1e6])
+    np.testing.assert_array_equal(c["fe_damping_ratio"], [q.fe_damping_ratio for q in c.points])

@@ -1159,9 +1159,9 @@ fn write_yaw_map(
     if a.report.json {
         let j = serde_json::json!({
             "case": a.control.to_string(),
-            "wind_speeds": speeds,
-            "yaws_deg": yaws,
-            "max_real_part": map.chunks(speeds.len()).collect::<Vec<_>>(),
+            "wind_speed_mps": speeds,
+            "yaw_deg": yaws,
+            "max_real_part_per_s": map.chunks(speeds.len()).collect::<Vec<_>>(),
         });
         out(&format!(
             "{}\n",

@@ -221,3 +221,87 @@ fn each_command_lists_only_the_flags_it_uses() {
         "{top}"
     );
 }
+
+/// The JSON keys of `stability` and `damper`: the ones Python's typed results
+/// have (tests/python/test_typed.py pins the same lists).
+#[test]
+fn json_keys_are_the_python_results_keys() {
+    let dir = tempfile::tempdir().unwrap();
+    let keys = |v: &serde_json::Value| -> Vec<String> {
+        let mut k: Vec<String> = v.as_object().unwrap().keys().cloned().collect();
+        k.sort();
+        k
+    };
+    let sorted = |k: &[&str]| -> Vec<String> {
+        let mut k: Vec<String> = k.iter().map(|s| s.to_string()).collect();
+        k.sort();
+        k
+    };
+    let args = [
+        "stability",
+        "--from",
+        "8",
+        "--to",
+        "9",
+        "--step",
+        "1",
+        "--elements",
+        "10",
+        "--track-modes",
+        "2",
+        "--json",
+    ];
+    let out = rwiv(dir.path(), &args);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(
+        keys(&j),
+        sorted(&[
+            "case",
+            "wind_speed_mps",
+            "max_real_part_per_s",
+            "modes",
+            "bands",
+            "edge_tolerance_mps"
+        ])
+    );
+    assert_eq!(
+        keys(&j["modes"][0]),
+        sorted(&[
+            "cable_mode",
+            "frequency_hz",
+            "damping_ratio",
+            "real_part_per_s"
+        ])
+    );
+    let out = rwiv(dir.path(), &["damper", "--elements", "10", "--json"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(
+        keys(&j),
+        sorted(&[
+            "mode",
+            "position_m",
+            "support_distance_m",
+            "with_wind",
+            "points",
+            "fe_optimum",
+            "exact_optimum",
+            "krenk_optimum"
+        ])
+    );
+    assert_eq!(
+        keys(&j["points"][0]),
+        sorted(&[
+            "coefficient",
+            "fe_damping_ratio",
+            "fe_frequency_hz",
+            "exact_damping_ratio",
+            "krenk_damping_ratio"
+        ])
+    );
+    assert_eq!(
+        keys(&j["fe_optimum"]),
+        sorted(&["coefficient", "damping_ratio"])
+    );
+}

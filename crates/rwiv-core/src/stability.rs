@@ -116,6 +116,7 @@ pub struct TrackedMode {
     /// `-Re(lambda) / |lambda|` at each speed.
     pub damping_ratio: Vec<f64>,
     /// `Re(lambda)` \[1/s\] at each speed.
+    #[serde(rename = "real_part_per_s")]
     pub real_part: Vec<f64>,
 }
 
@@ -136,8 +137,11 @@ pub struct Band {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct StabilityDiagram {
     pub case: ControlCase,
+    /// The mean wind speeds `U0` \[m/s\].
+    #[serde(rename = "wind_speed_mps")]
     pub wind_speeds: Vec<f64>,
     /// The largest real part of all eigenvalues at each speed \[1/s\].
+    #[serde(rename = "max_real_part_per_s")]
     pub max_real_part: Vec<f64>,
     pub modes: Vec<TrackedMode>,
     pub bands: Vec<Band>,

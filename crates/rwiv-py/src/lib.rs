@@ -1146,7 +1146,7 @@ fn damper_curve<'py>(
     mode: usize,
     coefficients: Option<PyReadonlyArray1<'py, f64>>,
     wind_speed: Option<f64>,
-) -> PyResult<Bound<'py, PyDict>> {
+) -> PyResult<String> {
     let (params, data) = params.study(py)?;
     let cs = match coefficients {
         Some(c) => Coefficients::Given(c.as_array().iter().copied().collect()),
@@ -1160,40 +1160,7 @@ fn damper_curve<'py>(
         rwiv_core::damper_curve::damper_curve_study(&params, &data, mode, wind_speed, cs)
     })?
     .map_err(to_py_err)?;
-    let d = PyDict::new(py);
-    let col = |f: &dyn Fn(&rwiv_core::damper_curve::CurvePoint) -> f64| -> Vec<f64> {
-        curve.points.iter().map(f).collect()
-    };
-    d.set_item(
-        "coefficient_ns_per_m",
-        PyArray1::from_vec(py, col(&|p| p.coefficient)),
-    )?;
-    d.set_item(
-        "fe_damping_ratio",
-        PyArray1::from_vec(py, col(&|p| p.fe_damping_ratio)),
-    )?;
-    d.set_item(
-        "fe_frequency_hz",
-        PyArray1::from_vec(py, col(&|p| p.fe_frequency_hz)),
-    )?;
-    d.set_item(
-        "exact_damping_ratio",
-        PyArray1::from_vec(py, col(&|p| p.exact_damping_ratio.unwrap_or(f64::NAN))),
-    )?;
-    d.set_item(
-        "krenk_damping_ratio",
-        PyArray1::from_vec(py, col(&|p| p.krenk_damping_ratio)),
-    )?;
-    let opt =
-        |o: Option<rwiv_core::damper_curve::Optimum>| o.map(|o| (o.coefficient, o.damping_ratio));
-    d.set_item("fe_optimum", opt(Some(curve.fe_optimum)))?;
-    d.set_item("exact_optimum", opt(curve.exact_optimum))?;
-    d.set_item("krenk_optimum", opt(Some(curve.krenk_optimum)))?;
-    d.set_item("mode", curve.mode)?;
-    d.set_item("position_m", curve.position_m)?;
-    d.set_item("support_distance_m", curve.support_distance_m)?;
-    d.set_item("with_wind", curve.with_wind)?;
-    Ok(d)
+    as_json(&curve)
 }
 
 /// The stability diagram of `control` over `wind_speeds` (increasing): the
@@ -1207,7 +1174,7 @@ fn stability<'py>(
     wind_speeds: PyReadonlyArray1<'py, f64>,
     control: &str,
     modes: usize,
-) -> PyResult<Bound<'py, PyDict>> {
+) -> PyResult<String> {
     let (params, data) = params.study(py)?;
     let case = parse_case(control)?;
     let speeds: Vec<f64> = wind_speeds.as_array().iter().copied().collect();
@@ -1215,35 +1182,13 @@ fn stability<'py>(
         rwiv_core::stability::stability_diagram(&params, &data, &speeds, case, modes)
     })?
     .map_err(to_py_err)?;
-    let out = PyDict::new(py);
-    out.set_item("case", d.case.name())?;
-    out.set_item("wind_speed_mps", PyArray1::from_slice(py, &d.wind_speeds))?;
-    out.set_item(
-        "max_real_part_per_s",
-        PyArray1::from_slice(py, &d.max_real_part),
-    )?;
-    let tracked = PyList::empty(py);
-    for m in &d.modes {
-        let md = PyDict::new(py);
-        md.set_item("cable_mode", m.cable_mode)?;
-        md.set_item("frequency_hz", PyArray1::from_slice(py, &m.frequency_hz))?;
-        md.set_item("damping_ratio", PyArray1::from_slice(py, &m.damping_ratio))?;
-        md.set_item("real_part_per_s", PyArray1::from_slice(py, &m.real_part))?;
-        tracked.append(md)?;
-    }
-    out.set_item("modes", tracked)?;
-    let bands = PyList::empty(py);
-    for b in &d.bands {
-        let bd = PyDict::new(py);
-        bd.set_item("from_mps", b.from_mps)?;
-        bd.set_item("to_mps", b.to_mps)?;
-        bd.set_item("from_is_edge", b.from_is_edge)?;
-        bd.set_item("to_is_edge", b.to_is_edge)?;
-        bands.append(bd)?;
-    }
-    out.set_item("bands", bands)?;
-    out.set_item("edge_tolerance_mps", d.edge_tolerance_mps)?;
-    Ok(out)
+    as_json(&d)
+}
+
+/// A core result as the JSON the CLI prints (`--json`): Python builds its
+/// typed result from it, so both have the same keys by construction.
+fn as_json(value: &impl serde::Serialize) -> PyResult<String> {
+    serde_json::to_string(value).map_err(|e| PyRuntimeError::new_err(e.to_string()))
 }
 
 /// The nonlinear model assembled once at one wind speed, with the controller of
