@@ -16,8 +16,83 @@
 //! its members in order. A new kind of device is one file implementing this
 //! trait and one arm of `control::build_device`.
 
-use crate::cable::CablePoint;
+use faer::Mat;
+
+use crate::cable::{CablePoint, Dashpot};
 pub use crate::implicit::{FeedbackRow, LinearPart};
+use crate::params::Quantity;
+
+/// What an LTI block reads from the plant.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Measurement {
+    /// The plant's whole state deviation `e = z - z_s` (full-state feedback).
+    State,
+    /// Sensor readings `y = C e + D f` (displacement, velocity or
+    /// acceleration at cable points).
+    Sensors(Vec<(Quantity, CablePoint)>),
+}
+
+/// A device's linear(ised) dynamics as a block of the closed loop:
+/// `x' = A x + B y`, `f = C x + D y`, with `y` its [`Measurement`] and `f`
+/// the forces at its `ports`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LtiBlock {
+    /// Where its outputs act (one force each).
+    pub ports: Vec<CablePoint>,
+    /// Its inputs.
+    pub measures: Measurement,
+    /// `A` (states x states).
+    pub a: Mat<f64>,
+    /// `B` (states x inputs).
+    pub b: Mat<f64>,
+    /// `C` (ports x states).
+    pub c: Mat<f64>,
+    /// `D` (ports x inputs).
+    pub d: Mat<f64>,
+}
+
+impl LtiBlock {
+    /// A static full-state gain `f = -k e` at `point` (no states).
+    pub fn state_feedback(gain: &[f64], point: CablePoint) -> Self {
+        let n = gain.len();
+        LtiBlock {
+            ports: vec![point],
+            measures: Measurement::State,
+            a: Mat::zeros(0, 0),
+            b: Mat::zeros(0, n),
+            c: Mat::zeros(1, 0),
+            d: Mat::from_fn(1, n, |_, j| -gain[j]),
+        }
+    }
+
+    /// Its own states.
+    pub fn states(&self) -> usize {
+        self.a.nrows()
+    }
+}
+
+/// A device's linear model: dashpots, which enter the plant's damping `C`
+/// exactly, and LTI blocks, fed back around the plant (one after another).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Linearization {
+    pub dashpots: Vec<Dashpot>,
+    pub blocks: Vec<LtiBlock>,
+}
+
+impl Linearization {
+    /// The linear model of a force whose [`LinearPart`] is complete (nothing
+    /// explicit): its dashpots and a static block per feedback row.
+    pub fn of_part(part: LinearPart) -> Option<Self> {
+        (!part.explicit).then(|| Linearization {
+            dashpots: part.dashpots,
+            blocks: part
+                .feedback
+                .iter()
+                .map(|r| LtiBlock::state_feedback(&r.gain, r.point))
+                .collect(),
+        })
+    }
+}
 
 /// Force ports on the cable: the control input `B f` of Eq. 11.
 pub trait Device: Send + Sync {
@@ -63,6 +138,14 @@ pub trait Device: Send + Sync {
     /// force is explicit).
     fn linear_part(&self) -> LinearPart {
         LinearPart::explicit()
+    }
+    /// The device's linear model for the closed loop (stability, poles,
+    /// the sweep's linear prediction): by default its [`LinearPart`], when
+    /// that holds the whole force. `None`: the device has no linear model (a
+    /// nonlinear law; an amplitude-dependent equivalent linearisation, such
+    /// as an MR damper's, overrides this).
+    fn linearization(&self) -> Option<Linearization> {
+        Linearization::of_part(self.linear_part())
     }
     /// A one-line description for reports (law, node, distance, coefficient).
     fn describe(&self) -> String;
@@ -183,6 +266,16 @@ impl Device for Devices {
             all.explicit |= part.explicit;
         }
         all
+    }
+
+    fn linearization(&self) -> Option<Linearization> {
+        let mut all = Linearization::default();
+        for d in &self.members {
+            let l = d.linearization()?;
+            all.dashpots.extend(l.dashpots);
+            all.blocks.extend(l.blocks);
+        }
+        Some(all)
     }
 
     fn describe(&self) -> String {

@@ -91,6 +91,13 @@ pub struct StateSpace {
     pub b: Vec<f64>,
     /// Where the actuator force acts.
     pub actuator: CablePoint,
+    /// The plant's force ports ([`CableRivuletModel::force_ports`]: the
+    /// actuator first, then the damper and the configured devices), the
+    /// inputs of `B`.
+    pub ports: Vec<CablePoint>,
+    /// `B` (4N-2 x ports): column `j` is the input vector of a unit force at
+    /// `ports[j]` (column 0 is `b`).
+    pub inputs: Mat<f64>,
     /// The static state `z_s` about which the system was linearised (`A z_s + f = 0`).
     pub static_state: Vec<f64>,
     /// The dashpots that are part of `C` (none for the bare cable).
@@ -337,6 +344,16 @@ fn state_space(
     let mut unit = vec![0.0; nw];
     actuator.spread(1.0, &mut unit[..nu]);
     let b = as_state_input(&minv, &unit);
+    let ports = model.force_ports()?;
+    let columns: Vec<Vec<f64>> = ports
+        .iter()
+        .map(|p| {
+            let mut unit = vec![0.0; nw];
+            p.spread(1.0, &mut unit[..nu]);
+            as_state_input(&minv, &unit)
+        })
+        .collect();
+    let inputs = Mat::<f64>::from_fn(layout.dim(), ports.len(), |i, j| columns[j][i]);
     Ok(StateSpace {
         layout,
         m,
@@ -351,6 +368,8 @@ fn state_space(
         f,
         b,
         actuator,
+        ports,
+        inputs,
         static_state: model.static_state(),
         dashpots: dashpots.to_vec(),
         mesh: model.cable().mesh.clone(),
@@ -481,5 +500,18 @@ mod tests {
         // alpha_r = 2: E[v^4]/sigma^2 = 3 sigma^2.
         let c = equivalent_rivulet_damping(10.0, 3.0, 2.0, 0.1);
         assert!((c / (60.0 * 3.0 * 0.01) - 1.0).abs() < 1e-13);
+    }
+}
+
+impl StateSpace {
+    /// The column of `B` for a unit force at `point`, if it is one of the
+    /// plant's ports.
+    pub fn input(&self, point: &CablePoint) -> Option<Vec<f64>> {
+        let j = self.ports.iter().position(|p| p == point)?;
+        Some(
+            (0..self.inputs.nrows())
+                .map(|i| self.inputs[(i, j)])
+                .collect(),
+        )
     }
 }

@@ -9,7 +9,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::aero::AeroData;
-use crate::control::{ControlCase, case_dashpots, case_is_active, design_controller};
+use crate::control::{ControlCase, closed_loop};
 use crate::error::{ModalError, ParamError, RwivError};
 use crate::linearize::linearize;
 use crate::modal::{ModeInfo, classify, decompose, find_cable_mode, mac};
@@ -21,14 +21,12 @@ pub fn case_state_matrix(
     model: &CableRivuletModel,
     case: ControlCase,
 ) -> Result<faer::Mat<f64>, RwivError> {
-    // The plant: the cable with the case's viscous dampers in `C`.
-    let plant = linearize(model, &case_dashpots(model, case)?)?;
-    Ok(if case_is_active(model.params(), case) {
-        // The controller (designed on its own model, perhaps at another wind
-        // speed or without the rivulet) on the full plant at this wind speed.
-        design_controller(model)?.closed_loop_matrix(&plant)
-    } else {
-        plant.a
+    // The case's devices on the full plant at this wind speed: dampers in
+    // `C`, a controller (designed on its own model, perhaps at another wind
+    // speed or without the rivulet) fed back.
+    Ok(match crate::control::build(model, case)? {
+        None => linearize(model, &[])?.a,
+        Some(device) => closed_loop(model, device.as_ref())?,
     })
 }
 

@@ -262,6 +262,28 @@ impl CableRivuletModel {
         Ok(self.cable.locate(x, self.params.damper.snap_to_node)?)
     }
 
+    /// The model's force ports, each once: the actuator's point, the
+    /// damper's, then each configured device's (the inputs of the linear
+    /// model's `B`).
+    ///
+    /// # Errors
+    /// A position off the cable.
+    pub fn force_ports(&self) -> Result<Vec<CablePoint>, RwivError> {
+        let p = &self.params;
+        let mut ports = vec![self.actuator_point()?, self.damper_point()?];
+        for d in &p.devices {
+            let x = d.position_m(&p.control, &p.damper);
+            ports.push(self.cable.locate(x, p.damper.snap_to_node)?);
+        }
+        let mut unique: Vec<CablePoint> = Vec::with_capacity(ports.len());
+        for q in ports {
+            if !unique.contains(&q) {
+                unique.push(q);
+            }
+        }
+        Ok(unique)
+    }
+
     /// The ODE right-hand side with the given device (none: the bare cable),
     /// ready to integrate.
     pub fn system<'a>(&'a self, device: Option<&'a dyn Device>) -> CableRivuletSystem<'a> {

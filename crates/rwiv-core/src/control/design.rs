@@ -13,11 +13,11 @@ use faer::Mat;
 use num_complex::Complex64;
 use serde::Serialize;
 
+use super::feedback::{controller_block, feedback};
 use super::law::{ActiveController, Actuator, RunningObserver};
-use super::lqg::{
-    Kalman, Lqr, OutputEquation, kalman, lqr, lqr_weights, output_equation, place_sensors,
-};
+use super::lqg::{Kalman, Lqr, kalman, lqr, lqr_weights, place_sensors};
 use super::modal::{ActiveDesign, design_active_on};
+use crate::device::LtiBlock;
 use crate::error::{ControlError, ModalError, ParamError, RwivError};
 use crate::linearize::{
     LinearDynamics, StateSpace, linearize, linearize_at_sigma, linearize_cable_only,
@@ -126,7 +126,15 @@ pub fn design_controller(model: &CableRivuletModel) -> Result<ControllerDesign, 
         cp.design_wind_speed_mps,
         &actuator,
     );
+    let block = controller_block(
+        &gain,
+        &state_space,
+        kalman_design.as_ref(),
+        actuator.time_constant_s,
+        actuator.point,
+    );
     let controller = ActiveController {
+        block,
         gain: gain.clone(),
         static_state: plant_static,
         layout: model.layout(),
@@ -232,68 +240,11 @@ impl ControllerDesign {
     /// linearisation of the same cable: at another sigma or wind speed), in
     /// deviation coordinates, states `[e (plant), e_hat (observer), f_a (lag)]`
     /// as present. The force limit is not part of a linear model.
-    pub fn closed_loop_matrix(&self, plant: &StateSpace) -> Mat<f64> {
-        let nz = plant.layout.dim();
-        let obs = self.kalman.as_ref();
-        let tau = self.controller.actuator.time_constant_s;
-        let dim = nz + obs.map_or(0, |_| nz) + usize::from(tau.is_some());
-        let mut m = Mat::<f64>::zeros(dim, dim);
-        // The coefficient of the applied force in each row.
-        let mut fcoef = vec![0.0; dim];
-        for i in 0..nz {
-            for j in 0..nz {
-                m[(i, j)] = plant.a[(i, j)];
-            }
-            fcoef[i] = plant.b[i];
-        }
-        // The feedback row: f_cmd = -kvec x.
-        let mut kvec = vec![0.0; dim];
-        if let Some(k) = obs {
-            let own = &self.state_space;
-            let plant_out = output_equation(plant, &k.sensors);
-            let OutputEquation { c, d } = &k.output;
-            let l = &k.gain;
-            let s = l.ncols();
-            for i in 0..nz {
-                for j in 0..nz {
-                    let mut lc_p = 0.0;
-                    let mut lc = 0.0;
-                    for r in 0..s {
-                        lc_p += l[(i, r)] * plant_out.c[(r, j)];
-                        lc += l[(i, r)] * c[(r, j)];
-                    }
-                    m[(nz + i, j)] = lc_p;
-                    m[(nz + i, nz + j)] = own.a[(i, j)] - lc;
-                }
-                let ld: f64 = (0..s).map(|r| l[(i, r)] * (plant_out.d[r] - d[r])).sum();
-                fcoef[nz + i] = own.b[i] + ld;
-                kvec[nz + i] = self.gain[i];
-            }
-        } else {
-            kvec[..nz].copy_from_slice(&self.gain);
-        }
-        match tau {
-            Some(tau) => {
-                let fa = dim - 1;
-                for (i, c) in fcoef.iter().enumerate().take(fa) {
-                    m[(i, fa)] += c;
-                }
-                for (j, k) in kvec.iter().enumerate() {
-                    m[(fa, j)] -= k / tau;
-                }
-                m[(fa, fa)] -= 1.0 / tau;
-            }
-            None => {
-                for (i, c) in fcoef.iter().enumerate() {
-                    if *c != 0.0 {
-                        for (j, k) in kvec.iter().enumerate() {
-                            m[(i, j)] -= c * k;
-                        }
-                    }
-                }
-            }
-        }
-        m
+    pub fn closed_loop_matrix(&self, plant: &StateSpace) -> Result<Mat<f64>, ControlError> {
+        let block = self.controller.block.clone().unwrap_or_else(|| {
+            LtiBlock::state_feedback(&self.gain, self.controller.actuator.point)
+        });
+        feedback(plant, &[block])
     }
 
     /// The regulator's matrix `A_d - b k` on the design model.
@@ -333,16 +284,18 @@ impl ControllerDesign {
     ///
     /// # Errors
     /// [`ModalError::NoConvergence`] if the eigenvalues do not converge.
-    pub fn closed_loop(&self) -> Result<LinearClosedLoop, ModalError> {
-        LinearClosedLoop::of(&self.closed_loop_matrix(&self.state_space))
+    pub fn closed_loop(&self) -> Result<LinearClosedLoop, ControlError> {
+        Ok(LinearClosedLoop::of(
+            &self.closed_loop_matrix(&self.state_space)?,
+        )?)
     }
 
     /// The closed loop on `plant`.
     ///
     /// # Errors
     /// As [`ControllerDesign::closed_loop`].
-    pub fn closed_loop_on(&self, plant: &StateSpace) -> Result<LinearClosedLoop, ModalError> {
-        LinearClosedLoop::of(&self.closed_loop_matrix(plant))
+    pub fn closed_loop_on(&self, plant: &StateSpace) -> Result<LinearClosedLoop, ControlError> {
+        Ok(LinearClosedLoop::of(&self.closed_loop_matrix(plant)?)?)
     }
 }
 
@@ -395,7 +348,7 @@ fn robustness_row(
     design: &ControllerDesign,
     plant: &StateSpace,
 ) -> Result<RobustnessRow, RwivError> {
-    let closed = design.closed_loop_on(plant).map_err(ControlError::from)?;
+    let closed = design.closed_loop_on(plant)?;
     let open = plant
         .a
         .eigenvalues()

@@ -14,7 +14,7 @@ use faer::Mat;
 
 use super::lqg::PlacedSensor;
 use crate::cable::CablePoint;
-use crate::device::{Device, LinearPart};
+use crate::device::{Device, LinearPart, Linearization, LtiBlock};
 use crate::layout::StateLayout;
 use crate::linearize::LinearDynamics;
 use crate::params::{MAX_SENSORS, Quantity};
@@ -101,6 +101,9 @@ pub struct ActiveController {
     pub observer: Option<RunningObserver>,
     /// The one-line description for reports.
     pub description: String,
+    /// Its linear model when the force has states of its own (observer,
+    /// lag); `None` for a static gain.
+    pub block: Option<LtiBlock>,
 }
 
 impl ActiveController {
@@ -230,6 +233,16 @@ impl Device for ActiveController {
             LinearPart::feedback(&self.gain, self.actuator.point)
         } else {
             LinearPart::explicit()
+        }
+    }
+
+    fn linearization(&self) -> Option<Linearization> {
+        match &self.block {
+            Some(b) => Some(Linearization {
+                dashpots: Vec::new(),
+                blocks: vec![b.clone()],
+            }),
+            None => Linearization::of_part(self.linear_part()),
         }
     }
 

@@ -9,6 +9,7 @@
 //! eigenvalues of `A - b k`) is a separate call, [`ActiveDesign::verify_closed_loop`].
 
 mod design;
+pub mod feedback;
 mod law;
 mod lqg;
 mod modal;
@@ -21,6 +22,7 @@ pub use design::{
     ControllerDesign, LinearClosedLoop, RobustnessRow, SIGMA_GRID, design_controller,
     sigma_robustness, wind_robustness,
 };
+pub use feedback::{closed_loop, controller_block, feedback};
 pub use law::{ActiveController, Actuator, RunningObserver};
 pub use lqg::{
     Kalman, Lqr, OutputEquation, PlacedSensor, kalman, lqr, lqr_weights, output_equation,
