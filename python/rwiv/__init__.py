@@ -439,7 +439,11 @@ class ControllerDesign:
     (``control.lqe(A, G, C, QN, RN)`` gives the same ``L``), ``P`` and
     ``kalman_relative_residual``, and ``sensors``. ``sigma_robustness``: with
     ``sigmas=``, the closed loop's largest real part on the plant linearised at
-    each rivulet sigma. Pass the design to :func:`simulate` as ``controller=``.
+    each rivulet sigma. ``targets`` (a modal design's), the plant's
+    ``closed_loop_at_targets`` (nearest to each), ``closed_loop_unstable`` and
+    ``max_relative_shift_of_uncontrolled`` (the modal check, when the design's
+    plant is the one assessed) are core's assessment, as ``rwiv poles``
+    reports it. Pass the design to :func:`simulate` as ``controller=``.
     """
 
     method: str
@@ -468,6 +472,10 @@ class ControllerDesign:
     sensors: list[dict[str, Any]]
     sigma_robustness: dict[str, np.ndarray] | None
     params: Params = field(repr=False)
+    targets: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=complex), repr=False)
+    closed_loop_at_targets: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=complex), repr=False)
+    closed_loop_unstable: int = 0
+    max_relative_shift_of_uncontrolled: float | None = None
 
     @property
     def A(self) -> np.ndarray:
@@ -507,6 +515,10 @@ class ControllerDesign:
             sensors=kal.get("sensors", []),
             sigma_robustness=d["sigma_robustness"],
             params=params,
+            targets=d["targets"],
+            closed_loop_at_targets=d["closed_loop_at_targets"],
+            closed_loop_unstable=d["closed_loop_unstable"],
+            max_relative_shift_of_uncontrolled=d["max_relative_shift_of_uncontrolled"],
         )
 
 

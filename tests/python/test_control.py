@@ -181,3 +181,25 @@ def test_a_sensor_of_the_wrong_type_fails_at_assignment():
         p.control.sensors = [{"quantity": "speed", "position_m": 3.0}]
     with pytest.raises(TypeError, match="control.design"):
         p.control.design = "pid"
+
+
+def test_the_assessment_is_core_s_and_scipy_agrees():
+    # design_controller renders core's one assessment (as `rwiv poles` does):
+    # the plant's closed-loop eigenvalue nearest each modal target, the
+    # unstable count and the modal check; scipy's eig(A - b k) of the design's
+    # own A, b and k has each of them.
+    import scipy.linalg
+
+    p = rwiv.Params()
+    p.cable.elements = 20
+    d = rwiv.design_controller(p, 9.0)
+    assert d.method == "modal" and len(d.targets) >= 2
+    ev = scipy.linalg.eigvals(d.A - d.B @ d.gain.reshape(1, -1))
+    for t, c in zip(d.targets, d.closed_loop_at_targets):
+        assert abs(c - t) <= 1e-6 * abs(t)
+        assert np.min(np.abs(ev - c)) <= 1e-8 * abs(c)
+    assert d.closed_loop_unstable == int(np.sum(ev.real > 0))
+    assert d.max_relative_shift_of_uncontrolled is not None and d.max_relative_shift_of_uncontrolled < 1e-6
+    # Designed at another wind speed, the modal check is not made (not its plant).
+    p.control.design_wind_speed_mps = 10.0
+    assert rwiv.design_controller(p, 9.0).max_relative_shift_of_uncontrolled is None

@@ -982,46 +982,15 @@ fn run_poles(a: &PolesArgs) -> Result<(), Failure> {
         .map(|r| parse_range("--wind-range", r))
         .transpose()?;
     let model = CableRivuletModel::assemble(&params, &data, a.wind)?;
-    let design = rwiv_core::control::design_controller(&model)?;
-    let plant = rwiv_core::linearize(&model, &[])?;
-    let dec = rwiv_core::modal::decompose_state_space(&plant).map_err(RwivError::from)?;
-    let open_loop = rwiv_core::modal::classify(&dec).map_err(RwivError::from)?;
-    let closed_loop = design.closed_loop_on(&plant).map_err(RwivError::from)?;
-    let (regulator, observer) = design.separated_poles().map_err(RwivError::from)?;
-    let poles = |v: Vec<rwiv_core::modal::Complex64>| -> Vec<rwiv_core::control::Pole> {
-        v.into_iter().map(Into::into).collect()
-    };
-    let (regulator, observer) = (poles(regulator), poles(observer));
-    let modal_check = match (
-        &design.modal,
-        &design.kalman,
-        design.design_wind_speed == a.wind,
-    ) {
-        (Some(m), None, true) if params.control.model == rwiv_core::LinearModel::Full => {
-            Some(m.verify_closed_loop().map_err(RwivError::from)?)
-        }
-        _ => None,
-    };
     let sigmas = a
         .sigma_grid
         .clone()
         .unwrap_or_else(|| rwiv_core::control::SIGMA_GRID.to_vec());
-    let sigma_robustness = rwiv_core::control::sigma_robustness(&model, &design, &sigmas)?;
-    let wind_robustness = match &winds {
-        Some(w) => rwiv_core::control::wind_robustness(&model, &design, w)?,
-        None => Vec::new(),
-    };
+    let assessment =
+        rwiv_core::control::assess(&model, &sigmas, winds.as_deref().unwrap_or_default())?;
     let report = output::PolesReport::new(output::PolesInput {
         wind: a.wind,
-        plant: &plant,
-        open_loop,
-        design: &design,
-        closed_loop: &closed_loop,
-        regulator,
-        observer,
-        modal_check,
-        sigma_robustness,
-        wind_robustness,
+        assessment: &assessment,
         devices: (!params.devices.is_empty())
             .then(|| rwiv_core::stability::case_modes(&model, ControlCase::Devices))
             .transpose()?,

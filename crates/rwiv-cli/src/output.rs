@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use crate::interrupt::{StopWriter, forget_temp, register_temp};
 
-use rwiv_core::control::{ActiveDesign, ClosedLoop, Pole};
+use rwiv_core::control::{ActiveDesign, Pole};
 use rwiv_core::damper_curve::DamperCurve;
 use rwiv_core::error::Num;
 use rwiv_core::modal::ModeInfo;
@@ -755,61 +755,42 @@ pub struct PolesReport {
     list_all: bool,
 }
 
-/// The pieces `rwiv poles` computes.
+/// What `rwiv poles` renders: core's assessment and the configured devices'
+/// modes.
 pub struct PolesInput<'a> {
     pub wind: f64,
-    pub plant: &'a rwiv_core::StateSpace,
-    pub open_loop: Vec<ModeInfo>,
-    pub design: &'a rwiv_core::control::ControllerDesign,
-    pub closed_loop: &'a rwiv_core::control::LinearClosedLoop,
-    pub regulator: Vec<Pole>,
-    pub observer: Vec<Pole>,
-    pub modal_check: Option<ClosedLoop>,
-    pub sigma_robustness: Vec<rwiv_core::control::RobustnessRow>,
-    pub wind_robustness: Vec<rwiv_core::control::RobustnessRow>,
+    pub assessment: &'a rwiv_core::control::Assessment,
     pub devices: Option<rwiv_core::stability::CaseModes>,
     pub list_all: bool,
 }
 
 impl PolesReport {
     pub fn new(i: PolesInput<'_>) -> Self {
-        let d = i.design;
-        let layout = i.plant.layout;
-        let poles = |v: &[rwiv_core::modal::Complex64]| v.iter().map(|&z| z.into()).collect();
-        let closed: Vec<Pole> = i
-            .closed_loop
-            .eigenvalues
-            .iter()
-            .map(|z| Pole { re: z[0], im: z[1] })
-            .collect();
+        let s = i.assessment;
+        let (d, plant) = (&s.design, &s.plant);
+        let layout = plant.layout;
         let modal: Option<&ActiveDesign> = d.modal.as_ref();
-        let targets: Vec<Pole> = modal.map_or(Vec::new(), |m| poles(&m.placement.targets));
-        let nearest = |t: &Pole| {
-            *closed
-                .iter()
-                .min_by(|a, b| {
-                    (a.re - t.re)
-                        .hypot(a.im - t.im)
-                        .total_cmp(&(b.re - t.re).hypot(b.im - t.im))
-                })
-                .unwrap_or(t)
-        };
         let kalman = d.kalman.as_ref();
         PolesReport {
             wind_speed_mps: i.wind,
             elements: layout.elements(),
-            actuator_node: i.plant.actuator.node,
-            actuator_distance_m: i.plant.actuator.distance_m,
-            actuator: i.plant.actuator.describe(),
-            rivulet_equivalent_damping_per_s: i.plant.rivulet_damping,
-            open_loop: i.open_loop,
+            actuator_node: plant.actuator.node,
+            actuator_distance_m: plant.actuator.distance_m,
+            actuator: plant.actuator.describe(),
+            rivulet_equivalent_damping_per_s: plant.rivulet_damping,
+            open_loop: s.open_loop.clone(),
             controlled: modal.map_or(Vec::new(), |m| m.controlled_modes.clone()),
             already_damped: modal.map_or(Vec::new(), |m| m.already_damped.clone()),
-            closed_loop_at_targets: targets.iter().map(nearest).collect(),
-            targets,
-            closed_loop_unstable: closed.iter().filter(|p| p.re > 0.0).count(),
-            closed_loop: closed,
-            max_relative_shift_of_uncontrolled: i
+            closed_loop_at_targets: s.closed_loop_at_targets.clone(),
+            targets: s.targets.clone(),
+            closed_loop_unstable: s.closed_loop_unstable,
+            closed_loop: s
+                .closed_loop
+                .eigenvalues
+                .iter()
+                .map(|z| Pole { re: z[0], im: z[1] })
+                .collect(),
+            max_relative_shift_of_uncontrolled: s
                 .modal_check
                 .as_ref()
                 .map(|c| c.max_relative_shift_of_uncontrolled),
@@ -831,15 +812,15 @@ impl PolesReport {
                 sensors: kalman.map_or(Vec::new(), |k| {
                     k.sensors.iter().map(|s| s.describe()).collect()
                 }),
-                regulator_poles: i.regulator,
-                observer_poles: i.observer,
+                regulator_poles: s.regulator_poles.clone(),
+                observer_poles: s.observer_poles.clone(),
                 observer_gain: kalman.map_or(Vec::new(), |k| {
                     (0..k.gain.nrows())
                         .map(|r| (0..k.gain.ncols()).map(|c| k.gain[(r, c)]).collect())
                         .collect()
                 }),
-                sigma_robustness: i.sigma_robustness,
-                wind_robustness: i.wind_robustness,
+                sigma_robustness: s.sigma_robustness.clone(),
+                wind_robustness: s.wind_robustness.clone(),
             },
             devices: i.devices,
             list_all: i.list_all,

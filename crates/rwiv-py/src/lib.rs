@@ -859,12 +859,15 @@ fn poles_to_py<'py>(py: Python<'py>, v: &[Complex64]) -> Bound<'py, PyArray1<Com
     PyArray1::from_slice(py, v)
 }
 
+/// Core's assessment as the dict `ControllerDesign._from` reads (the sigma
+/// table only when `sigmas=` was given).
 fn controller_design_to_py<'py>(
     py: Python<'py>,
-    d: &control::ControllerDesign,
-    closed: &control::LinearClosedLoop,
-    robust: Option<&[control::RobustnessRow]>,
+    a: &control::Assessment,
+    with_sigmas: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let (d, closed) = (&a.design, &a.closed_loop);
+    let robust = with_sigmas.then_some(&a.sigma_robustness[..]);
     let out = PyDict::new(py);
     out.set_item("method", d.method.name())?;
     out.set_item(
@@ -878,10 +881,24 @@ fn controller_design_to_py<'py>(
     out.set_item("design_wind_speed", d.design_wind_speed)?;
     out.set_item("gain", PyArray1::from_slice(py, &d.gain))?;
     out.set_item("description", d.controller.description.clone())?;
-    let (reg, obs) = d.separated_poles().map_err(value_error)?;
-    out.set_item("regulator_poles", poles_to_py(py, &reg))?;
-    out.set_item("observer_poles", poles_to_py(py, &obs))?;
-    let own = d.closed_loop().map_err(value_error)?;
+    let p = |v: &[control::Pole]| -> Vec<Complex64> {
+        v.iter().map(|z| Complex64::new(z.re, z.im)).collect()
+    };
+    out.set_item("regulator_poles", poles_to_py(py, &p(&a.regulator_poles)))?;
+    out.set_item("observer_poles", poles_to_py(py, &p(&a.observer_poles)))?;
+    out.set_item("targets", poles_to_py(py, &p(&a.targets)))?;
+    out.set_item(
+        "closed_loop_at_targets",
+        poles_to_py(py, &p(&a.closed_loop_at_targets)),
+    )?;
+    out.set_item("closed_loop_unstable", a.closed_loop_unstable)?;
+    out.set_item(
+        "max_relative_shift_of_uncontrolled",
+        a.modal_check
+            .as_ref()
+            .map(|c| c.max_relative_shift_of_uncontrolled),
+    )?;
+    let own = &a.own_closed_loop;
     let c = |v: &[[f64; 2]]| -> Vec<Complex64> {
         v.iter().map(|z| Complex64::new(z[0], z[1])).collect()
     };
@@ -1286,20 +1303,12 @@ impl Model {
         sigmas: Option<Vec<f64>>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let model = Arc::clone(&self.model);
-        let (design, closed, robust) = detached(py, move || -> Result<_, RwivError> {
-            let d = control::design_controller(&model)?;
-            let plant = rwiv_core::linearize(&model, &[])?;
-            let closed = d
-                .closed_loop_on(&plant)
-                .map_err(control::ControlError::from)?;
-            let robust = match sigmas {
-                Some(s) => Some(control::sigma_robustness(&model, &d, &s)?),
-                None => None,
-            };
-            Ok((d, closed, robust))
+        let asked = sigmas.is_some();
+        let assessment = detached(py, move || {
+            control::assess(&model, sigmas.as_deref().unwrap_or_default(), &[])
         })?
         .map_err(to_py_err)?;
-        controller_design_to_py(py, &design, &closed, robust.as_deref())
+        controller_design_to_py(py, &assessment, asked)
     }
 
     /// The active modal controller of `params.control` for this model.

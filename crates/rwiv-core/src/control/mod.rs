@@ -8,6 +8,7 @@
 //! Designing computes only what the controller needs; checking a design (the
 //! eigenvalues of `A - b k`) is a separate call, [`ActiveDesign::verify_closed_loop`].
 
+mod assess;
 mod design;
 pub mod feedback;
 mod law;
@@ -18,6 +19,7 @@ pub mod riccati;
 
 use serde::{Deserialize, Serialize};
 
+pub use assess::{Assessment, assess};
 pub use design::{
     ControllerDesign, LinearClosedLoop, RobustnessRow, SIGMA_GRID, design_controller,
     sigma_robustness, wind_robustness,
