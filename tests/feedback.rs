@@ -119,11 +119,11 @@ fn the_generic_feedback_is_the_hand_built_closed_loop() {
             sensor(Quantity::Acceleration, 75.0),
             sensor(Quantity::Displacement, 45.0),
         ];
-        p.control.actuator_time_constant_s = tau;
+        p.control.actuator.time_constant_s = tau;
         cases.push(p);
     }
     let mut p = base();
-    p.control.actuator_time_constant_s = Some(0.05);
+    p.control.actuator.time_constant_s = Some(0.05);
     cases.push(p);
     cases.push(base());
     for p in cases {
@@ -136,7 +136,7 @@ fn the_generic_feedback_is_the_hand_built_closed_loop() {
         for plant in [d.state_space.clone(), linearize(&other, &[]).unwrap()] {
             let what = format!(
                 "feedback {:?}, tau {:?}",
-                p.control.feedback, p.control.actuator_time_constant_s
+                p.control.feedback, p.control.actuator.time_constant_s
             );
             assert_close(
                 &d.closed_loop_matrix(&plant).unwrap(),
@@ -162,7 +162,7 @@ fn a_damper_and_a_controller_close_one_loop() {
     // Devices [damper at 3 m, active at 75 m]: the damper in the plant's C,
     // the controller fed back around it.
     let mut p = base();
-    p.control.actuator_position_m = Some(75.0);
+    p.control.actuator.position_m = Some(75.0);
     p.devices = vec![
         DeviceParams::Viscous {
             position_m: 3.0,

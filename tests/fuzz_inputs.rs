@@ -53,10 +53,10 @@ const FIELDS: &[(&str, Setter)] = &[
         p.control.rivulet_velocity_std = v
     }),
     ("control.target_damping_ratio", |p, v| {
-        p.control.target_damping_ratio = rwiv::DampingTarget::All(v)
+        p.control.modal.target_damping_ratio = rwiv::DampingTarget::All(v)
     }),
     ("control.actuator_position_m", |p, v| {
-        p.control.actuator_position_m = Some(v)
+        p.control.actuator.position_m = Some(v)
     }),
     ("initial.perturbation_m", |p, v| {
         p.initial.perturbation_m = v

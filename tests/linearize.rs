@@ -194,7 +194,7 @@ fn input_vector_is_a_unit_force_at_the_actuator_point() {
     for snap in [false, true] {
         let mut p = Params::default();
         p.cable.elements = 10;
-        p.control.actuator_position_m = Some(31.0);
+        p.control.actuator.position_m = Some(31.0);
         p.damper.snap_to_node = snap;
         let model = CableRivuletModel::assemble(&p, &AeroData::default(), 9.0).unwrap();
         let lin = linearize(&model, &[]).unwrap();

@@ -302,7 +302,7 @@ fn saturation_is_never_exceeded_and_the_lag_delays_the_force() {
     p.simulation.duration_s = 20.0;
     p.control.design = DesignMethod::Lqr;
     p.control.model = LinearModel::Cable;
-    p.control.force_limit_n = Some(2000.0);
+    p.control.actuator.force_limit_n = Some(2000.0);
     let mdl = model(&p, 9.0);
     let d = design_controller(&mdl).unwrap();
     let sim = simulate_with(&mdl, Some(&d.controller), Record::Midspan).unwrap();
@@ -313,7 +313,7 @@ fn saturation_is_never_exceeded_and_the_lag_delays_the_force() {
     let n_sat = sim.demand.iter().filter(|d| d.abs() > 2000.0).count();
     assert!((s.saturated_fraction - n_sat as f64 / sim.demand.len() as f64).abs() < 1e-15);
     // With a lag: still within the limit, and the force trails the demand.
-    p.control.actuator_time_constant_s = Some(0.05);
+    p.control.actuator.time_constant_s = Some(0.05);
     let mdl = model(&p, 9.0);
     let d = design_controller(&mdl).unwrap();
     let sim = simulate_with(&mdl, Some(&d.controller), Record::Midspan).unwrap();
@@ -344,7 +344,7 @@ fn a_given_gain_runs_exactly_like_the_design_that_made_it() {
 fn a_fixed_gain_is_the_design_at_the_design_wind_speed() {
     let mut p = params(10);
     p.control.design = DesignMethod::Lqr;
-    p.control.design_wind_speed_mps = Some(9.0);
+    p.control.schedule.design_wind_speed_mps = Some(9.0);
     let at11 = model(&p, 11.0);
     let fixed = design_controller(&at11).unwrap();
     assert_eq!(fixed.design_wind_speed, 9.0);
@@ -427,13 +427,13 @@ fn bad_controller_input_is_named() {
     p.control.sensors.push(p.control.sensors[0].clone());
     assert!(design_err(&p, 9.0).contains("repeats an earlier sensor"));
     let mut p = params(10);
-    p.control.actuator_time_constant_s = Some(1e-300);
+    p.control.actuator.time_constant_s = Some(1e-300);
     assert!(design_err(&p, 9.0).contains("control.actuator_time_constant_s"));
     let mut p = params(10);
-    p.control.schedule = Some(rwiv::Schedule::Fixed);
+    p.control.schedule.schedule = Some(rwiv::Schedule::Fixed);
     assert!(design_err(&p, 9.0).contains("control.schedule"));
-    p.control.schedule = Some(rwiv::Schedule::PerWindSpeed);
-    p.control.design_wind_speed_mps = Some(9.0);
+    p.control.schedule.schedule = Some(rwiv::Schedule::PerWindSpeed);
+    p.control.schedule.design_wind_speed_mps = Some(9.0);
     assert!(design_err(&p, 9.0).contains("contradicts control.design_wind_speed_mps = 9"));
 }
 
@@ -457,7 +457,7 @@ fn an_unseen_or_unreachable_unstable_mode_is_named() {
     let mut p = params(10);
     p.damper.position_m = 15.0;
     p.control.design = DesignMethod::Lqr;
-    p.control.actuator_position_m = Some(75.0);
+    p.control.actuator.position_m = Some(75.0);
     let e = design_err(&p, 9.0);
     assert!(
         e.contains("cannot move the unstable mode") && e.contains("cable mode 2"),

@@ -173,8 +173,8 @@ fn the_first_mode_is_unstable_at_9_m_s_and_is_placed_at_the_target() {
 fn several_modes_and_explicit_poles() {
     let mut p = Params::default();
     p.cable.elements = 20;
-    p.control.modes = ModeSelection::Modes(vec![1, 2]);
-    p.control.target_damping_ratio = rwiv::DampingTarget::PerMode(vec![0.01, 0.02]);
+    p.control.modal.modes = ModeSelection::Modes(vec![1, 2]);
+    p.control.modal.target_damping_ratio = rwiv::DampingTarget::PerMode(vec![0.01, 0.02]);
     let m = CableRivuletModel::assemble(&p, &AeroData::default(), 9.5).unwrap();
     let d = design_active(&m).unwrap();
     assert_eq!(d.placement.targets.len(), 4);
@@ -192,7 +192,7 @@ fn several_modes_and_explicit_poles() {
     for t in &d.placement.targets {
         assert!(match_sets(&[*t], &cl) < 1e-8);
     }
-    p.control.target_poles = Some(vec![[-0.5, 3.0], [-0.5, -3.0], [-1.0, 4.5], [-1.0, -4.5]]);
+    p.control.modal.target_poles = Some(vec![[-0.5, 3.0], [-0.5, -3.0], [-1.0, 4.5], [-1.0, -4.5]]);
     let m = CableRivuletModel::assemble(&p, &AeroData::default(), 9.5).unwrap();
     let cl = design_active(&m)
         .unwrap()
@@ -207,7 +207,7 @@ fn several_modes_and_explicit_poles() {
 #[test]
 fn unstable_selection_leaves_no_unstable_closed_loop_eigenvalue() {
     let mut p = Params::default();
-    p.control.modes = ModeSelection::Named(UnstableTag::Unstable);
+    p.control.modal.modes = ModeSelection::Named(UnstableTag::Unstable);
     for u0 in [9.0, 10.0] {
         let m = CableRivuletModel::assemble(&p, &AeroData::default(), u0).unwrap();
         let d = design_active(&m).unwrap();
@@ -406,7 +406,7 @@ fn bad_designs_are_refused() {
     // Through the parameters: a damping list of the wrong length.
     let mut p = Params::default();
     p.cable.elements = 10;
-    p.control.target_damping_ratio = rwiv::DampingTarget::PerMode(vec![0.01, 0.02]);
+    p.control.modal.target_damping_ratio = rwiv::DampingTarget::PerMode(vec![0.01, 0.02]);
     let m = CableRivuletModel::assemble(&p, &AeroData::default(), 9.0).unwrap();
     let e = design_active(&m).unwrap_err();
     assert!(
@@ -414,7 +414,7 @@ fn bad_designs_are_refused() {
         "{e}"
     );
     // A mode number beyond the model.
-    p.control.modes = ModeSelection::Modes(vec![10]);
+    p.control.modal.modes = ModeSelection::Modes(vec![10]);
     let e = CableRivuletModel::assemble(&p, &AeroData::default(), 9.0).unwrap_err();
     assert!(e.to_string().contains("`control.modes` = 10"), "{e}");
 }
@@ -474,7 +474,7 @@ fn the_controller_never_takes_damping_away() {
     );
     assert!(d.placement.gain.iter().all(|&g| g == 0.0));
     assert!(d.controller.describe().contains("no force"));
-    p.control.only_add_damping = false;
+    p.control.modal.only_add_damping = false;
     let m = CableRivuletModel::assemble(&p, &AeroData::default(), 7.0).unwrap();
     let d = design_active(&m).unwrap();
     assert_eq!(d.controlled_modes.len(), 1);

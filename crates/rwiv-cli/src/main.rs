@@ -200,16 +200,16 @@ impl Control {
     fn apply(&self, p: &mut Params) -> Result<(), Failure> {
         let c = &mut p.control;
         if let Some(m) = &self.modes {
-            c.modes = m.clone();
+            c.modal.modes = m.clone();
         }
         if let Some(z) = self.target_damping {
-            c.target_damping_ratio = DampingTarget::All(z);
+            c.modal.target_damping_ratio = DampingTarget::All(z);
         }
         if let Some(v) = self.rivulet_velocity_std {
             c.rivulet_velocity_std = v;
         }
         if self.actuator_position.is_some() {
-            c.actuator_position_m = self.actuator_position;
+            c.actuator.position_m = self.actuator_position;
         }
         if let Some(d) = self.design {
             c.design = d;
@@ -236,13 +236,13 @@ impl Control {
             c.lqr.force_weight = r;
         }
         if self.design_wind.is_some() {
-            c.design_wind_speed_mps = self.design_wind;
+            c.schedule.design_wind_speed_mps = self.design_wind;
         }
         if self.force_limit.is_some() {
-            c.force_limit_n = self.force_limit;
+            c.actuator.force_limit_n = self.force_limit;
         }
         if self.actuator_lag.is_some() {
-            c.actuator_time_constant_s = self.actuator_lag;
+            c.actuator.time_constant_s = self.actuator_lag;
         }
         Ok(())
     }

@@ -115,10 +115,10 @@ pub use linearize::{
     LinearDynamics, StateSpace, linearize, linearize_at_sigma, linearize_cable_only,
 };
 pub use params::{
-    CableParams, ControlParams, DamperCoefficient, DamperParams, DampingTarget, DesignMethod,
-    DeviceParams, Feedback, InitialParams, LinearModel, LqrParams, ModeSelection, ObserverParams,
-    OptimalTag, Params, Quantity, RivuletParams, Schedule, SensorParams, SimulationParams,
-    SolverMethod, SolverParams, UnstableTag, WindParams,
+    ActuatorParams, CableParams, ControlFields, ControlParams, DamperCoefficient, DamperParams,
+    DampingTarget, DesignMethod, DeviceParams, Feedback, InitialParams, LinearModel, LqrParams,
+    ModeSelection, ObserverParams, OptimalTag, Params, Quantity, RivuletParams, Schedule,
+    SensorParams, SimulationParams, SolverMethod, SolverParams, UnstableTag, WindParams,
 };
 pub use simulation::{
     Record, ResponseSummary, Simulation, check_record_size, output_times, simulate_with,

@@ -66,7 +66,7 @@ impl DeviceParams {
     pub fn position_m(&self, control: &ControlParams, damper: &DamperParams) -> f64 {
         match self {
             DeviceParams::Viscous { position_m, .. } => *position_m,
-            DeviceParams::Active => control.actuator_position_m.unwrap_or(damper.position_m),
+            DeviceParams::Active => control.actuator.position_m.unwrap_or(damper.position_m),
         }
     }
 
@@ -250,10 +250,136 @@ pub enum DampingTarget {
     PerMode(Vec<f64>),
 }
 
-/// The active modal controller (paper Section 3): linearisation and pole placement.
+/// The active controller (paper Section 3), by concern: the linear model it
+/// is designed on, the design (modal, LQR or a given gain), what it feeds
+/// back (the state, or an observer on sensors), the gain schedule and the
+/// actuator. A config and Python keep its fields flat: see [`ControlFields`]
+/// for each field's symbol, unit, default and range.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(from = "ControlFields", into = "ControlFields")]
+pub struct ControlParams {
+    /// `sigma` \[rad/s\] of the rivulet's stochastic linearisation.
+    pub rivulet_velocity_std: f64,
+    /// The linear model designed on (full or cable).
+    pub model: LinearModel,
+    /// How the gain row is made.
+    pub design: DesignMethod,
+    /// The modal pole placement (with `design = "modal"`).
+    pub modal: ModalParams,
+    /// The LQR weights (with `design = "lqr"`).
+    pub lqr: LqrParams,
+    /// The given gain row (with `design = "given"`).
+    pub gain: Option<Vec<f64>>,
+    /// What the gain acts on: the state or the observer's estimate.
+    pub feedback: Feedback,
+    /// The observer's sensors.
+    pub sensors: Vec<SensorParams>,
+    /// The observer's noise model.
+    pub observer: ObserverParams,
+    /// The gain schedule.
+    pub schedule: ScheduleParams,
+    /// The actuator: its point, limit and lag.
+    pub actuator: ActuatorParams,
+}
+
+/// What the modal pole placement moves, and where to.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModalParams {
+    /// `control.modes`.
+    pub modes: ModeSelection,
+    /// `control.target_damping_ratio`.
+    pub target_damping_ratio: DampingTarget,
+    /// `control.target_poles`.
+    pub target_poles: Option<Vec<[f64; 2]>>,
+    /// `control.only_add_damping`.
+    pub only_add_damping: bool,
+}
+
+/// When the gain is designed: at every wind speed, or once.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ScheduleParams {
+    /// `control.schedule`.
+    pub schedule: Option<Schedule>,
+    /// `control.design_wind_speed_mps`.
+    pub design_wind_speed_mps: Option<f64>,
+}
+
+/// The actuator.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ActuatorParams {
+    /// `control.actuator_position_m`.
+    pub position_m: Option<f64>,
+    /// `control.force_limit_n`.
+    pub force_limit_n: Option<f64>,
+    /// `control.actuator_time_constant_s`.
+    pub time_constant_s: Option<f64>,
+}
+
+impl Default for ControlParams {
+    fn default() -> Self {
+        ControlFields::default().into()
+    }
+}
+
+impl From<ControlFields> for ControlParams {
+    fn from(f: ControlFields) -> Self {
+        ControlParams {
+            rivulet_velocity_std: f.rivulet_velocity_std,
+            model: f.model,
+            design: f.design,
+            modal: ModalParams {
+                modes: f.modes,
+                target_damping_ratio: f.target_damping_ratio,
+                target_poles: f.target_poles,
+                only_add_damping: f.only_add_damping,
+            },
+            lqr: f.lqr,
+            gain: f.gain,
+            feedback: f.feedback,
+            sensors: f.sensors,
+            observer: f.observer,
+            schedule: ScheduleParams {
+                schedule: f.schedule,
+                design_wind_speed_mps: f.design_wind_speed_mps,
+            },
+            actuator: ActuatorParams {
+                position_m: f.actuator_position_m,
+                force_limit_n: f.force_limit_n,
+                time_constant_s: f.actuator_time_constant_s,
+            },
+        }
+    }
+}
+
+impl From<ControlParams> for ControlFields {
+    fn from(c: ControlParams) -> Self {
+        ControlFields {
+            rivulet_velocity_std: c.rivulet_velocity_std,
+            modes: c.modal.modes,
+            target_damping_ratio: c.modal.target_damping_ratio,
+            target_poles: c.modal.target_poles,
+            actuator_position_m: c.actuator.position_m,
+            only_add_damping: c.modal.only_add_damping,
+            design: c.design,
+            model: c.model,
+            lqr: c.lqr,
+            gain: c.gain,
+            feedback: c.feedback,
+            sensors: c.sensors,
+            observer: c.observer,
+            schedule: c.schedule.schedule,
+            design_wind_speed_mps: c.schedule.design_wind_speed_mps,
+            force_limit_n: c.actuator.force_limit_n,
+            actuator_time_constant_s: c.actuator.time_constant_s,
+        }
+    }
+}
+
+/// The `[control]` section as a config and Python write it: one flat table
+/// (a `ControlParams` is made from it, grouped by concern).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
-pub struct ControlParams {
+pub struct ControlFields {
     /// `sigma` \[rad/s\], standard deviation of the rivulet angular velocity assumed
     /// by the stochastic linearisation of the rivulet damping,
     /// `c_eq = 2 zeta_r omega_r sigma^alpha_r 2^(alpha_r/2+1) Gamma((alpha_r+3)/2) / sqrt(pi)`.
@@ -324,9 +450,9 @@ pub struct ControlParams {
     pub actuator_time_constant_s: Option<f64>,
 }
 
-impl Default for ControlParams {
+impl Default for ControlFields {
     fn default() -> Self {
-        ControlParams {
+        ControlFields {
             rivulet_velocity_std: 0.01,
             modes: ModeSelection::Modes(vec![1]),
             target_damping_ratio: DampingTarget::All(0.005),
@@ -812,7 +938,7 @@ impl Params {
         if d.snap_to_node {
             return Vec::new();
         }
-        let actuator = self.control.actuator_position_m.unwrap_or(d.position_m);
+        let actuator = self.control.actuator.position_m.unwrap_or(d.position_m);
         let mut ports = vec![d.position_m, actuator];
         ports.extend(
             self.devices
@@ -1000,10 +1126,10 @@ impl ControlParams {
             0.0,
             100.0,
         )?;
-        if let ModeSelection::Modes(m) = &self.modes {
+        if let ModeSelection::Modes(m) = &self.modal.modes {
             validate_mode_list(m, cable.elements)?;
         }
-        let ratios: &[f64] = match &self.target_damping_ratio {
+        let ratios: &[f64] = match &self.modal.target_damping_ratio {
             DampingTarget::All(z) => std::slice::from_ref(z),
             DampingTarget::PerMode(v) => v,
         };
@@ -1014,7 +1140,7 @@ impl ControlParams {
                 "must lie in (-1, 1)",
             ));
         }
-        if let Some(poles) = &self.target_poles {
+        if let Some(poles) = &self.modal.target_poles {
             if let Some(bad) = poles
                 .iter()
                 .find(|p| !(p[0].is_finite() && p[1].is_finite()))
@@ -1033,7 +1159,7 @@ impl ControlParams {
                 ));
             }
         }
-        if let Some(a) = self.actuator_position_m {
+        if let Some(a) = self.actuator.position_m {
             inside_cable("control.actuator_position_m", a, cable.length)?;
         }
         self.validate_active(cable)
@@ -1041,52 +1167,60 @@ impl ControlParams {
 
     /// The LQR, gain, observer, schedule and actuator fields.
     fn validate_active(&self, cable: &CableParams) -> Result<(), ParamError> {
-        positive("control.lqr.force_weight", self.lqr.force_weight)?;
-        non_negative("control.lqr.rivulet_weight", self.lqr.rivulet_weight)?;
-        non_negative(
-            "control.lqr.rivulet_rate_weight",
-            self.lqr.rivulet_rate_weight,
-        )?;
+        self.lqr.validate()?;
+        self.validate_gain(cable)?;
+        self.validate_observer(cable)?;
+        self.schedule.validate()?;
+        self.actuator.validate()
+    }
+
+    /// The given gain: one finite entry per state, and only with
+    /// `design = "given"` (which needs one).
+    fn validate_gain(&self, cable: &CableParams) -> Result<(), ParamError> {
         let states = 4 * cable.elements - 2;
-        match (&self.gain, self.design) {
-            (None, DesignMethod::Given) => {
+        let Some(g) = &self.gain else {
+            if self.design == DesignMethod::Given {
                 return Err(ParamError::new(
                     "control.gain",
                     "none",
                     "control.design = \"given\" needs a gain row (control.gain, or --gain FILE)",
                 ));
             }
-            (Some(g), _) => {
-                if g.len() != states {
-                    return Err(ParamError::new(
-                        "control.gain",
-                        format!("{} entries", g.len()),
-                        &format!(
-                            "must have one entry per state, 4N - 2 = {states} for cable.elements = {} (layout [u (N-1), theta (N), u' (N-1), theta' (N)])",
-                            cable.elements
-                        ),
-                    ));
-                }
-                if let Some((i, &v)) = g.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-                    return Err(ParamError::new(
-                        "control.gain",
-                        Num(v),
-                        &format!("entry {} must be finite", i + 1),
-                    ));
-                }
-                if self.design != DesignMethod::Given {
-                    return Err(ParamError::new(
-                        "control.gain",
-                        format!("{} entries", g.len()),
-                        &format!(
-                            "is only used with control.design = \"given\", not \"{}\"",
-                            self.design.name()
-                        ),
-                    ));
-                }
-            }
-            (None, _) => {}
+            return Ok(());
+        };
+        if g.len() != states {
+            return Err(ParamError::new(
+                "control.gain",
+                format!("{} entries", g.len()),
+                &format!(
+                    "must have one entry per state, 4N - 2 = {states} for cable.elements = {} (layout [u (N-1), theta (N), u' (N-1), theta' (N)])",
+                    cable.elements
+                ),
+            ));
         }
+        if let Some((i, &v)) = g.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return Err(ParamError::new(
+                "control.gain",
+                Num(v),
+                &format!("entry {} must be finite", i + 1),
+            ));
+        }
+        if self.design != DesignMethod::Given {
+            return Err(ParamError::new(
+                "control.gain",
+                format!("{} entries", g.len()),
+                &format!(
+                    "is only used with control.design = \"given\", not \"{}\"",
+                    self.design.name()
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The sensors (on the cable, distinct, at most `MAX_SENSORS`, one at
+    /// least for an observer) and the observer's noise model.
+    fn validate_observer(&self, cable: &CableParams) -> Result<(), ParamError> {
         for (i, s) in self.sensors.iter().enumerate() {
             inside_cable(
                 &format!("control.sensor[{}].position_m", i + 1),
@@ -1116,45 +1250,64 @@ impl ControlParams {
                 "control.feedback = \"observer\" needs at least one sensor (a [[control.sensor]] entry, or --sensor QUANTITY@POSITION)",
             ));
         }
-        positive(
-            "control.observer.process_noise",
-            self.observer.process_noise,
-        )?;
+        self.observer.validate()
+    }
+}
+
+impl LqrParams {
+    fn validate(&self) -> Result<(), ParamError> {
+        positive("control.lqr.force_weight", self.force_weight)?;
+        non_negative("control.lqr.rivulet_weight", self.rivulet_weight)?;
+        non_negative("control.lqr.rivulet_rate_weight", self.rivulet_rate_weight)
+    }
+}
+
+impl ObserverParams {
+    fn validate(&self) -> Result<(), ParamError> {
+        positive("control.observer.process_noise", self.process_noise)?;
         non_negative(
             "control.observer.rivulet_process_noise",
-            self.observer.rivulet_process_noise,
+            self.rivulet_process_noise,
         )?;
         positive(
             "control.observer.sensor_bandwidth_hz",
-            self.observer.sensor_bandwidth_hz,
-        )?;
+            self.sensor_bandwidth_hz,
+        )
+    }
+}
+
+impl ScheduleParams {
+    /// A fixed schedule needs its design wind speed; a per-wind-speed one
+    /// contradicts it.
+    fn validate(&self) -> Result<(), ParamError> {
         if let Some(u) = self.design_wind_speed_mps {
             positive("control.design_wind_speed_mps", u)?;
         }
         match (self.schedule, self.design_wind_speed_mps) {
-            (Some(Schedule::Fixed), None) => {
-                return Err(ParamError::new(
-                    "control.schedule",
-                    "\"fixed\"",
-                    "needs control.design_wind_speed_mps (or --design-wind U): the wind speed the fixed gain is designed at",
-                ));
-            }
-            (Some(Schedule::PerWindSpeed), Some(u)) => {
-                return Err(ParamError::new(
-                    "control.schedule",
-                    "\"per-wind-speed\"",
-                    &format!(
-                        "contradicts control.design_wind_speed_mps = {} (a fixed design wind speed): remove one",
-                        Num(u)
-                    ),
-                ));
-            }
-            _ => {}
+            (Some(Schedule::Fixed), None) => Err(ParamError::new(
+                "control.schedule",
+                "\"fixed\"",
+                "needs control.design_wind_speed_mps (or --design-wind U): the wind speed the fixed gain is designed at",
+            )),
+            (Some(Schedule::PerWindSpeed), Some(u)) => Err(ParamError::new(
+                "control.schedule",
+                "\"per-wind-speed\"",
+                &format!(
+                    "contradicts control.design_wind_speed_mps = {} (a fixed design wind speed): remove one",
+                    Num(u)
+                ),
+            )),
+            _ => Ok(()),
         }
+    }
+}
+
+impl ActuatorParams {
+    fn validate(&self) -> Result<(), ParamError> {
         if let Some(f) = self.force_limit_n {
             positive("control.force_limit_n", f)?;
         }
-        if let Some(t) = self.actuator_time_constant_s {
+        if let Some(t) = self.time_constant_s {
             // Below 10 us a lag is no lag, and its rate would overflow the state.
             within("control.actuator_time_constant_s", t, 1e-5, 1e3)?;
         }

@@ -257,7 +257,8 @@ impl CableRivuletModel {
     pub fn actuator_point(&self) -> Result<CablePoint, RwivError> {
         let c = &self.params.control;
         let x = c
-            .actuator_position_m
+            .actuator
+            .position_m
             .unwrap_or(self.params.damper.position_m);
         Ok(self.cable.locate(x, self.params.damper.snap_to_node)?)
     }

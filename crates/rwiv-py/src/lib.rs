@@ -200,7 +200,12 @@ impl PyParams {
             wind: Py::new(py, WindSection { inner: p.wind })?,
             rivulet: Py::new(py, RivuletSection { inner: p.rivulet })?,
             damper: Py::new(py, DamperSection { inner: p.damper })?,
-            control: Py::new(py, ControlSection { inner: p.control })?,
+            control: Py::new(
+                py,
+                ControlSection {
+                    inner: p.control.into(),
+                },
+            )?,
             initial: Py::new(py, InitialSection { inner: p.initial })?,
             solver: Py::new(py, SolverSection { inner: p.solver })?,
             simulation: Py::new(
@@ -222,7 +227,7 @@ impl PyParams {
             wind: self.wind.borrow(py).inner.clone(),
             rivulet: self.rivulet.borrow(py).inner.clone(),
             damper: self.damper.borrow(py).inner.clone(),
-            control: self.control.borrow(py).inner.clone(),
+            control: self.control.borrow(py).inner.clone().into(),
             initial: self.initial.borrow(py).inner.clone(),
             solver: self.solver.borrow(py).inner.clone(),
             simulation: self.simulation.borrow(py).inner.clone(),

@@ -512,7 +512,7 @@ section!(
 );
 section!(
     ControlSection,
-    rwiv_core::ControlParams,
+    rwiv_core::params::ControlFields,
     "ControlParams",
     "control",
     [

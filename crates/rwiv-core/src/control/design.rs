@@ -62,7 +62,7 @@ pub struct ControllerDesign {
 pub fn design_controller(model: &CableRivuletModel) -> Result<ControllerDesign, RwivError> {
     let cp = &model.params().control;
     let design_model;
-    let at = match cp.design_wind_speed_mps {
+    let at = match cp.schedule.design_wind_speed_mps {
         Some(u) if u != model.wind_speed() => {
             design_model = model.at_wind_speed(u)?;
             &design_model
@@ -105,8 +105,8 @@ pub fn design_controller(model: &CableRivuletModel) -> Result<ControllerDesign, 
     };
     let actuator = Actuator {
         point: model.actuator_point()?,
-        force_limit_n: cp.force_limit_n,
-        time_constant_s: cp.actuator_time_constant_s,
+        force_limit_n: cp.actuator.force_limit_n,
+        time_constant_s: cp.actuator.time_constant_s,
     };
     let plant_static = model.static_state();
     let observer = kalman_design.as_ref().map(|k| {
@@ -123,7 +123,7 @@ pub fn design_controller(model: &CableRivuletModel) -> Result<ControllerDesign, 
         cp.design,
         modal.as_ref(),
         kalman_design.as_ref(),
-        cp.design_wind_speed_mps,
+        cp.schedule.design_wind_speed_mps,
         &actuator,
     );
     let block = controller_block(

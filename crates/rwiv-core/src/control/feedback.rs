@@ -130,55 +130,66 @@ fn times_c(x: &Mat<f64>, c: Option<&Mat<f64>>, dim: usize) -> Mat<f64> {
     }
 }
 
-fn feed_one(plant: &StateSpace, a: &Mat<f64>, block: &LtiBlock) -> Result<Mat<f64>, ControlError> {
-    let (n, dim) = (plant.layout.dim(), a.nrows());
+/// Whether the block's matrices fit its `nk` states, `m` ports and `p`
+/// inputs.
+fn check_fit(block: &LtiBlock, p: usize) -> Result<(), ControlError> {
     let (m, nk) = (block.ports.len(), block.states());
-    let bm = port_columns(plant, block, dim)?;
-    let (c, d) = match &block.measures {
-        Measurement::State => (None, None),
-        Measurement::Sensors(s) => {
-            let (c, d) = sensor_rows(plant, a, &bm, s);
-            (Some(c), Some(d))
-        }
-    };
-    let p = c.as_ref().map_or(n, |c| c.nrows());
-    let fits = block.b.nrows() == nk
-        && block.b.ncols() == p
-        && block.c.nrows() == m
-        && block.c.ncols() == nk
-        && block.d.nrows() == m
-        && block.d.ncols() == p;
-    if !fits {
-        return Err(bad(format!(
-            "a block with {nk} states, {m} ports and {p} inputs has B {}x{}, C {}x{}, D {}x{}",
-            block.b.nrows(),
-            block.b.ncols(),
-            block.c.nrows(),
-            block.c.ncols(),
-            block.d.nrows(),
-            block.d.ncols()
-        )));
+    let (b, c, d) = (&block.b, &block.c, &block.d);
+    let fits = (
+        b.nrows(),
+        b.ncols(),
+        c.nrows(),
+        c.ncols(),
+        d.nrows(),
+        d.ncols(),
+    ) == (nk, p, m, nk, m, p);
+    if fits {
+        return Ok(());
     }
-    // F = (I - D_k D)^-1, needed only with feed-through on both sides.
-    let dkd = d.as_ref().map(|d| &block.d * d);
+    Err(bad(format!(
+        "a block with {nk} states, {m} ports and {p} inputs has B {}x{}, C {}x{}, D {}x{}",
+        b.nrows(),
+        b.ncols(),
+        c.nrows(),
+        c.ncols(),
+        d.nrows(),
+        d.ncols()
+    )))
+}
+
+/// `G = F D_k C` and `H = F C_k`, with `F = (I - D_k D)^-1` formed only when
+/// there is feed-through on both sides.
+fn loop_gains(
+    block: &LtiBlock,
+    c: Option<&Mat<f64>>,
+    d: Option<&Mat<f64>>,
+    dim: usize,
+) -> Result<(Mat<f64>, Mat<f64>), ControlError> {
+    let m = block.ports.len();
+    let dkd = d.map(|d| &block.d * d);
     let f = match &dkd {
         Some(x) if (0..m).any(|i| (0..m).any(|j| x[(i, j)] != 0.0)) => {
             Some(inverse(&(Mat::<f64>::identity(m, m) - x))?)
         }
         _ => None,
     };
-    let dkc = times_c(&block.d, c.as_ref(), dim);
-    let (g, h) = match &f {
+    let dkc = times_c(&block.d, c, dim);
+    Ok(match &f {
         Some(f) => (f * &dkc, f * &block.c),
         None => (dkc, block.c.clone()),
-    };
+    })
+}
+
+/// The top-left block `A + B G`, row by row as `A - b k` was always built
+/// (bit for bit), in a matrix with room for `nk` more states.
+fn plant_rows(a: &Mat<f64>, bm: &Mat<f64>, g: &Mat<f64>, nk: usize) -> Mat<f64> {
+    let dim = a.nrows();
     let mut out = Mat::<f64>::zeros(dim + nk, dim + nk);
-    // A + B G, row by row as `A - b k` was always built (bit for bit).
     for i in 0..dim {
         for j in 0..dim {
             out[(i, j)] = a[(i, j)];
         }
-        for r in 0..m {
+        for r in 0..bm.ncols() {
             let bir = bm[(i, r)];
             if bir != 0.0 {
                 for j in 0..dim {
@@ -187,33 +198,47 @@ fn feed_one(plant: &StateSpace, a: &Mat<f64>, block: &LtiBlock) -> Result<Mat<f6
             }
         }
     }
-    if nk > 0 {
-        let bh = &bm * &h;
-        // C + D G: what the block reads, in the loop's states.
-        let mut cg = match &c {
-            Some(c) => c.clone(),
-            None => times_c(&Mat::<f64>::identity(n, n), None, dim),
-        };
-        if let Some(d) = &d {
-            cg += d * &g;
+    out
+}
+
+fn feed_one(plant: &StateSpace, a: &Mat<f64>, block: &LtiBlock) -> Result<Mat<f64>, ControlError> {
+    let (n, dim, nk) = (plant.layout.dim(), a.nrows(), block.states());
+    let bm = port_columns(plant, block, dim)?;
+    let (c, d) = match &block.measures {
+        Measurement::State => (None, None),
+        Measurement::Sensors(s) => {
+            let (c, d) = sensor_rows(plant, a, &bm, s);
+            (Some(c), Some(d))
         }
-        let bottom_left = &block.b * &cg;
-        let mut bottom_right = block.a.clone();
-        if let Some(d) = &d {
-            bottom_right += &block.b * (d * &h);
+    };
+    check_fit(block, c.as_ref().map_or(n, |c| c.nrows()))?;
+    let (g, h) = loop_gains(block, c.as_ref(), d.as_ref(), dim)?;
+    let mut out = plant_rows(a, &bm, &g, nk);
+    if nk == 0 {
+        return Ok(out);
+    }
+    // C + D G: what the block reads, in the loop's states.
+    let mut cg = match &c {
+        Some(c) => c.clone(),
+        None => times_c(&Mat::<f64>::identity(n, n), None, dim),
+    };
+    let mut bottom_right = block.a.clone();
+    if let Some(d) = &d {
+        cg += d * &g;
+        bottom_right += &block.b * (d * &h);
+    }
+    let (bh, bottom_left) = (&bm * &h, &block.b * &cg);
+    for i in 0..dim {
+        for j in 0..nk {
+            out[(i, dim + j)] = bh[(i, j)];
         }
-        for i in 0..dim {
-            for j in 0..nk {
-                out[(i, dim + j)] = bh[(i, j)];
-            }
+    }
+    for i in 0..nk {
+        for j in 0..dim {
+            out[(dim + i, j)] = bottom_left[(i, j)];
         }
-        for i in 0..nk {
-            for j in 0..dim {
-                out[(dim + i, j)] = bottom_left[(i, j)];
-            }
-            for j in 0..nk {
-                out[(dim + i, dim + j)] = bottom_right[(i, j)];
-            }
+        for j in 0..nk {
+            out[(dim + i, dim + j)] = bottom_right[(i, j)];
         }
     }
     Ok(out)
@@ -288,28 +313,8 @@ pub fn controller_block(
     let mut a = Mat::<f64>::zeros(nk, nk);
     let mut b = Mat::<f64>::zeros(nk, p);
     let mut c = Mat::<f64>::zeros(1, nk);
-    let d = Mat::<f64>::zeros(1, p);
     if let Some(k) = kalman {
-        let (l, co, dd) = (&k.gain, &k.output.c, &k.output.d);
-        let lc = l * co;
-        // b_o - L D_o: the applied force's coefficient in the estimate.
-        let fcoef: Vec<f64> = (0..n)
-            .map(|i| own.b[i] - (0..p).map(|r| l[(i, r)] * dd[r]).sum::<f64>())
-            .collect();
-        for i in 0..n {
-            for j in 0..n {
-                a[(i, j)] = own.a[(i, j)] - lc[(i, j)];
-                if lag == 0 {
-                    a[(i, j)] -= fcoef[i] * gain[j];
-                }
-            }
-            if lag == 1 {
-                a[(i, n)] = fcoef[i];
-            }
-            for r in 0..p {
-                b[(i, r)] = l[(i, r)];
-            }
-        }
+        observer_rows(gain, own, k, lag == 1, &mut a, &mut b);
     }
     match time_constant_s {
         Some(tau) => {
@@ -337,6 +342,39 @@ pub fn controller_block(
         a,
         b,
         c,
-        d,
+        d: Mat::<f64>::zeros(1, p),
     })
+}
+
+/// The observer's rows of the block: `A_o - L C_o` (less `(b_o - L D_o) k`
+/// without a lag; the lag's column `b_o - L D_o` with one) and `B = L`.
+fn observer_rows(
+    gain: &[f64],
+    own: &StateSpace,
+    k: &Kalman,
+    lag: bool,
+    a: &mut Mat<f64>,
+    b: &mut Mat<f64>,
+) {
+    let (n, p) = (gain.len(), k.sensors.len());
+    let (l, dd) = (&k.gain, &k.output.d);
+    let lc = l * &k.output.c;
+    // b_o - L D_o: the applied force's coefficient in the estimate.
+    let fcoef: Vec<f64> = (0..n)
+        .map(|i| own.b[i] - (0..p).map(|r| l[(i, r)] * dd[r]).sum::<f64>())
+        .collect();
+    for i in 0..n {
+        for j in 0..n {
+            a[(i, j)] = own.a[(i, j)] - lc[(i, j)];
+            if !lag {
+                a[(i, j)] -= fcoef[i] * gain[j];
+            }
+        }
+        if lag {
+            a[(i, n)] = fcoef[i];
+        }
+        for r in 0..p {
+            b[(i, r)] = l[(i, r)];
+        }
+    }
 }

@@ -310,7 +310,7 @@ fn select_modes(
             ControlError::NoSuchMode(n)
         }
     };
-    match &cp.modes {
+    match &cp.modal.modes {
         ModeSelection::Modes(ns) => ns
             .iter()
             .map(|&n| find_cable_mode(modes, n).cloned().ok_or_else(|| missing(n)))
@@ -337,14 +337,14 @@ struct Targets {
 /// at its natural frequency (skipping modes already damped beyond it when
 /// `control.only_add_damping`).
 fn targets(cp: &ControlParams, selected: Vec<ModeInfo>) -> Result<Targets, ControlError> {
-    if let Some(poles) = &cp.target_poles {
+    if let Some(poles) = &cp.modal.target_poles {
         return Ok(Targets {
             moved: selected,
             poles: poles.iter().map(|p| Complex64::new(p[0], p[1])).collect(),
             left_alone: Vec::new(),
         });
     }
-    let zetas: Vec<f64> = match &cp.target_damping_ratio {
+    let zetas: Vec<f64> = match &cp.modal.target_damping_ratio {
         DampingTarget::All(z) => vec![*z; selected.len()],
         DampingTarget::PerMode(v) if v.len() == selected.len() => v.clone(),
         DampingTarget::PerMode(v) => {
@@ -360,7 +360,7 @@ fn targets(cp: &ControlParams, selected: Vec<ModeInfo>) -> Result<Targets, Contr
         left_alone: Vec::new(),
     };
     for (m, z) in selected.into_iter().zip(zetas) {
-        if cp.only_add_damping && m.damping_ratio >= z {
+        if cp.modal.only_add_damping && m.damping_ratio >= z {
             t.left_alone.push(m);
         } else {
             t.poles.extend(target_for(&m, z));
