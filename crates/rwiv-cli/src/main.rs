@@ -614,8 +614,8 @@ fn simulate_report(
     )
 }
 
-fn run_simulate(a: &SimulateArgs) -> Result<(), Failure> {
-    let (params, data, inputs) = resolve(&a.common, &a.run, &a.active)?;
+/// `--control` lists each case once; `--full` takes one case.
+fn check_simulate_cases(a: &SimulateArgs) -> Result<(), Failure> {
     if let Some((k, c)) = a
         .control
         .iter()
@@ -632,6 +632,42 @@ fn run_simulate(a: &SimulateArgs) -> Result<(), Failure> {
             "--full writes every node of one run: give one --control case with it".to_owned(),
         ));
     }
+    Ok(())
+}
+
+/// The CSV (and the plot, both or neither) of the runs.
+fn write_simulate_outputs(
+    a: &SimulateArgs,
+    sims: &[(ControlCase, rwiv_core::Simulation, std::time::Duration)],
+) -> Result<(), Failure> {
+    let runs: Vec<(ControlCase, &rwiv_core::Simulation)> =
+        sims.iter().map(|(c, s, _)| (*c, s)).collect();
+    let title = format!("U0 = {} m/s", Num(a.wind));
+    let svg = match &a.plot {
+        Some(_) => Some(plot::timeseries_svg(&runs, &title).map_err(Failure::failed)?),
+        None => None,
+    };
+    let written = if runs.len() == 1 {
+        output::write_atomic(&a.out, |w| output::write_timeseries(w, runs[0].1))
+    } else {
+        output::write_atomic(&a.out, |w| output::write_timeseries_cases(w, &runs))
+    };
+    written.map_err(write_failure)?;
+    if let (Some(path), Some(svg)) = (&a.plot, &svg) {
+        if let Err(e) = output::write_atomic(path, |w| w.write_all(svg.as_bytes())) {
+            // Both or neither: the CSV must not stay without its plot.
+            if a.out != Path::new("-") {
+                let _ = std::fs::remove_file(&a.out);
+            }
+            return Err(write_failure(e));
+        }
+    }
+    Ok(())
+}
+
+fn run_simulate(a: &SimulateArgs) -> Result<(), Failure> {
+    let (params, data, inputs) = resolve(&a.common, &a.run, &a.active)?;
+    check_simulate_cases(a)?;
     check_outputs(
         &[("--out", Some(&a.out)), ("--plot", a.plot.as_deref())],
         &inputs,
@@ -655,32 +691,7 @@ fn run_simulate(a: &SimulateArgs) -> Result<(), Failure> {
         })?;
         sims.push((case, sim, started.elapsed()));
     }
-    let title = format!("U0 = {} m/s", Num(a.wind));
-    let svg = match &a.plot {
-        Some(_) => {
-            let runs: Vec<(ControlCase, &rwiv_core::Simulation)> =
-                sims.iter().map(|(c, s, _)| (*c, s)).collect();
-            Some(plot::timeseries_svg(&runs, &title).map_err(Failure::failed)?)
-        }
-        None => None,
-    };
-    let written = if sims.len() == 1 {
-        output::write_atomic(&a.out, |w| output::write_timeseries(w, &sims[0].1))
-    } else {
-        let runs: Vec<(ControlCase, &rwiv_core::Simulation)> =
-            sims.iter().map(|(c, s, _)| (*c, s)).collect();
-        output::write_atomic(&a.out, |w| output::write_timeseries_cases(w, &runs))
-    };
-    written.map_err(write_failure)?;
-    if let (Some(path), Some(svg)) = (&a.plot, &svg) {
-        if let Err(e) = output::write_atomic(path, |w| w.write_all(svg.as_bytes())) {
-            // Both or neither: the CSV must not stay without its plot.
-            if a.out != Path::new("-") {
-                let _ = std::fs::remove_file(&a.out);
-            }
-            return Err(write_failure(e));
-        }
-    }
+    write_simulate_outputs(a, &sims)?;
     let to_stderr = a.out == Path::new("-");
     let mut report = String::new();
     for (k, (case, sim, elapsed)) in sims.iter().enumerate() {

@@ -852,14 +852,6 @@ impl PolesReport {
         for sensor in &c.sensors {
             s.push_str(&format!("  sensor: {sensor}\n"));
         }
-        let slowest = |v: &[Pole]| {
-            v.iter()
-                .copied()
-                .filter(|p| p.im >= -1e-12)
-                .max_by(|a, b| a.re.total_cmp(&b.re))
-                .map_or("-".to_owned(), |p| format!("{:.5} {:+.5}i", p.re, p.im))
-        };
-        let fastest = |v: &[Pole]| v.iter().map(|p| p.re.hypot(p.im)).fold(0.0f64, f64::max);
         s.push_str(&format!(
             "  regulator poles eig(A - b k) on the design model: rightmost {}, largest |lambda| {:.1} 1/s\n",
             slowest(&c.regulator_poles),
@@ -891,49 +883,21 @@ impl PolesReport {
             ));
         }
         if !c.sigma_robustness.is_empty() {
-            s.push_str(
+            s.push_str(&robustness_table(
                 "\nrobustness over the rivulet model: the plant linearised at sigma, the controller as designed\n",
-            );
-            s.push_str(&format!(
-                "{:>12} {:>16} {:>16}\n",
-                "sigma rad/s", "closed max Re", "open max Re"
+                "sigma rad/s",
+                &c.sigma_robustness,
             ));
-            for r in &c.sigma_robustness {
-                s.push_str(&format!(
-                    "{:>12} {:>16.5} {:>16.5}{}\n",
-                    Num(r.at).to_string(),
-                    r.max_real_part,
-                    r.open_loop_max_real_part,
-                    if r.max_real_part > 0.0 {
-                        "  UNSTABLE"
-                    } else {
-                        ""
-                    }
-                ));
-            }
         }
         if !c.wind_robustness.is_empty() {
-            s.push_str(&format!(
-                "\nthe controller fixed (designed at {} m/s) across wind speeds\n",
-                Num(c.design_wind_speed_mps)
+            s.push_str(&robustness_table(
+                &format!(
+                    "\nthe controller fixed (designed at {} m/s) across wind speeds\n",
+                    Num(c.design_wind_speed_mps)
+                ),
+                "U0 m/s",
+                &c.wind_robustness,
             ));
-            s.push_str(&format!(
-                "{:>12} {:>16} {:>16}\n",
-                "U0 m/s", "closed max Re", "open max Re"
-            ));
-            for r in &c.wind_robustness {
-                s.push_str(&format!(
-                    "{:>12} {:>16.5} {:>16.5}{}\n",
-                    Num(r.at).to_string(),
-                    r.max_real_part,
-                    r.open_loop_max_real_part,
-                    if r.max_real_part > 0.0 {
-                        "  UNSTABLE"
-                    } else {
-                        ""
-                    }
-                ));
-            }
         }
         s
     }
@@ -1131,6 +1095,44 @@ fn devices_table(d: &rwiv_core::stability::CaseModes) -> String {
             m.natural_frequency_hz,
             m.damping_ratio,
             if m.re > 0.0 { "  UNSTABLE" } else { "" }
+        ));
+    }
+    s
+}
+
+/// The rightmost pole of the upper half-plane, as text (`-` for none).
+fn slowest(v: &[Pole]) -> String {
+    v.iter()
+        .copied()
+        .filter(|p| p.im >= -1e-12)
+        .max_by(|a, b| a.re.total_cmp(&b.re))
+        .map_or("-".to_owned(), |p| format!("{:.5} {:+.5}i", p.re, p.im))
+}
+
+/// The largest `|lambda|`.
+fn fastest(v: &[Pole]) -> f64 {
+    v.iter().map(|p| p.re.hypot(p.im)).fold(0.0f64, f64::max)
+}
+
+/// A robustness table: the closed and open loop's largest real part at each
+/// grid value, unstable rows marked.
+fn robustness_table(title: &str, grid: &str, rows: &[rwiv_core::control::RobustnessRow]) -> String {
+    let mut s = title.to_owned();
+    s.push_str(&format!(
+        "{:>12} {:>16} {:>16}\n",
+        grid, "closed max Re", "open max Re"
+    ));
+    for r in rows {
+        s.push_str(&format!(
+            "{:>12} {:>16.5} {:>16.5}{}\n",
+            Num(r.at).to_string(),
+            r.max_real_part,
+            r.open_loop_max_real_part,
+            if r.max_real_part > 0.0 {
+                "  UNSTABLE"
+            } else {
+                ""
+            }
         ));
     }
     s

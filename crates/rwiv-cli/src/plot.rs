@@ -147,47 +147,147 @@ fn sweep_panel(
     Ok(())
 }
 
+/// The poles a figure shows: near the cable modes of interest, upper half.
+struct PoleSets {
+    open: Vec<(f64, f64)>,
+    closed: Vec<(f64, f64)>,
+    controlled: Vec<(f64, f64)>,
+    targets: Vec<(f64, f64)>,
+}
+
+impl PoleSets {
+    fn of(r: &PolesReport) -> Self {
+        let reach = r
+            .open_loop
+            .iter()
+            .filter(|m| {
+                r.controlled.iter().any(|c| c.index == m.index)
+                    || m.re > 0.0
+                    || (m.kind == rwiv_core::modal::ModeKind::Cable && m.cable_mode <= 5)
+            })
+            .fold(0.0f64, |acc, m| acc.max(m.natural_frequency_rad_s));
+        let wmax = 2.0 * reach.max(1e-6);
+        let near = |re: f64, im: f64| re.hypot(im) <= wmax && im >= -1e-12;
+        PoleSets {
+            open: r
+                .open_loop
+                .iter()
+                .filter(|m| near(m.re, m.im))
+                .map(|m| (m.re, m.im))
+                .collect(),
+            closed: r
+                .closed_loop
+                .iter()
+                .filter(|p| near(p.re, p.im))
+                .map(|p| (p.re, p.im))
+                .collect(),
+            controlled: r.controlled.iter().map(|m| (m.re, m.im)).collect(),
+            targets: r
+                .targets
+                .iter()
+                .filter(|z| z.im >= 0.0)
+                .map(|z| (z.re, z.im))
+                .collect(),
+        }
+    }
+}
+
+type PoleChart<'a, 'b> = ChartContext<
+    'a,
+    SVGBackend<'b>,
+    plotters::coord::cartesian::Cartesian2d<
+        plotters::coord::types::RangedCoordf64,
+        plotters::coord::types::RangedCoordf64,
+    >,
+>;
+
+/// Rays of constant damping ratio, `Re = -zeta |lambda|`,
+/// `Im = sqrt(1 - zeta^2) |lambda|`, as far as the frame allows.
+fn draw_damping_rays(chart: &mut PoleChart<'_, '_>, rx0: f64, ymax: f64) -> Result<(), String> {
+    let ray_color = RGBColor(120, 120, 200);
+    for (k, zeta) in [0.005f64, 0.01, 0.02, 0.05, 0.1].into_iter().enumerate() {
+        let (dx, dy) = (-zeta, (1.0 - zeta * zeta).sqrt());
+        let reach = (ymax * 1.1 / dy).min(if rx0 < 0.0 { -rx0 / zeta } else { 0.0 });
+        if reach <= 0.0 {
+            continue;
+        }
+        let end = (dx * reach, dy * reach);
+        chart
+            .draw_series(LineSeries::new(
+                vec![(0.0, 0.0), end],
+                ray_color.mix(0.6).stroke_width(1),
+            ))
+            .map_err(err)?;
+        chart
+            .draw_series(std::iter::once(Text::new(
+                format!("zeta {zeta}"),
+                // Staggered along the rays so that neighbours do not overlap.
+                (
+                    end.0 * (0.95 - 0.1 * k as f64),
+                    end.1 * (0.95 - 0.1 * k as f64),
+                ),
+                ("sans-serif", 12).into_font().color(&ray_color),
+            )))
+            .map_err(err)?;
+    }
+    Ok(())
+}
+
+/// The four pole sets with their legend keys.
+fn draw_poles(chart: &mut PoleChart<'_, '_>, p: &PoleSets) -> Result<(), String> {
+    let grey = RGBColor(150, 150, 150);
+    chart
+        .draw_series(
+            p.open
+                .iter()
+                .map(|&z| Cross::new(z, 5, grey.stroke_width(1))),
+        )
+        .map_err(err)?
+        .label("open loop")
+        .legend(move |(x, y)| Cross::new((x + 10, y), 5, grey.stroke_width(1)));
+    let red = RGBColor(200, 30, 30);
+    chart
+        .draw_series(
+            p.controlled
+                .iter()
+                .map(|&z| Cross::new(z, 9, red.stroke_width(3))),
+        )
+        .map_err(err)?
+        .label("open loop, controlled mode")
+        .legend(move |(x, y)| Cross::new((x + 10, y), 6, red.stroke_width(3)));
+    let green = RGBColor(20, 150, 60);
+    chart
+        .draw_series(
+            p.closed
+                .iter()
+                .map(|&z| Circle::new(z, 4, green.stroke_width(1))),
+        )
+        .map_err(err)?
+        .label("closed loop on the plant")
+        .legend(move |(x, y)| Circle::new((x + 10, y), 4, green.stroke_width(1)));
+    chart
+        .draw_series(
+            p.targets
+                .iter()
+                .map(|&z| Circle::new(z, 9, green.stroke_width(3))),
+        )
+        .map_err(err)?
+        .label("closed loop, target")
+        .legend(move |(x, y)| Circle::new((x + 10, y), 6, green.stroke_width(3)));
+    Ok(())
+}
+
 /// Open- and closed-loop poles in the complex plane (paper Fig. 3b): every
 /// eigenvalue with |lambda| within twice the highest controlled (or unstable,
 /// or fifth cable) mode, the controlled ones marked, and rays of constant
 /// damping ratio.
 pub fn poles_svg(r: &PolesReport) -> PlotResult {
-    let wind_speed = r.wind_speed_mps;
-    let reach = r
-        .open_loop
-        .iter()
-        .filter(|m| {
-            r.controlled.iter().any(|c| c.index == m.index)
-                || m.re > 0.0
-                || (m.kind == rwiv_core::modal::ModeKind::Cable && m.cable_mode <= 5)
-        })
-        .fold(0.0f64, |acc, m| acc.max(m.natural_frequency_rad_s));
-    let wmax = 2.0 * reach.max(1e-6);
-    let near = |re: f64, im: f64| re.hypot(im) <= wmax && im >= -1e-12;
-    let open: Vec<(f64, f64)> = r
-        .open_loop
-        .iter()
-        .filter(|m| near(m.re, m.im))
-        .map(|m| (m.re, m.im))
-        .collect();
-    let closed: Vec<(f64, f64)> = r
-        .closed_loop
-        .iter()
-        .filter(|p| near(p.re, p.im))
-        .map(|p| (p.re, p.im))
-        .collect();
-    let ctrl: Vec<(f64, f64)> = r.controlled.iter().map(|m| (m.re, m.im)).collect();
-    let targets: Vec<(f64, f64)> = r
-        .targets
-        .iter()
-        .filter(|z| z.im >= 0.0)
-        .map(|z| (z.re, z.im))
-        .collect();
-    let all: Vec<&(f64, f64)> = open.iter().chain(&closed).collect();
+    let p = PoleSets::of(r);
+    let all: Vec<&(f64, f64)> = p.open.iter().chain(&p.closed).collect();
     let (rx0, rx1) = all
         .iter()
-        .fold((0.0f64, 0.0f64), |(a, b), p| (a.min(p.0), b.max(p.0)));
-    let ymax = all.iter().fold(0.0f64, |m, p| m.max(p.1));
+        .fold((0.0f64, 0.0f64), |(a, b), z| (a.min(z.0), b.max(z.0)));
+    let ymax = all.iter().fold(0.0f64, |m, z| m.max(z.1));
     let (rx0, rx1) = padded(rx0, rx1);
     let mut svg = String::new();
     {
@@ -195,7 +295,7 @@ pub fn poles_svg(r: &PolesReport) -> PlotResult {
         root.fill(&WHITE).map_err(err)?;
         let mut chart = ChartBuilder::on(&root)
             .caption(
-                format!("Open- and closed-loop poles, U0 = {wind_speed} m/s"),
+                format!("Open- and closed-loop poles, U0 = {} m/s", r.wind_speed_mps),
                 ("sans-serif", 22),
             )
             .margin(15)
@@ -215,65 +315,8 @@ pub fn poles_svg(r: &PolesReport) -> PlotResult {
                 BLACK.mix(0.5),
             ))
             .map_err(err)?;
-        // Rays of constant damping ratio: Re = -zeta |lambda|, Im = sqrt(1 - zeta^2) |lambda|.
-        let ray_color = RGBColor(120, 120, 200);
-        for (k, zeta) in [0.005f64, 0.01, 0.02, 0.05, 0.1].into_iter().enumerate() {
-            let (dx, dy) = (-zeta, (1.0 - zeta * zeta).sqrt());
-            // As far as the frame allows.
-            let reach = (ymax * 1.1 / dy).min(if rx0 < 0.0 { -rx0 / zeta } else { 0.0 });
-            if reach <= 0.0 {
-                continue;
-            }
-            let end = (dx * reach, dy * reach);
-            chart
-                .draw_series(LineSeries::new(
-                    vec![(0.0, 0.0), end],
-                    ray_color.mix(0.6).stroke_width(1),
-                ))
-                .map_err(err)?;
-            chart
-                .draw_series(std::iter::once(Text::new(
-                    format!("zeta {zeta}"),
-                    // Staggered along the rays so that neighbours do not overlap.
-                    (
-                        end.0 * (0.95 - 0.1 * k as f64),
-                        end.1 * (0.95 - 0.1 * k as f64),
-                    ),
-                    ("sans-serif", 12).into_font().color(&ray_color),
-                )))
-                .map_err(err)?;
-        }
-        let grey = RGBColor(150, 150, 150);
-        chart
-            .draw_series(open.iter().map(|&p| Cross::new(p, 5, grey.stroke_width(1))))
-            .map_err(err)?
-            .label("open loop")
-            .legend(move |(x, y)| Cross::new((x + 10, y), 5, grey.stroke_width(1)));
-        let red = RGBColor(200, 30, 30);
-        chart
-            .draw_series(ctrl.iter().map(|&p| Cross::new(p, 9, red.stroke_width(3))))
-            .map_err(err)?
-            .label("open loop, controlled mode")
-            .legend(move |(x, y)| Cross::new((x + 10, y), 6, red.stroke_width(3)));
-        let green = RGBColor(20, 150, 60);
-        chart
-            .draw_series(
-                closed
-                    .iter()
-                    .map(|&p| Circle::new(p, 4, green.stroke_width(1))),
-            )
-            .map_err(err)?
-            .label("closed loop on the plant")
-            .legend(move |(x, y)| Circle::new((x + 10, y), 4, green.stroke_width(1)));
-        chart
-            .draw_series(
-                targets
-                    .iter()
-                    .map(|&p| Circle::new(p, 9, green.stroke_width(3))),
-            )
-            .map_err(err)?
-            .label("closed loop, target")
-            .legend(move |(x, y)| Circle::new((x + 10, y), 6, green.stroke_width(3)));
+        draw_damping_rays(&mut chart, rx0, ymax)?;
+        draw_poles(&mut chart, &p)?;
         draw_legend(&mut chart, SeriesLabelPosition::UpperLeft, 0.85)?;
         root.present().map_err(err)?;
     }
@@ -382,38 +425,37 @@ type Curve<'a> = (&'a str, RGBColor, Vec<(f64, f64)>);
 /// Damping ratio of a mode against the damper coefficient (log axis): the FE
 /// model, the exact taut string and Krenk's asymptote, optima marked.
 pub fn damper_svg(curve: &rwiv_core::damper_curve::DamperCurve) -> PlotResult {
+    let pts = &curve.points;
+    let (c0, c1) = (
+        pts.first().map_or(1.0, |p| p.coefficient),
+        pts.last().map_or(10.0, |p| p.coefficient),
+    );
+    let ymax = pts
+        .iter()
+        .flat_map(|p| {
+            [
+                p.fe_damping_ratio,
+                p.krenk_damping_ratio,
+                p.exact_damping_ratio.unwrap_or(0.0),
+            ]
+        })
+        .fold(0.0f64, f64::max)
+        .max(1e-6)
+        * 1.15;
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (900, 560)).into_drawing_area();
         root.fill(&WHITE).map_err(err)?;
-        let pts = &curve.points;
-        let (c0, c1) = (
-            pts.first().map_or(1.0, |p| p.coefficient),
-            pts.last().map_or(10.0, |p| p.coefficient),
-        );
-        let ymax = pts
-            .iter()
-            .flat_map(|p| {
-                [
-                    p.fe_damping_ratio,
-                    p.krenk_damping_ratio,
-                    p.exact_damping_ratio.unwrap_or(0.0),
-                ]
-            })
-            .fold(0.0f64, f64::max)
-            .max(1e-6)
-            * 1.15;
+        let how = if curve.with_wind {
+            ", with wind and rivulet"
+        } else {
+            ", cable alone"
+        };
         let mut chart = ChartBuilder::on(&root)
             .caption(
                 format!(
-                    "Mode {} damping vs damper coefficient (a = {:.3} m{})",
-                    curve.mode,
-                    curve.support_distance_m,
-                    if curve.with_wind {
-                        ", with wind and rivulet"
-                    } else {
-                        ", cable alone"
-                    }
+                    "Mode {} damping vs damper coefficient (a = {:.3} m{how})",
+                    curve.mode, curve.support_distance_m,
                 ),
                 ("sans-serif", 22),
             )
@@ -429,30 +471,7 @@ pub fn damper_svg(curve: &rwiv_core::damper_curve::DamperCurve) -> PlotResult {
             .x_label_formatter(&|v| format!("{v:.0e}"))
             .draw()
             .map_err(err)?;
-        let series: [Curve<'_>; 3] = [
-            (
-                "FE model (wide line, drawn beneath the exact one)",
-                RGBColor(120, 170, 240),
-                pts.iter()
-                    .map(|p| (p.coefficient, p.fe_damping_ratio))
-                    .collect(),
-            ),
-            (
-                "exact taut string",
-                RGBColor(20, 20, 20),
-                pts.iter()
-                    .filter_map(|p| p.exact_damping_ratio.map(|z| (p.coefficient, z)))
-                    .collect(),
-            ),
-            (
-                "Krenk's asymptote",
-                RGBColor(200, 30, 30),
-                pts.iter()
-                    .map(|p| (p.coefficient, p.krenk_damping_ratio))
-                    .collect(),
-            ),
-        ];
-        for (k, (label, color, line)) in series.into_iter().enumerate() {
+        for (k, (label, color, line)) in damper_curves(pts).into_iter().enumerate() {
             let width = if k == 0 { 6 } else { 2 };
             chart
                 .draw_series(LineSeries::new(line, color.stroke_width(width)))
@@ -460,24 +479,53 @@ pub fn damper_svg(curve: &rwiv_core::damper_curve::DamperCurve) -> PlotResult {
                 .label(label)
                 .legend(line_key(color));
         }
-        let optima = [
-            Some(curve.fe_optimum),
-            curve.exact_optimum,
-            Some(curve.krenk_optimum),
-        ];
-        chart
-            .draw_series(
-                optima
-                    .iter()
-                    .flatten()
-                    .filter(|o| o.coefficient.is_finite())
-                    .map(|o| Circle::new((o.coefficient, o.damping_ratio), 4, BLACK.filled())),
-            )
-            .map_err(err)?;
+        chart.draw_series(optimum_dots(curve)).map_err(err)?;
         draw_legend(&mut chart, SeriesLabelPosition::UpperRight, 0.8)?;
         root.present().map_err(err)?;
     }
     Ok(svg)
+}
+
+/// A dot at each optimum (FE, exact where found, Krenk).
+fn optimum_dots(
+    curve: &rwiv_core::damper_curve::DamperCurve,
+) -> impl Iterator<Item = Circle<(f64, f64), i32>> {
+    [
+        Some(curve.fe_optimum),
+        curve.exact_optimum,
+        Some(curve.krenk_optimum),
+    ]
+    .into_iter()
+    .flatten()
+    .filter(|o| o.coefficient.is_finite())
+    .map(|o| Circle::new((o.coefficient, o.damping_ratio), 4, BLACK.filled()))
+}
+
+/// The FE, exact and Krenk curves of a damper curve's points.
+fn damper_curves(pts: &[rwiv_core::damper_curve::CurvePoint]) -> [Curve<'static>; 3] {
+    [
+        (
+            "FE model (wide line, drawn beneath the exact one)",
+            RGBColor(120, 170, 240),
+            pts.iter()
+                .map(|p| (p.coefficient, p.fe_damping_ratio))
+                .collect(),
+        ),
+        (
+            "exact taut string",
+            RGBColor(20, 20, 20),
+            pts.iter()
+                .filter_map(|p| p.exact_damping_ratio.map(|z| (p.coefficient, z)))
+                .collect(),
+        ),
+        (
+            "Krenk's asymptote",
+            RGBColor(200, 30, 30),
+            pts.iter()
+                .map(|p| (p.coefficient, p.krenk_damping_ratio))
+                .collect(),
+        ),
+    ]
 }
 
 /// Damping ratio of the tracked cable modes against wind speed, the unstable

@@ -175,14 +175,7 @@ impl Mesh {
             cuts.push(mid);
             cuts.sort_by(f64::total_cmp);
         }
-        let counts = segment_counts(&cuts, elements);
-        let mut nodes = vec![0.0];
-        for (s, &n) in counts.iter().enumerate() {
-            let (a, b) = (cuts[s], cuts[s + 1]);
-            let h = (b - a) / n as f64;
-            nodes.extend((1..n).map(|j| a + j as f64 * h));
-            nodes.push(b);
-        }
+        let nodes = segment_nodes(&cuts, &segment_counts(&cuts, elements));
         let reference = uniform.reference;
         let weights = nodes
             .windows(2)
@@ -797,6 +790,19 @@ impl Cable {
         let [(a, wa), (b, wb)] = self.midspan_weights();
         wa * u[a] + wb * u[b]
     }
+}
+
+/// The nodes of segments `cuts[s]..cuts[s + 1]`, each cut into `counts[s]`
+/// equal elements (the supports included).
+fn segment_nodes(cuts: &[f64], counts: &[usize]) -> Vec<f64> {
+    let mut nodes = vec![0.0];
+    for (s, &n) in counts.iter().enumerate() {
+        let (a, b) = (cuts[s], cuts[s + 1]);
+        let h = (b - a) / n as f64;
+        nodes.extend((1..n).map(|j| a + j as f64 * h));
+        nodes.push(b);
+    }
+    nodes
 }
 
 #[cfg(test)]

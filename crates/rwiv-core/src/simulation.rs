@@ -363,6 +363,74 @@ impl<'a> ValidityGuard<'a> {
     }
 }
 
+/// The model's initial state, with the device's own states appended.
+fn start_state(model: &CableRivuletModel, device: Option<&dyn Device>) -> Vec<f64> {
+    let mut z = model.initial_state();
+    if let Some(d) = device.filter(|d| d.states() > 0) {
+        let n = z.len();
+        z.resize(n + d.states(), 0.0);
+        d.initial_states(&mut z[n..]);
+    }
+    z
+}
+
+/// The device's forces and demands at one output time (0 without one).
+struct Sample {
+    forces: Vec<f64>,
+    demands: Vec<f64>,
+}
+
+impl Sample {
+    fn new(ports: usize) -> Self {
+        Sample {
+            forces: vec![0.0; ports.max(1)],
+            demands: vec![0.0; ports.max(1)],
+        }
+    }
+}
+
+impl Simulation {
+    /// Appends the output at time `t`, state `zt`.
+    fn record(
+        &mut self,
+        model: &CableRivuletModel,
+        device: Option<&dyn Device>,
+        t: f64,
+        zt: &[f64],
+        sample: &mut Sample,
+    ) {
+        let layout = self.layout;
+        self.t.push(t);
+        self.midspan.push(model.midspan_dynamic(zt));
+        if let Some(d) = device {
+            let (plant, own) = zt.split_at(layout.dim());
+            d.forces(t, plant, own, &mut sample.forces);
+            d.demands(t, plant, own, &mut sample.demands);
+        }
+        self.force.push(sample.forces[0]);
+        self.demand.push(sample.demands[0]);
+        for (rec, &f) in self.more_forces.iter_mut().zip(&sample.forces[1..]) {
+            rec.push(f);
+        }
+        for (rec, &f) in self.more_demands.iter_mut().zip(&sample.demands[1..]) {
+            rec.push(f);
+        }
+        let us = model.static_displacement();
+        if let Some(d) = self.displacement.as_mut() {
+            d.extend(zt[layout.u()].iter().zip(us).map(|(u, s)| u - s));
+        }
+        if let Some(r) = self.rivulet_angle.as_mut() {
+            r.extend_from_slice(&zt[layout.theta()]);
+        }
+        if let Some(v) = self.velocity.as_mut() {
+            v.extend_from_slice(&zt[layout.u_dot()]);
+        }
+        if let Some(r) = self.rivulet_rate.as_mut() {
+            r.extend_from_slice(&zt[layout.theta_dot()]);
+        }
+    }
+}
+
 /// The integrator `method` means for a run with `device`: `auto` takes
 /// ROS34PW2 where an explicit method is bound by stability rather than
 /// accuracy (a dashpot, whose rate c / m_node is ~1200 1/s at N = 50, and the
@@ -441,45 +509,13 @@ pub fn simulate_with_stop(
     let ports = device.map_or(0, |d| d.ports().len());
     sim.more_forces = vec![Vec::with_capacity(times.len()); ports.saturating_sub(1)];
     sim.more_demands = sim.more_forces.clone();
-    let mut z = model.initial_state();
-    if let Some(d) = device.filter(|d| d.states() > 0) {
-        let n = z.len();
-        z.resize(n + d.states(), 0.0);
-        d.initial_states(&mut z[n..]);
-    }
-    let us = model.static_displacement();
+    let mut z = start_state(model, device);
     let mut system = model.system(device).with_stop(stop);
     let mut guard = ValidityGuard::new(model);
     guard.check_static()?;
-    let (mut forces, mut demands) = (vec![0.0; ports.max(1)], vec![0.0; ports.max(1)]);
+    let mut sample = Sample::new(ports);
     let mut observe = |t: f64, zt: &[f64]| {
-        sim.t.push(t);
-        sim.midspan.push(model.midspan_dynamic(zt));
-        if let Some(d) = device {
-            let (plant, own) = zt.split_at(layout.dim());
-            d.forces(t, plant, own, &mut forces);
-            d.demands(t, plant, own, &mut demands);
-        }
-        sim.force.push(forces[0]);
-        sim.demand.push(demands[0]);
-        for (rec, &f) in sim.more_forces.iter_mut().zip(&forces[1..]) {
-            rec.push(f);
-        }
-        for (rec, &f) in sim.more_demands.iter_mut().zip(&demands[1..]) {
-            rec.push(f);
-        }
-        if let Some(d) = sim.displacement.as_mut() {
-            d.extend(zt[layout.u()].iter().zip(us).map(|(u, s)| u - s));
-        }
-        if let Some(r) = sim.rivulet_angle.as_mut() {
-            r.extend_from_slice(&zt[layout.theta()]);
-        }
-        if let Some(v) = sim.velocity.as_mut() {
-            v.extend_from_slice(&zt[layout.u_dot()]);
-        }
-        if let Some(r) = sim.rivulet_rate.as_mut() {
-            r.extend_from_slice(&zt[layout.theta_dot()]);
-        }
+        sim.record(model, device, t, zt, &mut sample);
         guard.check(t, zt)
     };
     let opts = model.solver_options();

@@ -913,68 +913,72 @@ fn controller_design_to_py<'py>(
         poles_to_py(py, &c(&closed.eigenvalues)),
     )?;
     out.set_item("linear_system", LinearSystem::plain(d.state_space.clone()))?;
-    match &d.lqr {
-        Some(l) => {
-            let q = PyDict::new(py);
-            q.set_item("Q", mat_to_py(py, &l.q))?;
-            q.set_item("R", l.r)?;
-            q.set_item("X", mat_to_py(py, &l.riccati.x))?;
-            q.set_item("relative_residual", l.riccati.relative_residual)?;
-            q.set_item("iterations", l.riccati.iterations)?;
-            out.set_item("lqr", q)?;
-        }
-        None => out.set_item("lqr", py.None())?,
-    }
-    match &d.kalman {
-        Some(k) => {
-            let q = PyDict::new(py);
-            q.set_item("L", mat_to_py(py, &k.gain))?;
-            q.set_item("C", mat_to_py(py, &k.output.c))?;
-            q.set_item("D", PyArray1::from_slice(py, &k.output.d))?;
-            q.set_item("G", mat_to_py(py, &k.g))?;
-            q.set_item("QN", mat_to_py(py, &k.qn))?;
-            q.set_item("RN", mat_to_py(py, &k.rn))?;
-            q.set_item("P", mat_to_py(py, &k.riccati.x))?;
-            q.set_item("relative_residual", k.riccati.relative_residual)?;
-            let sensors = PyList::empty(py);
-            for sp in &k.sensors {
-                let e = PyDict::new(py);
-                e.set_item("quantity", sp.quantity.name())?;
-                e.set_item("position_m", sp.point.distance_m)?;
-                e.set_item("noise_std", sp.noise_std)?;
-                sensors.append(e)?;
-            }
-            q.set_item("sensors", sensors)?;
-            out.set_item("kalman", q)?;
-        }
-        None => out.set_item("kalman", py.None())?,
-    }
-    match &d.modal {
-        Some(m) => out.set_item("modal", design_to_py(py, m)?)?,
-        None => out.set_item("modal", py.None())?,
-    }
-    match robust {
-        Some(rows) => {
-            let sig: Vec<f64> = rows.iter().map(|r| r.at).collect();
-            let cl: Vec<f64> = rows.iter().map(|r| r.max_real_part).collect();
-            let ol: Vec<f64> = rows.iter().map(|r| r.open_loop_max_real_part).collect();
-            let t = PyDict::new(py);
-            t.set_item("sigma", PyArray1::from_vec(py, sig))?;
-            t.set_item("closed_loop_max_real_part", PyArray1::from_vec(py, cl))?;
-            t.set_item("open_loop_max_real_part", PyArray1::from_vec(py, ol))?;
-            out.set_item("sigma_robustness", t)?;
-        }
-        None => out.set_item("sigma_robustness", py.None())?,
-    }
+    out.set_item("lqr", d.lqr.as_ref().map(|l| lqr_to_py(py, l)).transpose()?)?;
+    out.set_item(
+        "kalman",
+        d.kalman.as_ref().map(|k| kalman_to_py(py, k)).transpose()?,
+    )?;
+    out.set_item(
+        "modal",
+        d.modal.as_ref().map(|m| design_to_py(py, m)).transpose()?,
+    )?;
+    out.set_item(
+        "sigma_robustness",
+        robust.map(|rows| robustness_to_py(py, rows)).transpose()?,
+    )?;
     Ok(out)
 }
 
-fn simulation_to_py<'py>(
+fn lqr_to_py<'py>(py: Python<'py>, l: &control::Lqr) -> PyResult<Bound<'py, PyDict>> {
+    let q = PyDict::new(py);
+    q.set_item("Q", mat_to_py(py, &l.q))?;
+    q.set_item("R", l.r)?;
+    q.set_item("X", mat_to_py(py, &l.riccati.x))?;
+    q.set_item("relative_residual", l.riccati.relative_residual)?;
+    q.set_item("iterations", l.riccati.iterations)?;
+    Ok(q)
+}
+
+fn kalman_to_py<'py>(py: Python<'py>, k: &control::Kalman) -> PyResult<Bound<'py, PyDict>> {
+    let q = PyDict::new(py);
+    q.set_item("L", mat_to_py(py, &k.gain))?;
+    q.set_item("C", mat_to_py(py, &k.output.c))?;
+    q.set_item("D", PyArray1::from_slice(py, &k.output.d))?;
+    q.set_item("G", mat_to_py(py, &k.g))?;
+    q.set_item("QN", mat_to_py(py, &k.qn))?;
+    q.set_item("RN", mat_to_py(py, &k.rn))?;
+    q.set_item("P", mat_to_py(py, &k.riccati.x))?;
+    q.set_item("relative_residual", k.riccati.relative_residual)?;
+    let sensors = PyList::empty(py);
+    for sp in &k.sensors {
+        let e = PyDict::new(py);
+        e.set_item("quantity", sp.quantity.name())?;
+        e.set_item("position_m", sp.point.distance_m)?;
+        e.set_item("noise_std", sp.noise_std)?;
+        sensors.append(e)?;
+    }
+    q.set_item("sensors", sensors)?;
+    Ok(q)
+}
+
+fn robustness_to_py<'py>(
     py: Python<'py>,
-    sim: rwiv_core::Simulation,
+    rows: &[control::RobustnessRow],
 ) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    let summary = sim.summary();
+    let sig: Vec<f64> = rows.iter().map(|r| r.at).collect();
+    let cl: Vec<f64> = rows.iter().map(|r| r.max_real_part).collect();
+    let ol: Vec<f64> = rows.iter().map(|r| r.open_loop_max_real_part).collect();
+    let t = PyDict::new(py);
+    t.set_item("sigma", PyArray1::from_vec(py, sig))?;
+    t.set_item("closed_loop_max_real_part", PyArray1::from_vec(py, cl))?;
+    t.set_item("open_loop_max_real_part", PyArray1::from_vec(py, ol))?;
+    Ok(t)
+}
+
+fn summary_to_py<'py>(
+    py: Python<'py>,
+    summary: &rwiv_core::ResponseSummary,
+) -> PyResult<Bound<'py, PyDict>> {
     let s = PyDict::new(py);
     s.set_item("peak_midspan_m", summary.peak_midspan_m)?;
     s.set_item("steady_midspan_m", summary.steady_midspan_m)?;
@@ -987,7 +991,15 @@ fn simulation_to_py<'py>(
     s.set_item("method", summary.method.name())?;
     s.set_item("settled", summary.settled)?;
     s.set_item("unsettled_note", summary.unsettled_note())?;
-    d.set_item("summary", s)?;
+    Ok(s)
+}
+
+fn simulation_to_py<'py>(
+    py: Python<'py>,
+    sim: rwiv_core::Simulation,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("summary", summary_to_py(py, &sim.summary())?)?;
     let (nt, layout) = (sim.t.len(), sim.layout);
     let matrix = |v: Vec<f64>, w: usize| {
         Array2::from_shape_vec((nt, w), v).map(|a| a.into_pyarray(py).into_any())

@@ -73,7 +73,42 @@ pub fn design_controller(model: &CableRivuletModel) -> Result<ControllerDesign, 
         LinearModel::Full => linearize(at, &[])?,
         LinearModel::Cable => linearize_cable_only(at)?,
     };
-    let (state_space, gain, modal, lqr_design) = match cp.design {
+    let (state_space, gain, modal, lqr_design) = design_gain(at, lin)?;
+    let kalman_design = match cp.feedback {
+        Feedback::State => None,
+        Feedback::Observer => {
+            let sensors = place_sensors(at, &cp.sensors)?;
+            Some(kalman(at, &state_space, sensors, &cp.observer)?)
+        }
+    };
+    let controller = running_controller(
+        model,
+        &state_space,
+        &gain,
+        modal.as_ref(),
+        kalman_design.as_ref(),
+    )?;
+    Ok(ControllerDesign {
+        method: cp.design,
+        feedback: cp.feedback,
+        model: cp.model,
+        design_wind_speed: at.wind_speed(),
+        state_space,
+        gain,
+        modal,
+        lqr: lqr_design,
+        kalman: kalman_design,
+        controller,
+    })
+}
+
+/// The gain row of `control.design` on the linear model `lin` of `at`: the
+/// model it ends up designed on, the gain, and the modal or LQR design.
+type GainDesign = (StateSpace, Vec<f64>, Option<ActiveDesign>, Option<Lqr>);
+
+fn design_gain(at: &CableRivuletModel, lin: StateSpace) -> Result<GainDesign, RwivError> {
+    let cp = &at.params().control;
+    Ok(match cp.design {
         DesignMethod::Modal => {
             let d = design_active_on(at, lin)?;
             (
@@ -95,23 +130,28 @@ pub fn design_controller(model: &CableRivuletModel) -> Result<ControllerDesign, 
             })?;
             (lin, g, None, None)
         }
-    };
-    let kalman_design = match cp.feedback {
-        Feedback::State => None,
-        Feedback::Observer => {
-            let sensors = place_sensors(at, &cp.sensors)?;
-            Some(kalman(at, &state_space, sensors, &cp.observer)?)
-        }
-    };
+    })
+}
+
+/// The controller the simulation runs on `model`: the gain, the observer on
+/// the design model, the actuator, and its linear block.
+fn running_controller(
+    model: &CableRivuletModel,
+    state_space: &StateSpace,
+    gain: &[f64],
+    modal: Option<&ActiveDesign>,
+    kalman_design: Option<&Kalman>,
+) -> Result<ActiveController, RwivError> {
+    let cp = &model.params().control;
     let actuator = Actuator {
         point: model.actuator_point()?,
         force_limit_n: cp.actuator.force_limit_n,
         time_constant_s: cp.actuator.time_constant_s,
     };
     let plant_static = model.static_state();
-    let observer = kalman_design.as_ref().map(|k| {
+    let observer = kalman_design.map(|k| {
         RunningObserver::new(
-            LinearDynamics::new(&state_space),
+            LinearDynamics::new(state_space),
             &k.gain,
             k.sensors.clone(),
             model.layout(),
@@ -121,38 +161,26 @@ pub fn design_controller(model: &CableRivuletModel) -> Result<ControllerDesign, 
     let description = describe(
         cp.model,
         cp.design,
-        modal.as_ref(),
-        kalman_design.as_ref(),
+        modal,
+        kalman_design,
         cp.schedule.design_wind_speed_mps,
         &actuator,
     );
     let block = controller_block(
-        &gain,
-        &state_space,
-        kalman_design.as_ref(),
+        gain,
+        state_space,
+        kalman_design,
         actuator.time_constant_s,
         actuator.point,
     );
-    let controller = ActiveController {
+    Ok(ActiveController {
         block,
-        gain: gain.clone(),
+        gain: gain.to_vec(),
         static_state: plant_static,
         layout: model.layout(),
         actuator,
         observer,
         description,
-    };
-    Ok(ControllerDesign {
-        method: cp.design,
-        feedback: cp.feedback,
-        model: cp.model,
-        design_wind_speed: at.wind_speed(),
-        state_space,
-        gain,
-        modal,
-        lqr: lqr_design,
-        kalman: kalman_design,
-        controller,
     })
 }
 

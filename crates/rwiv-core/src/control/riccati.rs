@@ -226,7 +226,28 @@ pub fn solve_care(
     check_positive_semidefinite(q, q_name)?;
     check_symmetric(r, m, r_name)?;
     check_positive_definite(r, r_name)?;
-    // G = B R^-1 B^T.
+    let g = input_weight(b, r, r_name)?;
+    let (x, iterations) = stable_subspace_solution(a, g.as_ref(), q)?;
+    let atx = a.transpose() * &x;
+    let xgx = &x * &g * &x;
+    let res = &atx + atx.transpose() - &xgx + q;
+    let relative_residual = fro(res.as_ref())
+        / (fro(q) + 2.0 * fro(atx.as_ref()) + fro(xgx.as_ref())).max(f64::MIN_POSITIVE);
+    let worst = closed_loop_rightmost(a, g.as_ref(), &x)?;
+    Ok(CareSolution {
+        x,
+        relative_residual,
+        iterations,
+        closed_loop_max_real_part: worst.re,
+    })
+}
+
+/// `G = B R^-1 B^T`.
+fn input_weight(
+    b: MatRef<'_, f64>,
+    r: MatRef<'_, f64>,
+    r_name: &str,
+) -> Result<Mat<f64>, ControlError> {
     let llt = r
         .llt(Side::Lower)
         .map_err(|_| ControlError::NotPositiveDefinite {
@@ -237,7 +258,19 @@ pub fn solve_care(
         use faer::linalg::solvers::Solve;
         llt.solve(b.transpose())
     };
-    let g = b * &rinv_bt;
+    Ok(b * &rinv_bt)
+}
+
+/// `X` from the stable invariant subspace of the Hamiltonian
+/// `[[A, -G], [-Q, -A^T]]` (its matrix sign function `W`):
+/// `[W12; W22 + I] X = -[W11 + I; W21]`, symmetrised; and the sign
+/// iteration's count.
+fn stable_subspace_solution(
+    a: MatRef<'_, f64>,
+    g: MatRef<'_, f64>,
+    q: MatRef<'_, f64>,
+) -> Result<(Mat<f64>, usize), ControlError> {
+    let n = a.nrows();
     let mut h = Mat::<f64>::zeros(2 * n, 2 * n);
     for i in 0..n {
         for j in 0..n {
@@ -248,7 +281,6 @@ pub fn solve_care(
         }
     }
     let (w, iterations) = sign(&h)?;
-    // [W12; W22 + I] X = -[W11 + I; W21].
     let lhs = Mat::<f64>::from_fn(2 * n, n, |i, j| {
         w[(i, n + j)] + if i == n + j { 1.0 } else { 0.0 }
     });
@@ -264,12 +296,17 @@ pub fn solve_care(
             reason: "the stable invariant subspace of the Hamiltonian is not a graph [I; X] (no stabilizing solution)".to_owned(),
         });
     }
-    let atx = a.transpose() * &x;
-    let xgx = &x * &g * &x;
-    let res = &atx + atx.transpose() - &xgx + q;
-    let relative_residual = fro(res.as_ref())
-        / (fro(q) + 2.0 * fro(atx.as_ref()) + fro(xgx.as_ref())).max(f64::MIN_POSITIVE);
-    let closed = a - &g * &x;
+    Ok((x, iterations))
+}
+
+/// The rightmost eigenvalue of `A - G X`, refused unless it lies in the
+/// open left half-plane (the solution must be stabilizing).
+fn closed_loop_rightmost(
+    a: MatRef<'_, f64>,
+    g: MatRef<'_, f64>,
+    x: &Mat<f64>,
+) -> Result<Complex64, ControlError> {
+    let closed = a - g * x;
     let ev = closed
         .eigenvalues()
         .map_err(|_| ControlError::NoStabilizingSolution {
@@ -288,10 +325,5 @@ pub fn solve_care(
             ),
         });
     }
-    Ok(CareSolution {
-        x,
-        relative_residual,
-        iterations,
-        closed_loop_max_real_part: worst.re,
-    })
+    Ok(worst)
 }

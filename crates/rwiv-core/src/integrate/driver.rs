@@ -203,11 +203,7 @@ where
     let mut stats = Stats::default();
     let mut out_idx = observe_start(t0, y, t_out, &mut observe)?;
     stepper.first_stage(sys, t0, y, &mut stats)?;
-    let mut h = match (opts.step_control, opts.initial_step) {
-        (StepControl::Fixed(hf), _) => hf,
-        (StepControl::Adaptive, Some(h0)) => h0.min(h_max),
-        (StepControl::Adaptive, None) => stepper.estimate_step(sys, t0, y, opts, h_max, &mut stats),
-    };
+    let mut h = first_step(stepper, sys, (t0, y), opts, h_max, &mut stats);
     let mut x = t0;
     let (mut reject, mut last) = (false, false);
     let mut n_step: u64 = 0;
@@ -224,19 +220,7 @@ where
         n_step += 1;
         let err = stepper.attempt(sys, x, h, y, opts, &mut stats);
         if !err.is_finite() {
-            // A trial step that overflowed: shrink hard and retry; a state that
-            // stays non-finite for ever smaller steps has really blown up.
-            if fixed {
-                return Err(IntegrateError::NonFiniteState { time: x + h });
-            }
-            non_finite_trials += 1;
-            if non_finite_trials > MAX_NON_FINITE_TRIALS {
-                return Err(IntegrateError::NonFiniteState { time: x });
-            }
-            if stats.n_accepted >= 1 {
-                stats.n_rejected += 1;
-            }
-            h *= ctrl.fac_min();
+            h = after_non_finite(fixed, x, h, &mut non_finite_trials, &mut stats)? * ctrl.fac_min();
             (reject, last) = (true, false);
             continue;
         }
@@ -247,8 +231,8 @@ where
             let x_new = x + h;
             // Dense output for every requested time in (x, x + h].
             while out_idx < t_out.len() && (t_out[out_idx] <= x_new || last) {
-                let theta = (t_out[out_idx] - x) / h;
-                observe(t_out[out_idx], stepper.dense(theta, h, y)).verdict()?;
+                let dense = stepper.dense((t_out[out_idx] - x) / h, h, y);
+                observe(t_out[out_idx], dense).verdict()?;
                 out_idx += 1;
             }
             stepper.advance(y);
@@ -256,13 +240,7 @@ where
                 return Ok(stats);
             }
             x = x_new;
-            let h_new = ctrl.after_accept(err, h);
-            h = match opts.step_control {
-                StepControl::Fixed(hf) => hf,
-                // No growth right after a rejection.
-                StepControl::Adaptive if reject => h_new.min(h_max).min(h),
-                StepControl::Adaptive => h_new.min(h_max),
-            };
+            h = next_step(opts, ctrl.after_accept(err, h), h_max, h, reject);
             reject = false;
         } else {
             h = ctrl.after_reject(err, h);
@@ -271,6 +249,59 @@ where
                 stats.n_rejected += 1;
             }
         }
+    }
+}
+
+/// The first step: fixed, given, or the method's estimate.
+fn first_step<S, M>(
+    stepper: &mut M,
+    sys: &mut S,
+    (t0, y): (f64, &[f64]),
+    opts: &SolverOptions,
+    h_max: f64,
+    stats: &mut Stats,
+) -> f64
+where
+    S: OdeSystem + ?Sized,
+    M: Stepper<S>,
+{
+    match (opts.step_control, opts.initial_step) {
+        (StepControl::Fixed(hf), _) => hf,
+        (StepControl::Adaptive, Some(h0)) => h0.min(h_max),
+        (StepControl::Adaptive, None) => stepper.estimate_step(sys, t0, y, opts, h_max, stats),
+    }
+}
+
+/// A trial step that overflowed: the step to shrink (hard) and retry, or
+/// the error when a fixed step overflows or the state stays non-finite for
+/// ever smaller steps (it has really blown up). Counts the rejection.
+fn after_non_finite(
+    fixed: bool,
+    x: f64,
+    h: f64,
+    trials: &mut u32,
+    stats: &mut Stats,
+) -> Result<f64, IntegrateError> {
+    if fixed {
+        return Err(IntegrateError::NonFiniteState { time: x + h });
+    }
+    *trials += 1;
+    if *trials > MAX_NON_FINITE_TRIALS {
+        return Err(IntegrateError::NonFiniteState { time: x });
+    }
+    if stats.n_accepted >= 1 {
+        stats.n_rejected += 1;
+    }
+    Ok(h)
+}
+
+/// The step after an accepted one: the controller's `h_new` within
+/// `h_max`, no growth right after a rejection, or the fixed step.
+fn next_step(opts: &SolverOptions, h_new: f64, h_max: f64, h: f64, reject: bool) -> f64 {
+    match opts.step_control {
+        StepControl::Fixed(hf) => hf,
+        StepControl::Adaptive if reject => h_new.min(h_max).min(h),
+        StepControl::Adaptive => h_new.min(h_max),
     }
 }
 
