@@ -190,3 +190,57 @@ fn a_damper_and_a_controller_close_one_loop() {
     );
     assert_eq!(one.linearization(), damper.linearization());
 }
+
+#[test]
+fn the_plant_is_a_true_abcd_with_a_column_per_port() {
+    // B has a column per force port (the actuator's is b); C, D of sensors
+    // agree with the observer's output equation on the actuator's column,
+    // and an accelerometer's D on another port is its u'' row of B.
+    let mut p = base();
+    p.control.actuator.position_m = Some(75.0);
+    p.devices = vec![DeviceParams::Viscous {
+        position_m: 140.0,
+        coefficient: rwiv::DamperCoefficient::Value(1e5),
+        target_mode: 1,
+    }];
+    let model = CableRivuletModel::assemble(&p, &AeroData::default(), 9.0).unwrap();
+    let plant = linearize(&model, &[]).unwrap();
+    assert_eq!(plant.ports.len(), 3, "actuator, damper, device");
+    assert_eq!(plant.ports[0], plant.actuator);
+    for i in 0..plant.b.len() {
+        assert_eq!(plant.inputs[(i, 0)], plant.b[i]);
+    }
+    let sensors = [
+        (
+            Quantity::Velocity,
+            model.cable().locate(3.0, false).unwrap(),
+        ),
+        (
+            Quantity::Acceleration,
+            model.cable().locate(100.0, false).unwrap(),
+        ),
+    ];
+    let (c, d) = plant.outputs(&sensors);
+    let placed: Vec<_> = sensors
+        .iter()
+        .map(|&(quantity, point)| rwiv::control::PlacedSensor {
+            quantity,
+            point,
+            noise_std: 1.0,
+        })
+        .collect();
+    let oe = output_equation(&plant, &placed);
+    assert_close(&c, &oe.c, "C");
+    for r in 0..2 {
+        assert_eq!(d[(r, 0)], oe.d[r]);
+    }
+    assert_eq!(d[(0, 2)], 0.0, "a velocity sensor has no feed-through");
+    let ud0 = plant.layout.u_dot().start;
+    let acc: f64 = sensors[1]
+        .1
+        .weights()
+        .map(|(n, w)| w * plant.inputs[(ud0 + n.index(), 2)])
+        .sum();
+    assert_eq!(d[(1, 2)], acc);
+    assert!(acc != 0.0);
+}

@@ -16,6 +16,7 @@ use faer::Mat;
 use crate::cable::{CablePoint, Dashpot, Mesh, SymTridiag, TridiagSolver};
 use crate::error::RwivError;
 use crate::layout::StateLayout;
+use crate::params::Quantity;
 use crate::system::CableRivuletModel;
 
 /// `Gamma(x)` for `x > 0` (Lanczos, g = 7, 9 terms; relative error ~1e-15).
@@ -504,6 +505,14 @@ mod tests {
 }
 
 impl StateSpace {
+    /// `C` and `D` of `sensors` (quantity, point) on this plant: `y = C e + D f`
+    /// with `f` the forces at [`StateSpace::ports`] (`D` is non-zero for
+    /// accelerometers only). With `A` and `B` (`a`, `inputs`), the plant as a
+    /// true `(A, B, C, D)`.
+    pub fn outputs(&self, sensors: &[(Quantity, CablePoint)]) -> (Mat<f64>, Mat<f64>) {
+        sensor_matrices(self.layout, &self.a, &self.inputs, sensors)
+    }
+
     /// The column of `B` for a unit force at `point`, if it is one of the
     /// plant's ports.
     pub fn input(&self, point: &CablePoint) -> Option<Vec<f64>> {
@@ -514,4 +523,37 @@ impl StateSpace {
                 .collect(),
         )
     }
+}
+
+/// `C`, `D` of `sensors` for a system `z' = a z + inputs f` whose first
+/// states have `layout`: displacement and velocity read `u`, `u'`; an
+/// accelerometer reads the `u''` rows of `a` and of `inputs`.
+pub fn sensor_matrices(
+    layout: StateLayout,
+    a: &Mat<f64>,
+    inputs: &Mat<f64>,
+    sensors: &[(Quantity, CablePoint)],
+) -> (Mat<f64>, Mat<f64>) {
+    let (u0, ud0) = (layout.u().start, layout.u_dot().start);
+    let dim = a.nrows();
+    let mut c = Mat::<f64>::zeros(sensors.len(), dim);
+    let mut d = Mat::<f64>::zeros(sensors.len(), inputs.ncols());
+    for (i, (q, point)) in sensors.iter().enumerate() {
+        for (node, w) in point.weights() {
+            let k = node.index();
+            match q {
+                Quantity::Displacement => c[(i, u0 + k)] += w,
+                Quantity::Velocity => c[(i, ud0 + k)] += w,
+                Quantity::Acceleration => {
+                    for j in 0..dim {
+                        c[(i, j)] += w * a[(ud0 + k, j)];
+                    }
+                    for j in 0..inputs.ncols() {
+                        d[(i, j)] += w * inputs[(ud0 + k, j)];
+                    }
+                }
+            }
+        }
+    }
+    (c, d)
 }

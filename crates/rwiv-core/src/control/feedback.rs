@@ -18,8 +18,7 @@ use faer::Mat;
 use super::lqg::Kalman;
 use crate::device::{Device, LtiBlock, Measurement};
 use crate::error::{ControlError, RwivError};
-use crate::linearize::{StateSpace, linearize};
-use crate::params::Quantity;
+use crate::linearize::{StateSpace, linearize, sensor_matrices};
 use crate::system::CableRivuletModel;
 
 /// The closed loop of `device` on `model`'s linear plant: the device's
@@ -80,40 +79,6 @@ fn port_columns(
         }
     }
     Ok(bm)
-}
-
-/// `C`, `D` of sensors on the current loop `a` (an accelerometer reads the
-/// loop's cable accelerations, the forces of blocks already fed back
-/// included).
-fn sensor_rows(
-    plant: &StateSpace,
-    a: &Mat<f64>,
-    bm: &Mat<f64>,
-    sensors: &[(Quantity, crate::cable::CablePoint)],
-) -> (Mat<f64>, Mat<f64>) {
-    let layout = plant.layout;
-    let (u0, ud0) = (layout.u().start, layout.u_dot().start);
-    let dim = a.nrows();
-    let mut c = Mat::<f64>::zeros(sensors.len(), dim);
-    let mut d = Mat::<f64>::zeros(sensors.len(), bm.ncols());
-    for (i, (q, point)) in sensors.iter().enumerate() {
-        for (node, w) in point.weights() {
-            let k = node.index();
-            match q {
-                Quantity::Displacement => c[(i, u0 + k)] += w,
-                Quantity::Velocity => c[(i, ud0 + k)] += w,
-                Quantity::Acceleration => {
-                    for j in 0..dim {
-                        c[(i, j)] += w * a[(ud0 + k, j)];
-                    }
-                    for j in 0..bm.ncols() {
-                        d[(i, j)] += w * bm[(ud0 + k, j)];
-                    }
-                }
-            }
-        }
-    }
-    (c, d)
 }
 
 /// `X C` for the measurement's `C` (`[I 0]` for the plant's state).
@@ -207,7 +172,9 @@ fn feed_one(plant: &StateSpace, a: &Mat<f64>, block: &LtiBlock) -> Result<Mat<f6
     let (c, d) = match &block.measures {
         Measurement::State => (None, None),
         Measurement::Sensors(s) => {
-            let (c, d) = sensor_rows(plant, a, &bm, s);
+            // An accelerometer reads the loop's cable accelerations, the
+            // forces of blocks already fed back included.
+            let (c, d) = sensor_matrices(plant.layout, a, &bm, s);
             (Some(c), Some(d))
         }
     };
