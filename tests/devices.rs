@@ -5,9 +5,12 @@
 //! inverts `I - g A` of the dense closed loop; `[[device]]` configs parse and
 //! their errors name the device.
 
-use faer::Mat;
+mod common;
+
+use common::{UnitForce, check_inverse};
 use rwiv::control::{self, Devices, PassiveDamper, StateFeedback, case_dashpots};
-use rwiv::integrate::{LinearlyImplicit, OdeSystem};
+use rwiv::faer::Mat;
+use rwiv::integrate::OdeSystem;
 use rwiv::linearize::cable_state_matrix;
 use rwiv::modal::Complex64;
 use rwiv::stability::case_state_matrix;
@@ -145,48 +148,6 @@ fn the_devices_case_at_still_air_has_the_two_dampers_damping() {
     assert!((1.95..2.1).contains(&(added_2 / added_1)), "{z1} {z2}");
 }
 
-/// A constant unit force at one point.
-struct UnitForce(rwiv::CablePoint);
-
-impl Device for UnitForce {
-    fn ports(&self) -> &[rwiv::CablePoint] {
-        std::slice::from_ref(&self.0)
-    }
-    fn forces(&self, _t: f64, _z: &[f64], _own: &[f64], out: &mut [f64]) {
-        out[0] = 1.0;
-    }
-    fn describe(&self) -> String {
-        String::new()
-    }
-}
-
-/// `(I - g A) x` for a dense `A`.
-fn apply(a: &Mat<f64>, g: f64, x: &[f64]) -> Vec<f64> {
-    (0..x.len())
-        .map(|i| x[i] - g * (0..x.len()).map(|j| a[(i, j)] * x[j]).sum::<f64>())
-        .collect()
-}
-
-fn check_inverse(model: &CableRivuletModel, device: &dyn Device, a: &Mat<f64>, g: f64) {
-    let nz = a.nrows();
-    let mut sys = model.system(Some(device));
-    sys.prepare(0.0, &model.static_state(), g);
-    let r: Vec<f64> = (0..nz)
-        .map(|i| ((i * 37) % 11) as f64 / 11.0 - 0.5)
-        .collect();
-    let mut x = r.clone();
-    sys.solve(&mut x);
-    let back = apply(a, g, &x);
-    for i in 0..nz {
-        assert!(
-            (back[i] - r[i]).abs() <= 1e-9,
-            "g = {g}: row {i}: (I - gA) x = {} vs r = {}",
-            back[i],
-            r[i]
-        );
-    }
-}
-
 #[test]
 fn the_implicit_solve_takes_several_dashpots_and_feedback_rows() {
     let mut p = Params::default();
@@ -199,7 +160,7 @@ fn the_implicit_solve_takes_several_dashpots_and_feedback_rows() {
     let dashpots = case_dashpots(&model, ControlCase::Devices).unwrap();
     let a = linearize(&model, &dashpots).unwrap().a;
     for g in [1e-4, 1e-2, 0.3] {
-        check_inverse(&model, &set, &a, g);
+        check_inverse(&model, Some(&set), &a, g);
     }
     // Two feedback rows, at a node (39 m) and inside an element (100 m):
     // A - b1 k1 - b2 k2, by Woodbury in the W-solve. Each b_j is the RHS's
@@ -244,7 +205,7 @@ fn the_implicit_solve_takes_several_dashpots_and_feedback_rows() {
     );
     assert_eq!(set.linear_part().feedback.len(), 2);
     for g in [1e-4, 1e-2, 0.3] {
-        check_inverse(&model, &set, &closed, g);
+        check_inverse(&model, Some(&set), &closed, g);
     }
 }
 

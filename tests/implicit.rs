@@ -2,10 +2,13 @@
 //! against the dense linearisation, the order of convergence, stiff stability,
 //! and agreement with DOPRI5.
 
+mod common;
+
+use common::check_inverse;
 use rwiv::control::{PassiveDamper, design_active};
-use rwiv::faer::Mat;
+
 use rwiv::integrate::LinearlyImplicit;
-use rwiv::{AeroData, CableRivuletModel, Device, Params, linearize};
+use rwiv::{AeroData, CableRivuletModel, Params, linearize};
 
 fn viscous(n: usize) -> Params {
     let mut p = Params::default();
@@ -13,35 +16,6 @@ fn viscous(n: usize) -> Params {
     // alpha_r = 0: the rivulet damping is linear, so J is exactly A.
     p.rivulet.damping_exponent = 0.0;
     p
-}
-
-/// `(I - g A) x` for a dense `A`.
-fn apply(a: &Mat<f64>, g: f64, x: &[f64]) -> Vec<f64> {
-    (0..x.len())
-        .map(|i| x[i] - g * (0..x.len()).map(|j| a[(i, j)] * x[j]).sum::<f64>())
-        .collect()
-}
-
-fn check_inverse(model: &CableRivuletModel, controller: Option<&dyn Device>, a: &Mat<f64>, g: f64) {
-    let nz = a.nrows();
-    let mut sys = model.system(controller);
-    let z = model.static_state();
-    sys.prepare(0.0, &z, g);
-    let r: Vec<f64> = (0..nz)
-        .map(|i| ((i * 37) % 11) as f64 / 11.0 - 0.5)
-        .collect();
-    let mut x = r.clone();
-    sys.solve(&mut x);
-    let back = apply(a, g, &x);
-    let scale = r.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    for i in 0..nz {
-        assert!(
-            (back[i] - r[i]).abs() <= 1e-9 * scale,
-            "g = {g}: row {i}: (I - gA) x = {} vs r = {}",
-            back[i],
-            r[i]
-        );
-    }
 }
 
 #[test]

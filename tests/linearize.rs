@@ -2,6 +2,9 @@
 //! differences (proptest), and the state matrix A against the finite-difference
 //! Jacobian of the nonlinear right-hand side.
 
+mod common;
+
+use common::UnitForce;
 use proptest::prelude::*;
 use rwiv::aero::{ElementLoad, WindGeometry};
 use rwiv::linearize::equivalent_rivulet_damping;
@@ -179,18 +182,6 @@ fn fluid_rivulet_damping_differs_only_by_the_equivalent_coefficient() {
 #[test]
 fn input_vector_is_a_unit_force_at_the_actuator_point() {
     // b = d(z')/d(f) of the nonlinear system with a constant unit force there.
-    struct UnitForce(rwiv::CablePoint);
-    impl rwiv::Device for UnitForce {
-        fn ports(&self) -> &[rwiv::CablePoint] {
-            std::slice::from_ref(&self.0)
-        }
-        fn forces(&self, _t: f64, _z: &[f64], _own: &[f64], out: &mut [f64]) {
-            out[0] = 1.0;
-        }
-        fn describe(&self) -> String {
-            String::new()
-        }
-    }
     for snap in [false, true] {
         let mut p = Params::default();
         p.cable.elements = 10;

@@ -1,0 +1,52 @@
+//! Helpers shared by the integration tests (each test file uses some of them).
+#![allow(dead_code)]
+
+use rwiv::faer::Mat;
+use rwiv::integrate::LinearlyImplicit;
+use rwiv::{CablePoint, CableRivuletModel, Device};
+
+/// A constant unit force at one point: `b = d(z')/d(f)` from the RHS.
+pub struct UnitForce(pub CablePoint);
+
+impl Device for UnitForce {
+    fn ports(&self) -> &[CablePoint] {
+        std::slice::from_ref(&self.0)
+    }
+    fn forces(&self, _t: f64, _z: &[f64], _own: &[f64], out: &mut [f64]) {
+        out[0] = 1.0;
+    }
+    fn describe(&self) -> String {
+        String::new()
+    }
+}
+
+/// `(I - g A) x` for a dense `A`.
+pub fn apply(a: &Mat<f64>, g: f64, x: &[f64]) -> Vec<f64> {
+    (0..x.len())
+        .map(|i| x[i] - g * (0..x.len()).map(|j| a[(i, j)] * x[j]).sum::<f64>())
+        .collect()
+}
+
+/// The W-method's structured solve with `device` inverts `I - g A` for the
+/// dense `A` to 1e-9 of the right-hand side.
+pub fn check_inverse(model: &CableRivuletModel, device: Option<&dyn Device>, a: &Mat<f64>, g: f64) {
+    let nz = a.nrows();
+    let mut sys = model.system(device);
+    let z = model.static_state();
+    sys.prepare(0.0, &z, g);
+    let r: Vec<f64> = (0..nz)
+        .map(|i| ((i * 37) % 11) as f64 / 11.0 - 0.5)
+        .collect();
+    let mut x = r.clone();
+    sys.solve(&mut x);
+    let back = apply(a, g, &x);
+    let scale = r.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    for i in 0..nz {
+        assert!(
+            (back[i] - r[i]).abs() <= 1e-9 * scale,
+            "g = {g}: row {i}: (I - gA) x = {} vs r = {}",
+            back[i],
+            r[i]
+        );
+    }
+}
