@@ -250,6 +250,28 @@ fn device_configs_parse_and_their_errors_name_the_device() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("magnetic"), "{e}");
+    // A field the kind does not take is refused, not ignored.
+    let e = StudyConfig::from_toml(
+        "[[device]]\nkind = \"active\"\nposition_m = 5.0\n",
+        "d.toml",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("active device takes no position_m"), "{e}");
+    let e = StudyConfig::from_toml(
+        "[[device]]\nkind = \"viscous\"\nposition_m = 3.0\ncoefficient = \"big\"\n",
+        "d.toml",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("a device's coefficient must be a number") && e.contains("line"),
+        "{e}"
+    );
+    let e = StudyConfig::from_toml("[[device]]\nkind = \"viscous\"\n", "d.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("needs position_m"), "{e}");
     // The devices case without devices.
     let model = CableRivuletModel::assemble(&Params::default(), &AeroData::default(), 9.0).unwrap();
     let e = control::build(&model, ControlCase::Devices)

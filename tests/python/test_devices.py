@@ -106,3 +106,14 @@ def test_two_dampers_mode_1_damping_against_scipy():
     assert zeta == pytest.approx(0.005 + 0.020852, abs=5e-4)
     one = rwiv.stability(p, [0.0, 0.5], control="passive", modes=1)["modes"][0]["damping_ratio"][0]
     assert (zeta - 0.005) / (one - 0.005) == pytest.approx(2.042, abs=0.02)
+
+
+def test_numpy_integers_and_the_repr():
+    p = rwiv.Params()
+    p.devices = [{"kind": "viscous", "position_m": np.float64(3.0), "target_mode": np.int64(2)}]
+    assert p.devices[0]["target_mode"] == 2
+    assert "devices=" in repr(p) and "viscous" in repr(p)
+    with pytest.raises(ValueError, match="active device takes no position_m"):
+        p.devices = [{"kind": "active", "position_m": 5.0}]
+    with pytest.raises(ValueError, match=r"\[\[device\]\]"):
+        rwiv.sweep(rwiv.Params(), [9.0], cases=["devices"])

@@ -28,6 +28,21 @@ def test_a_huge_record_is_a_memory_error_not_an_abort(small):
         rwiv.sweep(small, [9.0], ["none"])
 
 
+@pytest.fixture(autouse=True)
+def _sigint_raises():
+    """Python's own SIGINT handler for each test, and back to what was there.
+
+    A process started in the background by a script (``./test.sh &``,
+    ``nohup``) inherits SIGINT as ignored, and Python then never installs its
+    handler: the signal the Ctrl-C tests send would vanish and they would fail
+    however well rwiv answers it (issue 23, finding 18). An interactive user's
+    Ctrl-C reaches a handler; so must the tests'.
+    """
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, previous)
+
+
 def _interrupt_after(seconds):
     main = threading.main_thread().ident
 

@@ -585,7 +585,10 @@ fn simulate_report(
                 limit,
                 100.0 * s.saturated_fraction
             ),
-            None if (s.peak_demand_n - s.peak_force_n).abs() > 1e-9 * s.peak_demand_n.max(1.0) => {
+            // (With several ports the peak force is the largest of them all.)
+            None if sim.more_forces.is_empty()
+                && (s.peak_demand_n - s.peak_force_n).abs() > 1e-9 * s.peak_demand_n.max(1.0) =>
+            {
                 format!(
                     "actuator: peak demand {:.1} N (the lag's peak force differs)\n",
                     s.peak_demand_n

@@ -29,8 +29,10 @@ pub struct Params {
 }
 
 /// One device of the `devices` case (`[[device]]`, told apart by `kind`).
+/// Read through [`DeviceEntry`], so that a field a kind does not take is an
+/// error, not ignored.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
+#[serde(try_from = "DeviceEntry", into = "DeviceEntry")]
 pub enum DeviceParams {
     /// A linear viscous damper between the cable and the ground.
     Viscous {
@@ -39,11 +41,9 @@ pub enum DeviceParams {
         /// `c` \[N s/m\] or `"optimal"` (Krenk's optimum for `target_mode` at
         /// the distance to the nearer support). Default `"optimal"`. Valid as
         /// `damper.coefficient`.
-        #[serde(default = "optimal_coefficient")]
         coefficient: DamperCoefficient,
         /// `n` \[-\], the mode an optimal coefficient is tuned to. Default 1.
         /// Valid: 1 <= n <= N - 1.
-        #[serde(default = "first_mode")]
         target_mode: usize,
     },
     /// The active controller of `[control]` (its design, feedback, sensors,
@@ -53,12 +53,89 @@ pub enum DeviceParams {
     Active,
 }
 
-fn optimal_coefficient() -> DamperCoefficient {
-    DamperCoefficient::Named(OptimalTag::Optimal)
+/// A `[[device]]` table as written: `kind` and the fields of every kind,
+/// checked against the kind by `TryFrom`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DeviceEntry {
+    pub kind: String,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub position_m: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub coefficient: Option<toml::Value>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub target_mode: Option<usize>,
 }
 
-fn first_mode() -> usize {
-    1
+impl TryFrom<DeviceEntry> for DeviceParams {
+    type Error = String;
+    fn try_from(e: DeviceEntry) -> Result<Self, String> {
+        match e.kind.as_str() {
+            "viscous" => {
+                let position_m = e.position_m.ok_or_else(|| {
+                    "a viscous device needs position_m (its distance from the lower support, m)"
+                        .to_owned()
+                })?;
+                let coefficient = match e.coefficient {
+                    None => DamperCoefficient::Named(OptimalTag::Optimal),
+                    Some(v) => DamperCoefficient::try_from(v)
+                        .map_err(|m| m.replace("damper.coefficient", "a device's coefficient"))?,
+                };
+                Ok(DeviceParams::Viscous {
+                    position_m,
+                    coefficient,
+                    target_mode: e.target_mode.unwrap_or(1),
+                })
+            }
+            "active" => {
+                let extra: Vec<&str> = [
+                    (e.position_m.is_some(), "position_m"),
+                    (e.coefficient.is_some(), "coefficient"),
+                    (e.target_mode.is_some(), "target_mode"),
+                ]
+                .into_iter()
+                .filter_map(|(given, name)| given.then_some(name))
+                .collect();
+                if extra.is_empty() {
+                    Ok(DeviceParams::Active)
+                } else {
+                    Err(format!(
+                        "an active device takes no {}: it is the [control] controller, acting at control.actuator_position_m",
+                        extra.join(", ")
+                    ))
+                }
+            }
+            other => Err(format!(
+                "unknown device kind `{other}`: expected viscous or active"
+            )),
+        }
+    }
+}
+
+impl From<DeviceParams> for DeviceEntry {
+    fn from(d: DeviceParams) -> Self {
+        match d {
+            DeviceParams::Viscous {
+                position_m,
+                coefficient,
+                target_mode,
+            } => DeviceEntry {
+                kind: "viscous".to_owned(),
+                position_m: Some(position_m),
+                coefficient: Some(match coefficient {
+                    DamperCoefficient::Value(c) => toml::Value::Float(c),
+                    DamperCoefficient::Named(_) => toml::Value::String("optimal".to_owned()),
+                }),
+                target_mode: Some(target_mode),
+            },
+            DeviceParams::Active => DeviceEntry {
+                kind: "active".to_owned(),
+                position_m: None,
+                coefficient: None,
+                target_mode: None,
+            },
+        }
+    }
 }
 
 impl DeviceParams {

@@ -79,7 +79,8 @@ pub struct ResponseSummary {
     /// the first port).
     pub rms_force_n: f64,
     /// Max over the record of the law's demanded force \[N\] (before the
-    /// actuator's limit and lag; with several ports, the largest at any).
+    /// actuator's limit and lag; with several ports, the first port's, whose
+    /// device's limit `force_limit_n` is).
     pub peak_demand_n: f64,
     /// The fraction of output samples at which the demand exceeded the force
     /// limit (0 without a limit).
@@ -197,11 +198,7 @@ impl Simulation {
                 .map(|f| absmax(f))
                 .fold(absmax(&self.force), f64::max),
             rms_force_n: rms_of(&self.force[first.min(self.force.len())..]),
-            peak_demand_n: self
-                .more_demands
-                .iter()
-                .map(|f| absmax(f))
-                .fold(absmax(&self.demand), f64::max),
+            peak_demand_n: absmax(&self.demand),
             saturated_fraction,
             envelope_ratio,
             settled,

@@ -56,7 +56,12 @@ pub struct CaseModes {
 /// # Errors
 /// As [`case_state_matrix`], and a failed decomposition or classification.
 pub fn case_modes(model: &CableRivuletModel, case: ControlCase) -> Result<CaseModes, RwivError> {
-    let a = case_state_matrix(model, case)?;
+    // The case's devices, built (and an active one designed) once.
+    let device = crate::control::build(model, case)?;
+    let a = match &device {
+        None => linearize(model, &[])?.a,
+        Some(d) => closed_loop(model, d.as_ref())?,
+    };
     let mut dec = decompose(a.as_ref())?;
     let modes = if a.nrows() == model.layout().dim() {
         dec.layout = Some(model.layout());
@@ -68,7 +73,7 @@ pub fn case_modes(model: &CableRivuletModel, case: ControlCase) -> Result<CaseMo
     Ok(CaseModes {
         case,
         wind_speed_mps: model.wind_speed(),
-        devices: crate::control::build(model, case)?.map(|d| d.describe()),
+        devices: device.map(|d| d.describe()),
         modes,
         max_real_part_per_s: largest_real_part(&dec.eigenvalues),
         unstable: dec.eigenvalues.iter().filter(|l| l.re > 0.0).count(),

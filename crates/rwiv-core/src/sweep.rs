@@ -360,7 +360,7 @@ pub fn grid_points(
         return Err(ParamError::new(
             "cases",
             "[]",
-            "give at least one of none, passive, active",
+            "give at least one of none, passive, active, devices",
         ));
     }
     if let Some((k, c)) = first_repeat(cases) {
@@ -405,6 +405,15 @@ pub fn sweep_points(
             }
             .into());
         }
+    }
+    if params.devices.is_empty() && points.iter().any(|&(_, c)| c == ControlCase::Devices) {
+        // Refused up front, not once per point.
+        return Err(ParamError::new(
+            "device",
+            "[]",
+            "the `devices` case needs at least one [[device]] in the config",
+        )
+        .into());
     }
     let mut speeds: Vec<f64> = Vec::new();
     for &(u, _) in points {

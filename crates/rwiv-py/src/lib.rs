@@ -484,14 +484,17 @@ impl PyParams {
         .into_iter()
         .filter_map(|(c, n)| c.then_some(n))
         .collect();
-        if changed.is_empty() {
+        if changed.is_empty() && p.devices.is_empty() {
             return Ok("Params(defaults)".to_owned());
         }
-        let parts: PyResult<Vec<String>> = changed
+        let mut parts = changed
             .iter()
             .map(|n| Ok(format!("{n}={}", self.core_section(py, n)?.repr()?)))
-            .collect();
-        Ok(format!("Params({})", parts?.join(", ")))
+            .collect::<PyResult<Vec<String>>>()?;
+        if !p.devices.is_empty() {
+            parts.push(format!("devices={}", self.get_devices(py)?.repr()?));
+        }
+        Ok(format!("Params({})", parts.join(", ")))
     }
 }
 

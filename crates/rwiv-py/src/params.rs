@@ -581,7 +581,8 @@ pub fn value_error(e: impl std::fmt::Display) -> PyErr {
 
 /// One `[[device]]` from a Python dict such as
 /// `{"kind": "viscous", "position_m": 3.0, "coefficient": "optimal"}`; errors
-/// name `devices[i]` (0-based, as Python indexes the list) and the field.
+/// name `device[i]` (1-based, as the config's validation names it: the
+/// `i`-th device) and the field.
 pub fn device_from_dict(i: usize, d: &Bound<'_, PyAny>) -> PyResult<rwiv_core::DeviceParams> {
     use serde::Deserialize as _;
     let dict = d.cast::<PyDict>().map_err(|_| {
@@ -597,8 +598,9 @@ pub fn device_from_dict(i: usize, d: &Bound<'_, PyAny>) -> PyResult<rwiv_core::D
         })?;
         let value = if v.is_instance_of::<PyBool>() {
             toml::Value::Boolean(v.extract()?)
-        } else if v.is_instance_of::<pyo3::types::PyInt>() {
-            toml::Value::Integer(v.extract()?)
+        } else if let Ok(n) = v.extract::<i64>() {
+            // Python and numpy integers (a float has no __index__).
+            toml::Value::Integer(n)
         } else if let Some(x) = number(&v) {
             toml::Value::Float(x)
         } else if let Ok(s) = v.extract::<String>() {

@@ -196,12 +196,3 @@ pub fn case_dashpots(
         .map(|(x, c, n)| Ok(PassiveDamper::at(model, x, c, n)?.dashpot))
         .collect()
 }
-
-/// Whether a case has an active controller.
-pub fn case_is_active(params: &crate::params::Params, case: ControlCase) -> bool {
-    match case {
-        ControlCase::Active => true,
-        ControlCase::Devices => params.devices.contains(&DeviceParams::Active),
-        ControlCase::None | ControlCase::Passive => false,
-    }
-}
