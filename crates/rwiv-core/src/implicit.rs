@@ -112,8 +112,10 @@ pub struct WOperator {
     reduced: TridiagSolver,
     /// `q_j = W0^-1 b_j`, one per feedback row.
     q: Vec<Vec<f64>>,
-    /// The capacitance matrix `S = I + g K Q` (m x m, row-major).
+    /// The capacitance matrix `S = I + g K Q` (m x m, row-major), as its LU
+    /// factors after `prepare`, with the row of each pivot.
     capacitance: Vec<f64>,
+    pivots: Vec<usize>,
     /// The Woodbury solve's `S^-1 g K y` (one per row).
     woodbury: Vec<f64>,
     bu: Vec<f64>,
@@ -170,6 +172,7 @@ impl WOperator {
             reduced: TridiagSolver::with_dim(nu),
             q: vec![vec![0.0; layout.dim()]; m],
             capacitance: vec![0.0; m * m],
+            pivots: vec![0; m],
             woodbury: vec![0.0; m],
             bu: vec![0.0; nu],
             bt: vec![0.0; ne],
@@ -213,6 +216,7 @@ impl WOperator {
                 self.capacitance[i * m + j] = f64::from(u8::from(i == j)) + g * kq;
             }
         }
+        lu_in_place(&mut self.capacitance, m, &mut self.pivots);
         self.q = q;
     }
 
@@ -229,7 +233,7 @@ impl WOperator {
         for (sj, (gain, _)) in s.iter_mut().zip(&self.feedback) {
             *sj = self.g * gain.iter().zip(&x[..nz]).map(|(k, v)| k * v).sum::<f64>();
         }
-        solve_small(&self.capacitance, m, &mut s);
+        lu_solve(&self.capacitance, m, &self.pivots, &mut s);
         for (sj, qj) in s.iter().zip(&self.q) {
             for (xi, qi) in x[..nz].iter_mut().zip(qj) {
                 *xi -= sj * qi;
@@ -333,34 +337,75 @@ fn add_dashpot(c0: &mut SymTridiag, point: &CablePoint, coefficient: f64) {
     }
 }
 
-/// `b <- A^-1 b` for a small dense `A` (m x m, row-major), by Gaussian
-/// elimination with partial pivoting (`b[0] / a[0]` when m = 1).
-fn solve_small(a: &[f64], m: usize, b: &mut [f64]) {
-    if m == 1 {
-        b[0] /= a[0];
-        return;
-    }
-    let mut a = a.to_vec();
+/// The LU factors of a small dense `A` (m x m, row-major) in place, by
+/// Gaussian elimination with partial pivoting: `pivots[c]` is the row swapped
+/// into row `c`, the multipliers below the diagonal (nothing to do for
+/// m = 1). Once per `prepare`, so that a solve does not allocate.
+fn lu_in_place(a: &mut [f64], m: usize, pivots: &mut [usize]) {
     for c in 0..m {
         let p = (c..m)
             .max_by(|&i, &j| a[i * m + c].abs().total_cmp(&a[j * m + c].abs()))
             .unwrap_or(c);
+        pivots[c] = p;
         if p != c {
             for k in 0..m {
                 a.swap(c * m + k, p * m + k);
             }
-            b.swap(c, p);
         }
         for r in c + 1..m {
             let f = a[r * m + c] / a[c * m + c];
-            for k in c..m {
+            a[r * m + c] = f;
+            for k in c + 1..m {
                 a[r * m + k] -= f * a[c * m + k];
             }
-            b[r] -= f * b[c];
+        }
+    }
+}
+
+/// `b <- A^-1 b` with the factors of [`lu_in_place`] (`b[0] / a[0]` when
+/// m = 1, as Sherman-Morrison has it).
+fn lu_solve(lu: &[f64], m: usize, pivots: &[usize], b: &mut [f64]) {
+    if m == 1 {
+        b[0] /= lu[0];
+        return;
+    }
+    // P b first (the factors' rows were swapped whole), then L y = P b.
+    for (c, &p) in pivots.iter().enumerate() {
+        b.swap(c, p);
+    }
+    for c in 0..m {
+        for r in c + 1..m {
+            b[r] -= lu[r * m + c] * b[c];
         }
     }
     for c in (0..m).rev() {
-        let tail: f64 = (c + 1..m).map(|k| a[c * m + k] * b[k]).sum();
-        b[c] = (b[c] - tail) / a[c * m + c];
+        let tail: f64 = (c + 1..m).map(|k| lu[c * m + k] * b[k]).sum();
+        b[c] = (b[c] - tail) / lu[c * m + c];
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{lu_in_place, lu_solve};
+
+    #[test]
+    fn the_small_lu_solves_with_pivoting() {
+        // A zero first pivot needs a row swap; x = [1, -2, 3].
+        let a = [0.0, 2.0, 1.0, 4.0, 1.0, -1.0, 2.0, 5.0, 3.0];
+        let x = [1.0, -2.0, 3.0];
+        let mut b: Vec<f64> = (0..3)
+            .map(|i| (0..3).map(|j| a[i * 3 + j] * x[j]).sum())
+            .collect();
+        let (mut lu, mut piv) = (a.to_vec(), vec![0; 3]);
+        lu_in_place(&mut lu, 3, &mut piv);
+        lu_solve(&lu, 3, &piv, &mut b);
+        for (got, want) in b.iter().zip(x) {
+            assert!((got - want).abs() < 1e-14, "{got} vs {want}");
+        }
+        // m = 1 is the division of Sherman-Morrison, to the bit.
+        let (mut one, mut p1, mut r) = (vec![1.7], vec![0], vec![3.1]);
+        lu_in_place(&mut one, 1, &mut p1);
+        lu_solve(&one, 1, &p1, &mut r);
+        assert_eq!(r[0], 3.1 / 1.7);
     }
 }
