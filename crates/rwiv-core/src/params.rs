@@ -139,11 +139,11 @@ impl From<DeviceParams> for DeviceEntry {
 }
 
 impl DeviceParams {
-    /// The cable point the device acts at.
-    pub fn position_m(&self, control: &ControlParams, damper: &DamperParams) -> f64 {
+    /// Where the device acts \[m\] (an active one at the actuator).
+    pub fn position_m(&self, params: &Params) -> f64 {
         match self {
             DeviceParams::Viscous { position_m, .. } => *position_m,
-            DeviceParams::Active => control.actuator.position_m.unwrap_or(damper.position_m),
+            DeviceParams::Active => params.actuator_position_m(),
         }
     }
 
@@ -999,8 +999,17 @@ fn inside_cable(field: &str, v: f64, length: f64) -> Result<(), ParamError> {
 }
 
 impl Params {
+    /// Where the actuator acts \[m\]: `control.actuator_position_m`, by
+    /// default the damper's position (the one rule for it).
+    pub fn actuator_position_m(&self) -> f64 {
+        self.control
+            .actuator
+            .position_m
+            .unwrap_or(self.damper.position_m)
+    }
+
     /// The positions \[m\] where the FE mesh must have a node (its force
-    /// *ports*): the damper's and the actuator's. Empty with
+    /// *ports*): the damper's, the actuator's and each configured device's. Empty with
     /// `damper.snap_to_node`, which keeps the uniform mesh and moves the damper
     /// and the actuator to its nodes instead. The same for every case of a
     /// study, so that the cases share one mesh.
@@ -1015,13 +1024,8 @@ impl Params {
         if d.snap_to_node {
             return Vec::new();
         }
-        let actuator = self.control.actuator.position_m.unwrap_or(d.position_m);
-        let mut ports = vec![d.position_m, actuator];
-        ports.extend(
-            self.devices
-                .iter()
-                .map(|dev| dev.position_m(&self.control, d)),
-        );
+        let mut ports = vec![d.position_m, self.actuator_position_m()];
+        ports.extend(self.devices.iter().map(|dev| dev.position_m(self)));
         ports
     }
 

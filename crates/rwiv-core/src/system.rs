@@ -255,11 +255,7 @@ impl CableRivuletModel {
     /// Where the actuator acts: `control.actuator_position_m`, by default the
     /// damper's point.
     pub fn actuator_point(&self) -> Result<CablePoint, RwivError> {
-        let c = &self.params.control;
-        let x = c
-            .actuator
-            .position_m
-            .unwrap_or(self.params.damper.position_m);
+        let x = self.params.actuator_position_m();
         Ok(self.cable.locate(x, self.params.damper.snap_to_node)?)
     }
 
@@ -273,7 +269,7 @@ impl CableRivuletModel {
         let p = &self.params;
         let mut ports = vec![self.actuator_point()?, self.damper_point()?];
         for d in &p.devices {
-            let x = d.position_m(&p.control, &p.damper);
+            let x = d.position_m(p);
             ports.push(self.cable.locate(x, p.damper.snap_to_node)?);
         }
         let mut unique: Vec<CablePoint> = Vec::with_capacity(ports.len());

@@ -161,38 +161,18 @@ fn build_device(model: &CableRivuletModel, d: &DeviceParams) -> Result<Box<dyn D
     })
 }
 
-/// The dashpots of the viscous devices of a case, which enter the plant's `C`
-/// (`[]` for none and active; the passive damper's; those of `Params::devices`).
+/// The dashpots of a case's devices, which enter the plant's `C`: those of
+/// the devices' own linear model ([`Device::linearization`]), so the same
+/// devices the simulation runs (none for the bare cable; an active case
+/// designs its controller to find it has none).
 ///
 /// # Errors
-/// A position off the cable.
+/// As [`build`].
 pub fn case_dashpots(
     model: &CableRivuletModel,
     case: ControlCase,
 ) -> Result<Vec<crate::cable::Dashpot>, RwivError> {
-    let p = model.params();
-    let viscous = match case {
-        ControlCase::None | ControlCase::Active => return Ok(Vec::new()),
-        ControlCase::Passive => vec![(
-            p.damper.position_m,
-            p.damper.coefficient,
-            p.damper.target_mode,
-        )],
-        ControlCase::Devices => p
-            .devices
-            .iter()
-            .filter_map(|d| match d {
-                DeviceParams::Viscous {
-                    position_m,
-                    coefficient,
-                    target_mode,
-                } => Some((*position_m, *coefficient, *target_mode)),
-                DeviceParams::Active => None,
-            })
-            .collect(),
-    };
-    viscous
-        .into_iter()
-        .map(|(x, c, n)| Ok(PassiveDamper::at(model, x, c, n)?.dashpot))
-        .collect()
+    Ok(build(model, case)?
+        .and_then(|d| d.linearization())
+        .map_or_else(Vec::new, |l| l.dashpots))
 }
