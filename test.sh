@@ -4,6 +4,9 @@
 # installed here, from crates.io and PyPI.
 set -euo pipefail
 cd "$(dirname "$0")"
+# A run of this script is a build from scratch on CI: incremental compilation
+# only writes caches there (for cargo test and maturin alike).
+export CARGO_INCREMENTAL=0
 
 # Build every test once, then run them in two processes: the three longest
 # tests are single-threaded (a convergence study, the accuracy sweep, the

@@ -154,25 +154,16 @@ fn stability_reports_the_band_edges_as_numbers() {
 
 #[test]
 fn poles_work_with_repeated_rivulet_eigenvalues() {
+    // At U0 = 0 every rivulet oscillator is the same: one eigenvalue repeated
+    // N times. (The dense near-repeated cluster at N = 400, which only the
+    // cluster repair decomposes, is the design test
+    // `the_design_survives_the_dense_rivulet_cluster_at_400_elements` in
+    // tests/modal_control.rs: the same decomposition, 19 s there against
+    // 55 s through this command.)
     let dir = tempfile::tempdir().unwrap();
-    for args in [
-        &["poles", "--wind", "0"][..],
-        // One robustness sigma: the point is the decomposition at N = 400,
-        // not the eight 1598-state closed loops of the default grid (80 s).
-        &[
-            "poles",
-            "--wind",
-            "9",
-            "--elements",
-            "400",
-            "--sigma-grid",
-            "0.01",
-        ],
-    ] {
-        let out = rwiv(dir.path(), args);
-        assert!(out.status.success(), "{args:?}: {}", text(&out.stderr));
-        assert!(text(&out.stdout).contains("cable mode 1"), "{args:?}");
-    }
+    let out = rwiv(dir.path(), &["poles", "--wind", "0"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(text(&out.stdout).contains("cable mode 1"));
 }
 
 #[test]
