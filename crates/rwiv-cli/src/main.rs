@@ -195,6 +195,19 @@ struct Control {
     /// Actuator distance from the lower support [m] (default: the damper's).
     #[arg(long)]
     actuator_position: Option<f64>,
+    /// The semi-active MR damper's law (the `semiactive` case).
+    #[arg(
+        long,
+        value_name = "passive-off|passive-on|clipped-optimal|clipped-viscous"
+    )]
+    semiactive_law: Option<rwiv_core::SemiactiveLaw>,
+    /// The MR damper's model.
+    #[arg(long, value_name = "bouc-wen|bingham")]
+    mr_model: Option<rwiv_core::MrModelKind>,
+    /// The MR damper's force capacity F_max [N] at V_max (its parameters are
+    /// scaled to it; default 8500, the optimal viscous damper's peak at 9 m/s).
+    #[arg(long, value_name = "N")]
+    mr_max_force: Option<f64>,
 }
 
 impl Control {
@@ -253,6 +266,16 @@ impl Control {
         if self.actuator_lag.is_some() {
             c.actuator.time_constant_s = self.actuator_lag;
         }
+        let sa = &mut p.semiactive;
+        if let Some(l) = self.semiactive_law {
+            sa.law = l;
+        }
+        if let Some(m) = self.mr_model {
+            sa.model = m;
+        }
+        if let Some(f) = self.mr_max_force {
+            sa.max_force_n = f;
+        }
         Ok(())
     }
 }
@@ -262,10 +285,10 @@ struct SimulateArgs {
     /// Mean wind speed U0 [m/s].
     #[arg(long)]
     wind: f64,
-    /// Control: none, passive, active, or devices (the config's `[[device]]`
-    /// list, e.g. a damper near each support); several, comma-separated
-    /// (`none,passive,active`), run one after the other into one CSV and one
-    /// overlaid plot.
+    /// Control: none, passive, semiactive (the MR damper), active, or devices
+    /// (the config's `[[device]]` list, e.g. a damper near each support);
+    /// several, comma-separated (`none,passive,active`), run one after the
+    /// other into one CSV and one overlaid plot.
     #[arg(long, value_delimiter = ',', default_value = "none")]
     control: Vec<ControlCase>,
     /// Also draw the midspan displacement and the force as SVG.
@@ -631,6 +654,12 @@ fn simulate_report(
                 s.peak_demand_n,
                 limit,
                 100.0 * s.saturated_fraction
+            ),
+            None if !sim.channels.is_empty() => format!(
+                "MR damper: peak desired force {:.1} N, energy taken out of the cable {:.1} J, mean electrical power {:.2} W\n",
+                s.peak_demand_n,
+                s.dissipated_energy_j.unwrap_or(0.0),
+                s.mean_power_w.unwrap_or(0.0)
             ),
             // (With several ports the peak force is the largest of them all.)
             None if sim.more_forces.is_empty()

@@ -293,6 +293,7 @@ pub fn write_timeseries_cases(
             format!("demand_n_{c}"),
         ]);
         header.extend(port_columns(s).map(|p| format!("force_port{p}_n_{c}")));
+        header.extend(s.channels.iter().map(|(n, _)| format!("{n}_{c}")));
     }
     out.write_record(&header).map_err(csv_err)?;
     let nt = runs.first().map_or(0, |r| r.1.t.len());
@@ -305,6 +306,7 @@ pub fn write_timeseries_cases(
             row.push(format!("{:.6e}", s.force[i]));
             row.push(format!("{:.6e}", s.demand[i]));
             row.extend(s.more_forces.iter().map(|f| format!("{:.6e}", f[i])));
+            row.extend(s.channels.iter().map(|(_, v)| format!("{:.6e}", v[i])));
         }
         out.write_record(&row).map_err(csv_err)?;
     }
@@ -319,8 +321,9 @@ fn port_columns(sim: &Simulation) -> impl Iterator<Item = usize> {
 
 /// `t_s,midspan_m,force_n,demand_n` (the applied force and the control law's
 /// demand before the actuator's limit and lag, at the first port), the force
-/// at each further port (`force_port2_n..`, with several devices), and with a
-/// full record `u_1_m..` and `theta_1_rad..`.
+/// at each further port (`force_port2_n..`, with several devices), a
+/// device's own records (an MR damper's `command_v`, `dissipated_energy_j`,
+/// `electrical_power_w`), and with a full record `u_1_m..` and `theta_1_rad..`.
 pub fn write_timeseries(w: &mut dyn Write, sim: &Simulation) -> io::Result<()> {
     let mut out = csv::Writer::from_writer(w);
     let mut header = vec![
@@ -330,6 +333,7 @@ pub fn write_timeseries(w: &mut dyn Write, sim: &Simulation) -> io::Result<()> {
         "demand_n".to_owned(),
     ];
     header.extend(port_columns(sim).map(|p| format!("force_port{p}_n")));
+    header.extend(sim.channels.iter().map(|(n, _)| n.clone()));
     let nt = sim.t.len();
     let nu = sim.displacement.as_ref().map_or(0, |d| d.len() / nt.max(1));
     let ne = sim
@@ -347,6 +351,7 @@ pub fn write_timeseries(w: &mut dyn Write, sim: &Simulation) -> io::Result<()> {
         row.push(format!("{:.6e}", sim.force[i]));
         row.push(format!("{:.6e}", sim.demand[i]));
         row.extend(sim.more_forces.iter().map(|f| format!("{:.6e}", f[i])));
+        row.extend(sim.channels.iter().map(|(_, v)| format!("{:.6e}", v[i])));
         if let Some(d) = &sim.displacement {
             row.extend(d[i * nu..(i + 1) * nu].iter().map(|v| format!("{v:.9e}")));
         }

@@ -18,6 +18,7 @@ fn case_color(case: ControlCase) -> RGBColor {
         ControlCase::Passive => RGBColor(30, 90, 200),
         ControlCase::Active => RGBColor(20, 150, 60),
         ControlCase::Devices => RGBColor(150, 60, 170),
+        ControlCase::Semiactive => RGBColor(230, 140, 20),
     }
 }
 
@@ -51,6 +52,7 @@ fn case_label(case: ControlCase, passive_optimal: bool) -> &'static str {
         ControlCase::Passive => "viscous damper",
         ControlCase::Active => "active modal control",
         ControlCase::Devices => "configured devices",
+        ControlCase::Semiactive => "semi-active MR damper",
     }
 }
 

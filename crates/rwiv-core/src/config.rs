@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::{ConfigError, RwivError};
 use crate::params::{
     CableParams, ControlParams, DamperParams, DeviceParams, InitialParams, Params, RivuletParams,
-    SimulationParams, SolverParams, WindParams,
+    SemiactiveParams, SimulationParams, SolverParams, WindParams,
 };
 
 /// The `[data]` table of a config file: paths of the user's own tables (relative
@@ -47,6 +47,7 @@ struct ConfigFile {
     initial: InitialParams,
     solver: SolverParams,
     simulation: SimulationParams,
+    semiactive: SemiactiveParams,
     #[serde(rename = "device")]
     devices: Vec<DeviceParams>,
     data: DataPaths,
@@ -74,6 +75,7 @@ impl StudyConfig {
             initial: f.initial,
             solver: f.solver,
             simulation: f.simulation,
+            semiactive: f.semiactive,
             devices: f.devices,
         };
         Ok(StudyConfig {

@@ -153,6 +153,14 @@ pub trait Device: Send + Sync {
     fn warnings(&self) -> Vec<String> {
         Vec::new()
     }
+    /// The names (with units) of extra quantities a simulation records for
+    /// this device at each output time (an MR damper's command, the energy
+    /// it took out of the cable, its electrical power); default none.
+    fn channels(&self) -> Vec<&'static str> {
+        Vec::new()
+    }
+    /// The values of [`Device::channels`] at time `t`, into `out`.
+    fn channel_values(&self, _t: f64, _plant: &[f64], _own: &[f64], _out: &mut [f64]) {}
 }
 
 /// Several devices on one cable, acting as one: the ports, forces and states
@@ -284,6 +292,24 @@ impl Device for Devices {
 
     fn warnings(&self) -> Vec<String> {
         self.members.iter().flat_map(|d| d.warnings()).collect()
+    }
+
+    /// Each member's channels in order (its name repeats with two members
+    /// of one kind: they are numbered by the order of `[[device]]`).
+    fn channels(&self) -> Vec<&'static str> {
+        self.members.iter().flat_map(|d| d.channels()).collect()
+    }
+
+    fn channel_values(&self, t: f64, plant: &[f64], own: &[f64], out: &mut [f64]) {
+        let mut k = 0;
+        for (i, d) in self.members.iter().enumerate() {
+            let n = d.channels().len();
+            if n > 0 {
+                let (_, s) = self.ranges(i);
+                d.channel_values(t, plant, &own[s], &mut out[k..k + n]);
+            }
+            k += n;
+        }
     }
 
     fn describe(&self) -> String {

@@ -115,11 +115,11 @@ pub use linearize::{
     LinearDynamics, StateSpace, linearize, linearize_at_sigma, linearize_cable_only,
 };
 pub use params::{
-    ActuatorParams, CableParams, ControlFields, ControlParams, DamperCoefficient, DamperParams,
-    DampingTarget, DesignMethod, DeviceParams, Feedback, InitialParams, LinearModel, LqrParams,
-    MAX_WIND_SPEEDS, ModeSelection, ObserverParams, OptimalTag, Params, Quantity, RivuletParams,
-    Schedule, SensorParams, SimulationParams, SolverMethod, SolverParams, UnstableTag, WindParams,
-    check_wind_speed_count,
+    ActuatorParams, BoucWenParams, CableParams, ControlFields, ControlParams, DamperCoefficient,
+    DamperParams, DampingTarget, DesignMethod, DeviceParams, Feedback, InitialParams, LinearModel,
+    LqrParams, MAX_WIND_SPEEDS, ModeSelection, MrModelKind, ObserverParams, OptimalTag, Params,
+    Quantity, RivuletParams, Schedule, SemiactiveLaw, SemiactiveParams, SensorParams,
+    SimulationParams, SolverMethod, SolverParams, UnstableTag, WindParams, check_wind_speed_count,
 };
 pub use simulation::{
     Record, ResponseSummary, Simulation, check_record_size, output_times, simulate_with,

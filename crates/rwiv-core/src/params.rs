@@ -22,6 +22,9 @@ pub struct Params {
     pub initial: InitialParams,
     pub solver: SolverParams,
     pub simulation: SimulationParams,
+    /// The MR damper of the `semiactive` case (and of `[[device]] kind = "mr"`).
+    #[serde(skip_serializing_if = "SemiactiveParams::is_default")]
+    pub semiactive: SemiactiveParams,
     /// The devices of the `devices` case (`[[device]]` in a config), in
     /// order. Default none. Valid: at most one `active` device.
     #[serde(rename = "device", skip_serializing_if = "Vec::is_empty")]
@@ -51,6 +54,15 @@ pub enum DeviceParams {
     /// designed as in the `active` case, on the cable without the other
     /// devices; they are in the plant it runs on and is checked on.
     Active,
+    /// The MR damper of `[semiactive]` (its model, capacity and law), at
+    /// `position_m` (default `semiactive.position_m`) with `law` (default
+    /// `semiactive.law`).
+    Mr {
+        /// `a` \[m\]; `None`: the semi-active damper's position.
+        position_m: Option<f64>,
+        /// The law; `None`: `semiactive.law`.
+        law: Option<SemiactiveLaw>,
+    },
 }
 
 /// A `[[device]]` table as written: `kind` and the fields of every kind,
@@ -65,6 +77,8 @@ pub struct DeviceEntry {
     pub coefficient: Option<toml::Value>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub target_mode: Option<usize>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub law: Option<String>,
 }
 
 impl TryFrom<DeviceEntry> for DeviceParams {
@@ -87,11 +101,32 @@ impl TryFrom<DeviceEntry> for DeviceParams {
                     target_mode: e.target_mode.unwrap_or(1),
                 })
             }
+            "mr" => {
+                let extra: Vec<&str> = [
+                    (e.coefficient.is_some(), "coefficient"),
+                    (e.target_mode.is_some(), "target_mode"),
+                ]
+                .into_iter()
+                .filter_map(|(given, name)| given.then_some(name))
+                .collect();
+                if !extra.is_empty() {
+                    return Err(format!(
+                        "an mr device takes no {}: its model and capacity are [semiactive]'s (it takes position_m and law)",
+                        extra.join(", ")
+                    ));
+                }
+                let law = e.law.as_deref().map(str::parse).transpose()?;
+                Ok(DeviceParams::Mr {
+                    position_m: e.position_m,
+                    law,
+                })
+            }
             "active" => {
                 let extra: Vec<&str> = [
                     (e.position_m.is_some(), "position_m"),
                     (e.coefficient.is_some(), "coefficient"),
                     (e.target_mode.is_some(), "target_mode"),
+                    (e.law.is_some(), "law"),
                 ]
                 .into_iter()
                 .filter_map(|(given, name)| given.then_some(name))
@@ -106,7 +141,7 @@ impl TryFrom<DeviceEntry> for DeviceParams {
                 }
             }
             other => Err(format!(
-                "unknown device kind `{other}`: expected viscous or active"
+                "unknown device kind `{other}`: expected viscous, active or mr"
             )),
         }
     }
@@ -127,12 +162,21 @@ impl From<DeviceParams> for DeviceEntry {
                     DamperCoefficient::Named(_) => toml::Value::String("optimal".to_owned()),
                 }),
                 target_mode: Some(target_mode),
+                law: None,
             },
             DeviceParams::Active => DeviceEntry {
                 kind: "active".to_owned(),
                 position_m: None,
                 coefficient: None,
                 target_mode: None,
+                law: None,
+            },
+            DeviceParams::Mr { position_m, law } => DeviceEntry {
+                kind: "mr".to_owned(),
+                position_m,
+                coefficient: None,
+                target_mode: None,
+                law: law.map(|l| l.name().to_owned()),
             },
         }
     }
@@ -144,6 +188,9 @@ impl DeviceParams {
         match self {
             DeviceParams::Viscous { position_m, .. } => *position_m,
             DeviceParams::Active => params.actuator_position_m(),
+            DeviceParams::Mr { position_m, .. } => {
+                position_m.unwrap_or_else(|| params.semiactive.position(&params.damper))
+            }
         }
     }
 
@@ -152,6 +199,7 @@ impl DeviceParams {
         match self {
             DeviceParams::Viscous { .. } => "viscous",
             DeviceParams::Active => "active",
+            DeviceParams::Mr { .. } => "mr",
         }
     }
 }
@@ -1081,7 +1129,11 @@ impl Params {
         if d.snap_to_node {
             return Vec::new();
         }
-        let mut ports = vec![d.position_m, self.actuator_position_m()];
+        let mut ports = vec![
+            d.position_m,
+            self.actuator_position_m(),
+            self.semiactive.position(d),
+        ];
         ports.extend(self.devices.iter().map(|dev| dev.position_m(self)));
         ports
     }
@@ -1099,6 +1151,7 @@ impl Params {
         self.initial
             .validate(c, self.simulation.max_displacement_ratio)?;
         self.solver.validate(self.simulation.duration_s)?;
+        self.semiactive.validate(self)?;
         self.validate_devices()
     }
 
@@ -1129,6 +1182,11 @@ impl Params {
                             "active",
                             "at most one active device: it is the one controller of [control]",
                         ));
+                    }
+                }
+                DeviceParams::Mr { position_m, .. } => {
+                    if let Some(a) = position_m {
+                        port_position(&field("position_m"), *a, c.length)?;
                     }
                 }
             }
@@ -1845,5 +1903,317 @@ mod tests {
             assert_eq!(err.field, field);
             assert!(err.to_string().contains(field), "{err}");
         }
+    }
+}
+
+/// The semi-active magnetorheological (MR) damper of the `semiactive` case
+/// (`[semiactive]`; see `docs/semiactive.md` for the sources and the scaling).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SemiactiveParams {
+    /// The damper's model. Default `"bouc-wen"`.
+    pub model: MrModelKind,
+    /// Its command law. Default `"clipped-optimal"`.
+    pub law: SemiactiveLaw,
+    /// `a` \[m\], distance from the lower support; `None`: the viscous
+    /// damper's `damper.position_m`. Valid as `damper.position_m`.
+    pub position_m: Option<f64>,
+    /// `F_max` \[N\], the force capacity: the largest force of the damper at
+    /// `V_max` under a sinusoidal stroke of velocity amplitude
+    /// `reference_velocity_mps` at the cable's first natural frequency. The
+    /// force parameters of `bouc_wen` (and `bingham`) are scaled to it.
+    /// Default 8500 (the optimal viscous damper's peak force at 9 m/s on the
+    /// default cable). Valid: 1 <= F_max <= 1e8.
+    pub max_force_n: f64,
+    /// `v_ref` \[m/s\], the damper's velocity amplitude at which the capacity
+    /// is stated. Default 0.07 (the optimal viscous damper's peak force at
+    /// 9 m/s over its coefficient, 8.5 kN / 1.22e5 N s/m). Valid: (0, 10].
+    pub reference_velocity_mps: f64,
+    /// `kappa = k a / T` \[-\], the negative stiffness the `clipped-viscous`
+    /// law emulates, relative to the cable's stiffness at the damper.
+    /// Default -0.3. Valid: -0.9 <= kappa <= 0.
+    pub negative_stiffness_ratio: f64,
+    /// `P_max` \[W\], the coil's electrical power at `V_max` (it scales with
+    /// the command squared). Default 50 (Yang et al. 2002: the 200 kN damper
+    /// draws under 50 W). Valid: [0, 1e5].
+    pub power_at_max_w: f64,
+    /// The modified Bouc-Wen parameters *before* scaling to `max_force_n`,
+    /// SI units. Default: Spencer et al. 1997's laboratory damper.
+    pub bouc_wen: BoucWenParams,
+    /// `v_s` \[m/s\], the Bingham model's smoothing velocity: the friction
+    /// force is `f_c tanh(x'/v_s)`. Default 0.005. Valid: [1e-6, 1].
+    pub bingham_smoothing_mps: f64,
+    /// `delta` \[-\], the clipped laws' switching band: the command is
+    /// `V_max (1 + tanh(w / delta)) / 2` with `w = (f_c - f) f / F_max^2`
+    /// instead of the exact step `V_max H(w)` (which chatters in a sliding
+    /// mode no adaptive integrator steps through). Default 0.01.
+    /// Valid: [1e-4, 1].
+    pub switching_band: f64,
+}
+
+impl Default for SemiactiveParams {
+    fn default() -> Self {
+        SemiactiveParams {
+            model: MrModelKind::BoucWen,
+            law: SemiactiveLaw::ClippedOptimal,
+            position_m: None,
+            max_force_n: 8500.0,
+            reference_velocity_mps: 0.07,
+            negative_stiffness_ratio: -0.3,
+            power_at_max_w: 50.0,
+            bouc_wen: BoucWenParams::SPENCER_1997,
+            bingham_smoothing_mps: 0.005,
+            switching_band: 0.01,
+        }
+    }
+}
+
+/// Which model the MR damper follows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum MrModelKind {
+    /// The modified Bouc-Wen model of Spencer et al. (1997): hysteresis with
+    /// three own states (`y`, `z`, and the filtered command `u`).
+    BoucWen,
+    /// The Bingham model: friction plus viscous, fitted to the Bouc-Wen
+    /// model's post-yield branch (one own state, `u`).
+    Bingham,
+}
+
+impl MrModelKind {
+    /// The name in configs and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            MrModelKind::BoucWen => "bouc-wen",
+            MrModelKind::Bingham => "bingham",
+        }
+    }
+}
+
+/// How the MR damper's command `v` is chosen.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SemiactiveLaw {
+    /// `v = 0`: the damper as a passive device with no current.
+    PassiveOff,
+    /// `v = V_max`: passive at full current.
+    PassiveOn,
+    /// Dyke et al. (1996): `v = V_max H((f_c - f) f)`, `f_c` the force the
+    /// `[control]` design demands at the damper (its feedback, sensors and
+    /// observer), `f` the measured damper force.
+    ClippedOptimal,
+    /// The same clipping of the force of a viscous damper with negative
+    /// stiffness, `f_c = -c x' - k x` at the damper (its own stroke and
+    /// velocity; no model of the cable or the rivulet): `k = kappa T / a`,
+    /// `c` the optimum for mode 1 with that stiffness, `(1 + kappa)` times
+    /// Krenk's.
+    ClippedViscous,
+}
+
+impl SemiactiveLaw {
+    /// Every law, in report order.
+    pub const ALL: [SemiactiveLaw; 4] = [
+        SemiactiveLaw::PassiveOff,
+        SemiactiveLaw::PassiveOn,
+        SemiactiveLaw::ClippedOptimal,
+        SemiactiveLaw::ClippedViscous,
+    ];
+
+    /// The name in configs and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            SemiactiveLaw::PassiveOff => "passive-off",
+            SemiactiveLaw::PassiveOn => "passive-on",
+            SemiactiveLaw::ClippedOptimal => "clipped-optimal",
+            SemiactiveLaw::ClippedViscous => "clipped-viscous",
+        }
+    }
+}
+
+impl std::str::FromStr for SemiactiveLaw {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        let names: Vec<&str> = SemiactiveLaw::ALL.iter().map(|l| l.name()).collect();
+        SemiactiveLaw::ALL
+            .into_iter()
+            .find(|l| l.name() == s)
+            .ok_or_else(|| {
+                format!(
+                    "unknown semi-active law `{s}`: expected one of {}{}",
+                    names.join(", "),
+                    lowercase_hint(s, &names)
+                )
+            })
+    }
+}
+
+impl std::str::FromStr for MrModelKind {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "bouc-wen" => Ok(MrModelKind::BoucWen),
+            "bingham" => Ok(MrModelKind::Bingham),
+            _ => Err(format!(
+                "unknown MR damper model `{s}`: expected bouc-wen or bingham{}",
+                lowercase_hint(s, &["bouc-wen", "bingham"])
+            )),
+        }
+    }
+}
+
+/// The modified Bouc-Wen model's parameters (Spencer, Dyke, Sain and Carlson,
+/// *Phenomenological model for magnetorheological dampers*, J. Eng. Mech.
+/// 123(3), 1997, 230-238, Table 1), in SI units:
+/// `F = c1 y' + k1 (x - x0)`,
+/// `z' = -gamma |x' - y'| z |z|^(n-1) - beta (x' - y') |z|^n + A (x' - y')`,
+/// `y' = (alpha z + c0 x' + k0 (x - y)) / (c0 + c1)`,
+/// `alpha = alpha_a + alpha_b u` (and `c0`, `c1` alike), `u' = -eta (u - v)`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct BoucWenParams {
+    /// `alpha_a` \[N/m\].
+    pub alpha_a: f64,
+    /// `alpha_b` \[N/(m V)\].
+    pub alpha_b: f64,
+    /// `c0_a` \[N s/m\].
+    pub c0_a: f64,
+    /// `c0_b` \[N s/(m V)\].
+    pub c0_b: f64,
+    /// `c1_a` \[N s/m\].
+    pub c1_a: f64,
+    /// `c1_b` \[N s/(m V)\].
+    pub c1_b: f64,
+    /// `k0` \[N/m\].
+    pub k0: f64,
+    /// `k1` \[N/m\], the accumulator's stiffness.
+    pub k1: f64,
+    /// `x0` \[m\], the accumulator's initial displacement (its preload
+    /// `k1 x0` is taken at installation: the cable sees `k1 x`).
+    pub x0: f64,
+    /// `gamma` \[m^-n\].
+    pub gamma: f64,
+    /// `beta` \[m^-n\].
+    pub beta: f64,
+    /// `A` \[-\].
+    pub a: f64,
+    /// `n` \[-\].
+    pub n: f64,
+    /// `eta` \[1/s\], the command filter's rate.
+    pub eta: f64,
+    /// `V_max` \[V\], the largest command.
+    pub v_max: f64,
+}
+
+impl BoucWenParams {
+    /// Spencer et al. (1997), Table 1, converted from N, cm, s to SI.
+    pub const SPENCER_1997: BoucWenParams = BoucWenParams {
+        alpha_a: 140.0e2,
+        alpha_b: 695.0e2,
+        c0_a: 21.0e2,
+        c0_b: 3.50e2,
+        c1_a: 283.0e2,
+        c1_b: 2.95e2,
+        k0: 46.9e2,
+        k1: 5.00e2,
+        x0: 14.3e-2,
+        gamma: 363.0e4,
+        beta: 363.0e4,
+        a: 301.0,
+        n: 2.0,
+        eta: 190.0,
+        v_max: 2.25,
+    };
+
+    /// Every parameter by name, for reports (`alpha_a` ... `v_max`).
+    pub fn named(&self) -> [(&'static str, f64); 15] {
+        [
+            ("alpha_a", self.alpha_a),
+            ("alpha_b", self.alpha_b),
+            ("c0_a", self.c0_a),
+            ("c0_b", self.c0_b),
+            ("c1_a", self.c1_a),
+            ("c1_b", self.c1_b),
+            ("k0", self.k0),
+            ("k1", self.k1),
+            ("x0", self.x0),
+            ("gamma", self.gamma),
+            ("beta", self.beta),
+            ("a", self.a),
+            ("n", self.n),
+            ("eta", self.eta),
+            ("v_max", self.v_max),
+        ]
+    }
+
+    /// Each parameter finite and >= 0; `c0_a + c1_a`, `A`, `n`, `eta` and
+    /// `V_max` > 0; `n` in [1, 10].
+    fn validate(&self) -> Result<(), ParamError> {
+        for (name, v) in self.named() {
+            let field = format!("semiactive.bouc_wen.{name}");
+            within(&field, v, 0.0, 1e12)?;
+        }
+        for (name, v) in [
+            ("c0_a", self.c0_a + self.c1_a),
+            ("a", self.a),
+            ("eta", self.eta),
+            ("v_max", self.v_max),
+        ] {
+            positive(&format!("semiactive.bouc_wen.{name}"), v)?;
+        }
+        within("semiactive.bouc_wen.n", self.n, 1.0, 10.0)
+    }
+}
+
+impl Default for BoucWenParams {
+    fn default() -> Self {
+        BoucWenParams::SPENCER_1997
+    }
+}
+
+impl SemiactiveParams {
+    /// Where the MR damper acts \[m\].
+    pub fn position(&self, damper: &DamperParams) -> f64 {
+        self.position_m.unwrap_or(damper.position_m)
+    }
+
+    fn validate(&self, params: &Params) -> Result<(), ParamError> {
+        let cable = &params.cable;
+        if let Some(a) = self.position_m {
+            port_position("semiactive.position_m", a, cable.length)?;
+        }
+        within("semiactive.max_force_n", self.max_force_n, 1.0, 1e8)?;
+        positive(
+            "semiactive.reference_velocity_mps",
+            self.reference_velocity_mps,
+        )?;
+        within(
+            "semiactive.reference_velocity_mps",
+            self.reference_velocity_mps,
+            0.0,
+            10.0,
+        )?;
+        within(
+            "semiactive.negative_stiffness_ratio",
+            self.negative_stiffness_ratio,
+            -0.9,
+            0.0,
+        )?;
+        within("semiactive.power_at_max_w", self.power_at_max_w, 0.0, 1e5)?;
+        within(
+            "semiactive.bingham_smoothing_mps",
+            self.bingham_smoothing_mps,
+            1e-6,
+            1.0,
+        )?;
+        within("semiactive.switching_band", self.switching_band, 1e-4, 1.0)?;
+        self.bouc_wen.validate()
+    }
+}
+
+impl SemiactiveParams {
+    /// Whether every field is the default (then a config written back
+    /// leaves the section out).
+    pub fn is_default(&self) -> bool {
+        *self == SemiactiveParams::default()
     }
 }

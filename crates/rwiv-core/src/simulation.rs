@@ -59,6 +59,10 @@ pub struct Simulation {
     pub controller: Option<String>,
     /// The device's warnings (a stiff observer), for the report.
     pub warnings: Vec<String>,
+    /// The device's extra records ([`Device::channels`]: an MR damper's
+    /// command, dissipated energy and electrical power), by name, one value
+    /// per output time; empty for the other devices.
+    pub channels: Vec<(String, Vec<f64>)>,
     /// The final state `z(T)`.
     pub final_state: Vec<f64>,
     /// The layout of `final_state` (and the widths of the full records).
@@ -99,6 +103,11 @@ pub struct ResponseSummary {
     pub stats: Stats,
     /// The integrator used.
     pub method: SolverMethod,
+    /// The energy a semi-active damper took out of the cable over the run
+    /// \[J\] (`None` for the other devices).
+    pub dissipated_energy_j: Option<f64>,
+    /// Its mean electrical power over the run \[W\] (`None` likewise).
+    pub mean_power_w: Option<f64>,
 }
 
 impl ResponseSummary {
@@ -148,6 +157,7 @@ impl Simulation {
             method: SolverMethod::Dopri5,
             controller: None,
             warnings: Vec::new(),
+            channels: Vec::new(),
             final_state: Vec::new(),
             layout,
         }
@@ -207,7 +217,22 @@ impl Simulation {
             settled,
             stats: self.stats,
             method: self.method,
+            dissipated_energy_j: self
+                .channel("dissipated_energy_j")
+                .and_then(|e| e.last().copied()),
+            mean_power_w: self
+                .channel("electrical_power_w")
+                .filter(|p| !p.is_empty())
+                .map(|p| p.iter().sum::<f64>() / p.len() as f64),
         }
+    }
+
+    /// The record of channel `name`, if the device keeps one.
+    pub fn channel(&self, name: &str) -> Option<&[f64]> {
+        self.channels
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, v)| v.as_slice())
     }
 }
 
@@ -380,13 +405,15 @@ fn start_state(model: &CableRivuletModel, device: Option<&dyn Device>) -> Vec<f6
 struct Sample {
     forces: Vec<f64>,
     demands: Vec<f64>,
+    channels: Vec<f64>,
 }
 
 impl Sample {
-    fn new(ports: usize) -> Self {
+    fn new(ports: usize, channels: usize) -> Self {
         Sample {
             forces: vec![0.0; ports.max(1)],
             demands: vec![0.0; ports.max(1)],
+            channels: vec![0.0; channels],
         }
     }
 }
@@ -408,6 +435,12 @@ impl Simulation {
             let (plant, own) = zt.split_at(layout.dim());
             d.forces(t, plant, own, &mut sample.forces);
             d.demands(t, plant, own, &mut sample.demands);
+            if !sample.channels.is_empty() {
+                d.channel_values(t, plant, own, &mut sample.channels);
+                for ((_, rec), &v) in self.channels.iter_mut().zip(&sample.channels) {
+                    rec.push(v);
+                }
+            }
         }
         self.force.push(sample.forces[0]);
         self.demand.push(sample.demands[0]);
@@ -512,11 +545,16 @@ pub fn simulate_with_stop(
     let ports = device.map_or(0, |d| d.ports().len());
     sim.more_forces = vec![Vec::with_capacity(times.len()); ports.saturating_sub(1)];
     sim.more_demands = sim.more_forces.clone();
+    let channels = device.map(|d| d.channels()).unwrap_or_default();
+    sim.channels = channels
+        .iter()
+        .map(|n| ((*n).to_owned(), Vec::with_capacity(times.len())))
+        .collect();
     let mut z = start_state(model, device);
     let mut system = model.system(device).with_stop(stop);
     let mut guard = ValidityGuard::new(model);
     guard.check_static()?;
-    let mut sample = Sample::new(ports);
+    let mut sample = Sample::new(ports, channels.len());
     let mut observe = |t: f64, zt: &[f64]| {
         sim.record(model, device, t, zt, &mut sample);
         guard.check(t, zt)

@@ -16,6 +16,7 @@ mod lqg;
 mod modal;
 mod passive;
 pub mod riccati;
+mod semiactive;
 
 use serde::{Deserialize, Serialize};
 
@@ -36,6 +37,10 @@ pub use modal::{
 };
 pub use passive::{PassiveDamper, krenk_optimal_coefficient, krenk_optimal_damping_ratio};
 pub use riccati::{CareSolution, solve_care};
+pub use semiactive::{
+    Bingham, BoucWen, CommandFilter, EquivalentDamper, MR_CHANNELS, MrDamper, MrModel, MrRates,
+    MrState, RunningLaw, Stroke, StrokeSample, equivalent_linearization, force_scale, stroke_test,
+};
 
 pub use crate::device::{Device, Devices};
 pub use crate::error::ControlError;
@@ -58,6 +63,8 @@ pub enum ControlCase {
     /// The devices listed in `Params::devices` (`[[device]]` in a config),
     /// all at once: e.g. a viscous damper near each support.
     Devices,
+    /// The semi-active MR damper of `Params::semiactive` with its law.
+    Semiactive,
 }
 
 impl ControlCase {
@@ -66,9 +73,10 @@ impl ControlCase {
         [ControlCase::None, ControlCase::Passive, ControlCase::Active];
 
     /// The paper's cases and the configured devices, in report order.
-    pub const EVERY: [ControlCase; 4] = [
+    pub const EVERY: [ControlCase; 5] = [
         ControlCase::None,
         ControlCase::Passive,
+        ControlCase::Semiactive,
         ControlCase::Active,
         ControlCase::Devices,
     ];
@@ -80,6 +88,7 @@ impl ControlCase {
             ControlCase::Passive => "passive",
             ControlCase::Active => "active",
             ControlCase::Devices => "devices",
+            ControlCase::Semiactive => "semiactive",
         }
     }
 }
@@ -98,9 +107,13 @@ impl std::str::FromStr for ControlCase {
             "passive" => Ok(ControlCase::Passive),
             "active" => Ok(ControlCase::Active),
             "devices" => Ok(ControlCase::Devices),
+            "semiactive" => Ok(ControlCase::Semiactive),
             other => Err(format!(
-                "unknown control case `{other}`: expected one of none, passive, active, devices{}",
-                crate::params::lowercase_hint(other, &["none", "passive", "active", "devices"])
+                "unknown control case `{other}`: expected one of none, passive, semiactive, active, devices{}",
+                crate::params::lowercase_hint(
+                    other,
+                    &["none", "passive", "semiactive", "active", "devices"]
+                )
             )),
         }
     }
@@ -114,12 +127,18 @@ impl std::str::FromStr for ControlCase {
 /// `Params` is shared between runs; settings that contradict each other
 /// (a gain row with a design that makes its own) are refused instead.
 pub fn inert_settings(params: &Params, cases: &[ControlCase]) -> Vec<String> {
+    // The clipped-optimal MR damper clips the [control] design's force.
+    let clipped = |law: Option<crate::params::SemiactiveLaw>| {
+        law.unwrap_or(params.semiactive.law) == crate::params::SemiactiveLaw::ClippedOptimal
+    };
     let active = cases.contains(&ControlCase::Active)
+        || (cases.contains(&ControlCase::Semiactive) && clipped(None))
         || (cases.contains(&ControlCase::Devices)
-            && params
-                .devices
-                .iter()
-                .any(|x| matches!(x, DeviceParams::Active)));
+            && params.devices.iter().any(|x| match x {
+                DeviceParams::Active => true,
+                DeviceParams::Mr { law, .. } => clipped(*law),
+                DeviceParams::Viscous { .. } => false,
+            }));
     if active {
         unused_by_the_design(&params.control)
     } else {
@@ -213,6 +232,11 @@ pub fn build(
         ControlCase::Passive => Some(Box::new(PassiveDamper::design(model)?)),
         ControlCase::Active => Some(Box::new(design_controller(model)?.controller)),
         ControlCase::Devices => Some(Box::new(build_devices(model)?)),
+        ControlCase::Semiactive => {
+            let sp = &model.params().semiactive;
+            let at = sp.position(&model.params().damper);
+            Some(Box::new(semiactive::mr_damper(model, at, sp.law)?))
+        }
     })
 }
 
@@ -251,6 +275,11 @@ fn build_device(model: &CableRivuletModel, d: &DeviceParams) -> Result<Box<dyn D
             *target_mode,
         )?),
         DeviceParams::Active => Box::new(design_controller(model)?.controller),
+        DeviceParams::Mr { law, .. } => {
+            let at = d.position_m(model.params());
+            let law = law.unwrap_or(model.params().semiactive.law);
+            Box::new(semiactive::mr_damper(model, at, law)?)
+        }
     })
 }
 

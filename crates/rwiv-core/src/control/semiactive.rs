@@ -1,0 +1,780 @@
+//! Semi-active control: a magnetorheological (MR) damper between the cable
+//! and the ground, and the laws that choose its command.
+//!
+//! The damper's force follows the modified Bouc-Wen model of Spencer, Dyke,
+//! Sain and Carlson (1997) or a Bingham model (friction plus viscous); both
+//! have coefficients linear in the filtered command `u`, `u' = -eta (u - v)`,
+//! and `0 <= v <= V_max` is what a law chooses. A semi-active damper can only
+//! resist the motion of its own piston: whatever the law, it never puts net
+//! energy into the cable (the tests check it at every galloping speed).
+//!
+//! The device's own states, appended after the plant's: the states of the
+//! controller whose force the clipped-optimal law clips (an observer's
+//! estimate; none for full-state feedback), then `y` and `z` (Bouc-Wen only),
+//! `u`, and `E`, the energy the damper has taken out of the cable
+//! (`E' = -f x'`, `f` its force on the cable and `x'` the cable's velocity at
+//! the damper).
+
+use crate::cable::CablePoint;
+use crate::device::{Device, Linearization};
+use crate::error::{Num, ParamError, RwivError};
+use crate::layout::StateLayout;
+use crate::params::{BoucWenParams, MrModelKind, SemiactiveLaw, SemiactiveParams};
+use crate::system::CableRivuletModel;
+use crate::taut_string::taut_string_frequency_hz;
+
+use super::design::design_controller;
+use super::law::ActiveController;
+use super::passive::krenk_optimal_coefficient;
+
+/// The modified Bouc-Wen damper (Spencer et al. 1997, Eqs. 11-14), with its
+/// force parameters in SI units (already scaled).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BoucWen {
+    /// The parameters.
+    pub p: BoucWenParams,
+}
+
+/// A Bingham damper: `F = f_c(u) tanh(x' / v_s) + c0(u) x'`, each
+/// coefficient linear in `u` (Stanway et al. 1987; Spencer et al. 1997,
+/// Eq. 1, with the sign function smoothed over `v_s` so that an adaptive
+/// integrator can step through the velocity's reversals).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Bingham {
+    /// `f_c` at `u = 0` \[N\].
+    pub fc_a: f64,
+    /// `df_c/du` \[N/V\].
+    pub fc_b: f64,
+    /// `c0` at `u = 0` \[N s/m\].
+    pub c0_a: f64,
+    /// `dc0/du` \[N s/(m V)\].
+    pub c0_b: f64,
+    /// `v_s` \[m/s\].
+    pub smoothing: f64,
+}
+
+/// The damper's force model, with the command filter shared by both.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum MrModel {
+    BoucWen(BoucWen),
+    Bingham(Bingham),
+}
+
+/// What the model needs at one instant: the stroke `x` (from the installed
+/// position), its velocity, the hysteresis states and the filtered command.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct MrState {
+    pub x: f64,
+    pub x_dot: f64,
+    pub y: f64,
+    pub z: f64,
+    pub u: f64,
+}
+
+/// The model's rates and force at an [`MrState`].
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct MrRates {
+    pub y_dot: f64,
+    pub z_dot: f64,
+    /// The force the damper resists with, `F` of the model without the
+    /// accumulator's preload (`c1 y' + k1 x`): the cable feels `-F`.
+    pub force: f64,
+}
+
+impl BoucWen {
+    /// `(alpha, c0, c1)` at command `u`.
+    #[inline]
+    fn coefficients(&self, u: f64) -> (f64, f64, f64) {
+        let p = &self.p;
+        (
+            p.alpha_a + p.alpha_b * u,
+            p.c0_a + p.c0_b * u,
+            p.c1_a + p.c1_b * u,
+        )
+    }
+
+    /// `z`'s bound from any start inside it: `(A / (gamma + beta))^(1/n)`.
+    pub fn z_max(&self) -> f64 {
+        let p = &self.p;
+        (p.a / (p.gamma + p.beta)).powf(1.0 / p.n)
+    }
+
+    /// Spencer et al.'s Eqs. 11-13 at `s`.
+    #[inline]
+    fn rates(&self, s: &MrState) -> MrRates {
+        let p = &self.p;
+        let (alpha, c0, c1) = self.coefficients(s.u);
+        let y_dot = (alpha * s.z + c0 * s.x_dot + p.k0 * (s.x - s.y)) / (c0 + c1);
+        let v = s.x_dot - y_dot;
+        let az = s.z.abs();
+        // |z|^(n-1): the published n = 2 without a power.
+        let zn1 = if p.n == 2.0 { az } else { az.powf(p.n - 1.0) };
+        let z_dot = -p.gamma * v.abs() * s.z * zn1 - p.beta * v * zn1 * az + p.a * v;
+        MrRates {
+            y_dot,
+            z_dot,
+            force: c1 * y_dot + p.k1 * s.x,
+        }
+    }
+
+    /// The same model with every force parameter (`alpha`, `c0`, `c1`,
+    /// `k0`, `k1`) times `s`: `y` and `z` move exactly as before (their
+    /// equations are homogeneous in these), so the force is `s` times the
+    /// force.
+    pub fn scaled(&self, s: f64) -> BoucWen {
+        let p = self.p;
+        BoucWen {
+            p: BoucWenParams {
+                alpha_a: s * p.alpha_a,
+                alpha_b: s * p.alpha_b,
+                c0_a: s * p.c0_a,
+                c0_b: s * p.c0_b,
+                c1_a: s * p.c1_a,
+                c1_b: s * p.c1_b,
+                k0: s * p.k0,
+                k1: s * p.k1,
+                ..p
+            },
+        }
+    }
+
+    /// A bound on `|F|` at command `V_max`, stroke `x`, internal stroke `y`
+    /// and velocity `x'`, for `|z| <= z_max`:
+    /// `alpha z_max + c0 |x'| + k0 |x - y| + k1 |x|` (from `F = c1 y' + k1 x`
+    /// with `c1 / (c0 + c1) <= 1`). The damper's capacity at that motion.
+    pub fn capacity(&self, x: f64, y: f64, x_dot: f64) -> f64 {
+        let p = &self.p;
+        let (alpha, c0, _) = self.coefficients(p.v_max);
+        alpha * self.z_max() + c0 * x_dot.abs() + p.k0 * (x - y).abs() + p.k1 * x.abs()
+    }
+}
+
+impl Bingham {
+    /// The Bingham damper that follows `bw`'s post-yield branch at `u = 0`
+    /// and at `u = V_max` (each coefficient linear between them): at large
+    /// velocity `z = +-z_max` and `y'` tends to `(alpha z + c0 x')/(c0 + c1)`,
+    /// so `F -> c1/(c0 + c1) (alpha z_max sign(x') + c0 x')`.
+    pub fn post_yield_of(bw: &BoucWen, smoothing: f64) -> Bingham {
+        let zm = bw.z_max();
+        let branch = |u: f64| {
+            let (alpha, c0, c1) = bw.coefficients(u);
+            let r = c1 / (c0 + c1);
+            (r * alpha * zm, r * c0)
+        };
+        let (f0, c0) = branch(0.0);
+        let (f1, c1) = branch(bw.p.v_max);
+        let vm = bw.p.v_max;
+        Bingham {
+            fc_a: f0,
+            fc_b: (f1 - f0) / vm,
+            c0_a: c0,
+            c0_b: (c1 - c0) / vm,
+            smoothing,
+        }
+    }
+
+    #[inline]
+    fn force(&self, s: &MrState) -> f64 {
+        let fc = self.fc_a + self.fc_b * s.u;
+        let c0 = self.c0_a + self.c0_b * s.u;
+        fc * (s.x_dot / self.smoothing).tanh() + c0 * s.x_dot
+    }
+}
+
+/// The command filter's rate and the largest command, shared by the models.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CommandFilter {
+    /// `eta` \[1/s\].
+    pub eta: f64,
+    /// `V_max` \[V\].
+    pub v_max: f64,
+}
+
+impl MrModel {
+    /// The model of `p` with its force scaled to the capacity (see
+    /// [`force_scale`]).
+    pub fn of(p: &SemiactiveParams, natural_frequency_hz: f64) -> MrModel {
+        let lab = BoucWen { p: p.bouc_wen };
+        let bw = lab.scaled(force_scale(&lab, p, natural_frequency_hz));
+        match p.model {
+            MrModelKind::BoucWen => MrModel::BoucWen(bw),
+            MrModelKind::Bingham => {
+                MrModel::Bingham(Bingham::post_yield_of(&bw, p.bingham_smoothing_mps))
+            }
+        }
+    }
+
+    /// Own hysteresis states (`y`, `z` for Bouc-Wen; none for Bingham).
+    pub fn hysteresis_states(&self) -> usize {
+        match self {
+            MrModel::BoucWen(_) => 2,
+            MrModel::Bingham(_) => 0,
+        }
+    }
+
+    /// The rates and force at `s`.
+    #[inline]
+    pub fn rates(&self, s: &MrState) -> MrRates {
+        match self {
+            MrModel::BoucWen(b) => b.rates(s),
+            MrModel::Bingham(b) => MrRates {
+                force: b.force(s),
+                ..MrRates::default()
+            },
+        }
+    }
+
+    /// The largest force it can give at this motion (at `V_max`).
+    pub fn capacity(&self, s: &MrState, v_max: f64) -> f64 {
+        match self {
+            MrModel::BoucWen(b) => b.capacity(s.x, s.y, s.x_dot),
+            MrModel::Bingham(b) => {
+                (b.fc_a + b.fc_b * v_max) + (b.c0_a + b.c0_b * v_max) * s.x_dot.abs()
+            }
+        }
+    }
+
+    /// Its parameters by name in SI units (the Bouc-Wen set, or the Bingham
+    /// one), for reports.
+    pub fn named(&self) -> Vec<(&'static str, f64)> {
+        match self {
+            MrModel::BoucWen(b) => b.p.named().to_vec(),
+            MrModel::Bingham(b) => vec![
+                ("fc_a", b.fc_a),
+                ("fc_b", b.fc_b),
+                ("c0_a", b.c0_a),
+                ("c0_b", b.c0_b),
+                ("smoothing_velocity", b.smoothing),
+            ],
+        }
+    }
+}
+
+/// The factor `s` on the laboratory damper's force parameters that makes
+/// its largest force at `V_max`, under a sinusoidal stroke of velocity
+/// amplitude `reference_velocity_mps` at the cable's first natural
+/// frequency, equal to `max_force_n`. Exact in one evaluation: the force is
+/// linear in `s` ([`BoucWen::scaled`]).
+pub fn force_scale(lab: &BoucWen, p: &SemiactiveParams, frequency_hz: f64) -> f64 {
+    let omega = 2.0 * std::f64::consts::PI * frequency_hz;
+    let motion = Stroke {
+        amplitude_m: p.reference_velocity_mps / omega,
+        frequency_hz,
+        command_v: lab.p.v_max,
+    };
+    let peak = peak_force(&MrModel::BoucWen(*lab), lab.p.eta, &motion);
+    p.max_force_n / peak
+}
+
+/// A prescribed sinusoidal stroke `x = X sin(2 pi f t)` at a constant
+/// command, the standard test of an MR damper.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Stroke {
+    /// `X` \[m\].
+    pub amplitude_m: f64,
+    /// `f` \[Hz\].
+    pub frequency_hz: f64,
+    /// `v` \[V\] (the filter starts at it).
+    pub command_v: f64,
+}
+
+impl Stroke {
+    /// `(x, x')` at `t`.
+    pub fn at(&self, t: f64) -> (f64, f64) {
+        let w = 2.0 * std::f64::consts::PI * self.frequency_hz;
+        let (s, c) = (w * t).sin_cos();
+        (self.amplitude_m * s, self.amplitude_m * w * c)
+    }
+}
+
+/// The largest `|F|` over the third cycle of `motion` (two cycles settle
+/// the hysteresis from rest).
+fn peak_force(model: &MrModel, eta: f64, motion: &Stroke) -> f64 {
+    let filter = CommandFilter {
+        eta,
+        v_max: motion.command_v,
+    };
+    let per_cycle = 2000;
+    stroke_test(model, filter, motion, 3, per_cycle, 1)[2 * per_cycle..]
+        .iter()
+        .fold(0.0f64, |m, s| m.max(s.force.abs()))
+}
+
+/// The law as it runs: the command it chooses at each instant.
+#[derive(Debug, Clone)]
+pub enum RunningLaw {
+    /// A constant command \[V\] (passive-off, passive-on).
+    Constant(f64),
+    /// Clip the force `controller` demands.
+    ClippedOptimal(Box<ActiveController>),
+    /// Clip `f_c = -c x' - k x` at the damper.
+    ClippedViscous {
+        /// `c` \[N s/m\].
+        coefficient: f64,
+        /// `k` \[N/m\] (negative).
+        stiffness: f64,
+    },
+}
+
+/// An MR damper with its law, on a cable.
+#[derive(Debug, Clone)]
+pub struct MrDamper {
+    /// The force model.
+    pub model: MrModel,
+    /// The command filter.
+    pub filter: CommandFilter,
+    /// The law.
+    pub law: RunningLaw,
+    /// `P_max` \[W\] at `V_max`.
+    pub power_at_max_w: f64,
+    point: CablePoint,
+    /// The cable's static displacement at the damper (the stroke's origin).
+    static_x: f64,
+    layout: StateLayout,
+    /// Own states before the damper's: the clipped controller's.
+    controller_states: usize,
+    /// `F_max` \[N\], the force the switching band is relative to.
+    capacity_n: f64,
+    /// `delta`, the clipping's switching band relative to `F_max^2`.
+    switching_band: f64,
+    description: String,
+}
+
+/// `H(w)` smoothed: `(1 + tanh w) / 2`, within 1e-3 of the step for
+/// `|w| > 3.5`. Dyke et al.'s exact switch turns into a sliding mode
+/// wherever the desired force lies inside the damper's range (the command
+/// chatters between 0 and `V_max` at the rate of the integrator's steps, and
+/// an adaptive step collapses); a real controller switches at its sampling
+/// rate, and the smoothed switch holds the same force, `f = f_c`, there.
+#[inline]
+pub fn smooth_step(w: f64) -> f64 {
+    0.5 * (1.0 + w.tanh())
+}
+
+/// The names of an MR damper's extra records.
+/// (`capacity_n` is the largest force it could give at that instant's
+/// motion, at `V_max`: the applied force never exceeds it.)
+pub const MR_CHANNELS: [&str; 4] = [
+    "command_v",
+    "dissipated_energy_j",
+    "electrical_power_w",
+    "capacity_n",
+];
+
+impl MrDamper {
+    /// A damper `model` with `law` at `point` of a plant of `layout` whose
+    /// static state is `static_state`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        model: MrModel,
+        filter: CommandFilter,
+        law: RunningLaw,
+        power_at_max_w: f64,
+        point: CablePoint,
+        layout: StateLayout,
+        static_state: &[f64],
+        description: String,
+    ) -> Self {
+        let controller_states = match &law {
+            RunningLaw::ClippedOptimal(c) => c.states(),
+            _ => 0,
+        };
+        MrDamper {
+            model,
+            filter,
+            law,
+            power_at_max_w,
+            point,
+            static_x: point.interpolate(&static_state[layout.u()]),
+            layout,
+            controller_states,
+            capacity_n: 1.0,
+            switching_band: 1.0,
+            description,
+        }
+    }
+
+    /// The clipping's band: `delta` relative to `capacity_n^2`.
+    pub fn with_switching(mut self, capacity_n: f64, band: f64) -> Self {
+        self.capacity_n = capacity_n;
+        self.switching_band = band;
+        self
+    }
+
+    /// The law's name.
+    pub fn law_name(&self) -> SemiactiveLaw {
+        match &self.law {
+            RunningLaw::Constant(v) if *v == 0.0 => SemiactiveLaw::PassiveOff,
+            RunningLaw::Constant(_) => SemiactiveLaw::PassiveOn,
+            RunningLaw::ClippedOptimal(_) => SemiactiveLaw::ClippedOptimal,
+            RunningLaw::ClippedViscous { .. } => SemiactiveLaw::ClippedViscous,
+        }
+    }
+
+    /// Index of `u` among the own states (`y`, `z` before it).
+    fn u_index(&self) -> usize {
+        self.controller_states + self.model.hysteresis_states()
+    }
+
+    /// The model's state at this instant.
+    #[inline]
+    fn state(&self, plant: &[f64], own: &[f64]) -> MrState {
+        let l = self.layout;
+        let x = self.point.interpolate(&plant[l.u()]) - self.static_x;
+        let x_dot = self.point.interpolate(&plant[l.u_dot()]);
+        let k = self.controller_states;
+        let (y, z) = match self.model {
+            MrModel::BoucWen(_) => (own[k], own[k + 1]),
+            MrModel::Bingham(_) => (0.0, 0.0),
+        };
+        MrState {
+            x,
+            x_dot,
+            y,
+            z,
+            // The driver's current stays in its range: the filter state may
+            // step past V_max by the integrator's error where v switches.
+            u: own[self.u_index()].clamp(0.0, self.filter.v_max),
+        }
+    }
+
+    /// The force on the cable the law asks for (`f_c`), or the applied one
+    /// for a constant command.
+    #[inline]
+    fn desired(&self, plant: &[f64], own: &[f64], s: &MrState, applied: f64) -> f64 {
+        match &self.law {
+            RunningLaw::Constant(_) => applied,
+            RunningLaw::ClippedOptimal(c) => {
+                let mut f = [0.0];
+                c.demands(0.0, plant, &own[..self.controller_states], &mut f);
+                f[0]
+            }
+            RunningLaw::ClippedViscous {
+                coefficient,
+                stiffness,
+            } => -coefficient * s.x_dot - stiffness * s.x,
+        }
+    }
+
+    /// The command `v`: constant, or Dyke et al.'s clipping
+    /// `V_max H((f_c - f) f)` with `f` the force on the cable, its step
+    /// smoothed over `switching_band` (see [`smooth_step`]).
+    #[inline]
+    fn command(&self, plant: &[f64], own: &[f64], s: &MrState, applied: f64) -> f64 {
+        match &self.law {
+            RunningLaw::Constant(v) => *v,
+            _ => {
+                let fc = self.desired(plant, own, s, applied);
+                let w = (fc - applied) * applied / (self.capacity_n * self.capacity_n);
+                self.filter.v_max * smooth_step(w / self.switching_band)
+            }
+        }
+    }
+
+    /// The largest force this damper can give at the present motion.
+    pub fn capacity(&self, plant: &[f64], own: &[f64]) -> f64 {
+        self.model
+            .capacity(&self.state(plant, own), self.filter.v_max)
+    }
+}
+
+impl Device for MrDamper {
+    fn ports(&self) -> &[CablePoint] {
+        std::slice::from_ref(&self.point)
+    }
+
+    #[inline]
+    fn forces(&self, _t: f64, plant: &[f64], own: &[f64], out: &mut [f64]) {
+        out[0] = -self.model.rates(&self.state(plant, own)).force;
+    }
+
+    fn demands(&self, _t: f64, plant: &[f64], own: &[f64], out: &mut [f64]) {
+        let s = self.state(plant, own);
+        let applied = -self.model.rates(&s).force;
+        out[0] = self.desired(plant, own, &s, applied);
+    }
+
+    fn states(&self) -> usize {
+        self.u_index() + 2
+    }
+
+    fn initial_states(&self, x: &mut [f64]) {
+        x.fill(0.0);
+        if let RunningLaw::ClippedOptimal(c) = &self.law {
+            c.initial_states(&mut x[..self.controller_states]);
+        }
+        // A constant command is on from the start; a clipped one starts off.
+        if let RunningLaw::Constant(v) = self.law {
+            x[self.u_index()] = v;
+        }
+    }
+
+    fn state_derivative(
+        &self,
+        t: f64,
+        plant: &[f64],
+        own: &[f64],
+        accel: &[f64],
+        forces: &[f64],
+        d_own: &mut [f64],
+        scratch: &mut [f64],
+    ) {
+        let s = self.state(plant, own);
+        let r = self.model.rates(&s);
+        let applied = forces[0];
+        let k = self.controller_states;
+        if let RunningLaw::ClippedOptimal(c) = &self.law {
+            c.state_derivative(t, plant, &own[..k], accel, forces, &mut d_own[..k], scratch);
+        }
+        if let MrModel::BoucWen(_) = self.model {
+            d_own[k] = r.y_dot;
+            d_own[k + 1] = r.z_dot;
+        }
+        let i = self.u_index();
+        let v = self.command(plant, own, &s, applied);
+        d_own[i] = -self.filter.eta * (s.u - v);
+        d_own[i + 1] = -applied * s.x_dot;
+    }
+
+    /// Nonlinear: no linear model here (the equivalent linearisation at an
+    /// amplitude is [`equivalent_linearization`]).
+    fn linearization(&self) -> Option<Linearization> {
+        None
+    }
+
+    fn channels(&self) -> Vec<&'static str> {
+        MR_CHANNELS.to_vec()
+    }
+
+    fn channel_values(&self, _t: f64, plant: &[f64], own: &[f64], out: &mut [f64]) {
+        let i = self.u_index();
+        let u = own[i].clamp(0.0, self.filter.v_max);
+        out[0] = u;
+        out[1] = own[i + 1];
+        out[2] = self.power_at_max_w * (u / self.filter.v_max).powi(2);
+        out[3] = self.capacity(plant, own);
+    }
+
+    fn describe(&self) -> String {
+        self.description.clone()
+    }
+}
+
+/// The equivalent linear damper of an MR damper at a stroke: from the
+/// force over one steady cycle of `motion`, the coefficient that
+/// dissipates the same energy, `c_eq = E_D / (pi omega X^2)`, and the
+/// stiffness of the in-phase force, `k_eq = (omega / (pi X)) int F sin(omega t) dt`
+/// (Chopra, *Dynamics of Structures*, Sec. 3.8).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EquivalentDamper {
+    /// `c_eq` \[N s/m\].
+    pub coefficient: f64,
+    /// `k_eq` \[N/m\].
+    pub stiffness: f64,
+    /// `E_D` \[J\], the energy dissipated per cycle (the loop's area).
+    pub energy_per_cycle_j: f64,
+    /// The largest `|F|` over the cycle \[N\].
+    pub peak_force_n: f64,
+}
+
+/// One sample of a stroke test.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StrokeSample {
+    /// `t` \[s\].
+    pub t: f64,
+    /// `x` \[m\].
+    pub x: f64,
+    /// `x'` \[m/s\].
+    pub x_dot: f64,
+    /// `F` \[N\], the damper's force less the accumulator's preload
+    /// (`c1 y' + k1 x` for Bouc-Wen; a test machine reads `k1 x0` less).
+    pub force: f64,
+    /// The filtered command `u` \[V\].
+    pub u: f64,
+    /// The energy dissipated since t = 0, `int F x' dt` \[J\].
+    pub energy_j: f64,
+}
+
+/// The damper driven alone by `motion` for `cycles` cycles, sampled
+/// `per_cycle` times a cycle, by classical RK4 at `substeps` steps between
+/// samples (the hysteresis, the command filter and the energy together).
+/// The command filter starts at `motion.command_v`.
+pub fn stroke_test(
+    model: &MrModel,
+    filter: CommandFilter,
+    motion: &Stroke,
+    cycles: usize,
+    per_cycle: usize,
+    substeps: usize,
+) -> Vec<StrokeSample> {
+    let dt = 1.0 / (motion.frequency_hz * per_cycle as f64);
+    let h = dt / substeps as f64;
+    // [y, z, u, E]
+    let rhs = |t: f64, q: [f64; 4]| -> ([f64; 4], f64) {
+        let (x, x_dot) = motion.at(t);
+        let s = MrState {
+            x,
+            x_dot,
+            y: q[0],
+            z: q[1],
+            u: q[2],
+        };
+        let r = model.rates(&s);
+        (
+            [
+                r.y_dot,
+                r.z_dot,
+                -filter.eta * (q[2] - motion.command_v),
+                r.force * x_dot,
+            ],
+            r.force,
+        )
+    };
+    let mut q = [0.0, 0.0, motion.command_v, 0.0];
+    let mut out = Vec::with_capacity(cycles * per_cycle + 1);
+    for k in 0..=cycles * per_cycle {
+        let t = k as f64 * dt;
+        let (x, x_dot) = motion.at(t);
+        let (_, force) = rhs(t, q);
+        out.push(StrokeSample {
+            t,
+            x,
+            x_dot,
+            force,
+            u: q[2],
+            energy_j: q[3],
+        });
+        for j in 0..substeps {
+            let tj = t + j as f64 * h;
+            q = rk4_step(&rhs, tj, q, h);
+        }
+    }
+    out
+}
+
+/// One classical Runge-Kutta step of `q' = f(t, q)`.
+fn rk4_step(
+    f: &impl Fn(f64, [f64; 4]) -> ([f64; 4], f64),
+    t: f64,
+    q: [f64; 4],
+    h: f64,
+) -> [f64; 4] {
+    let add = |a: [f64; 4], b: [f64; 4], s: f64| std::array::from_fn(|i| a[i] + s * b[i]);
+    let (k1, _) = f(t, q);
+    let (k2, _) = f(t + 0.5 * h, add(q, k1, 0.5 * h));
+    let (k3, _) = f(t + 0.5 * h, add(q, k2, 0.5 * h));
+    let (k4, _) = f(t + h, add(q, k3, h));
+    std::array::from_fn(|i| q[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]))
+}
+
+/// The equivalent linear damper of `model` at `motion` (the last of
+/// `cycles` cycles, by the trapezoidal rule over its samples).
+pub fn equivalent_linearization(
+    model: &MrModel,
+    filter: CommandFilter,
+    motion: &Stroke,
+) -> EquivalentDamper {
+    let (cycles, per_cycle) = (4, 2000);
+    let samples = stroke_test(model, filter, motion, cycles, per_cycle, 2);
+    let last = &samples[(cycles - 1) * per_cycle..];
+    let omega = 2.0 * std::f64::consts::PI * motion.frequency_hz;
+    let x = motion.amplitude_m;
+    let (mut sin_part, mut cos_part) = (0.0, 0.0);
+    for w in last.windows(2) {
+        let h = w[1].t - w[0].t;
+        let g = |s: &StrokeSample| (s.force * (omega * s.t).sin(), s.force * (omega * s.t).cos());
+        let (a, b) = (g(&w[0]), g(&w[1]));
+        sin_part += 0.5 * h * (a.0 + b.0);
+        cos_part += 0.5 * h * (a.1 + b.1);
+    }
+    let energy = last[last.len() - 1].energy_j - last[0].energy_j;
+    EquivalentDamper {
+        coefficient: cos_part / (std::f64::consts::PI * x),
+        stiffness: omega * sin_part / (std::f64::consts::PI * x),
+        energy_per_cycle_j: energy,
+        peak_force_n: last.iter().fold(0.0f64, |m, s| m.max(s.force.abs())),
+    }
+}
+
+/// The MR damper of `Params::semiactive` at `position_m` \[m\] on `model`'s
+/// cable, with `law`: its model scaled to `semiactive.max_force_n` at the
+/// cable's first taut-string frequency; clipped-optimal clips the force of
+/// the `[control]` design made with its actuator at the damper (and no
+/// limit or lag: the damper is the actuator).
+///
+/// # Errors
+/// A position off the cable; the design's failure; a clipped-optimal damper
+/// whose design would need another mesh (the actuator elsewhere puts a node
+/// there): [`ParamError`] on `semiactive.position_m`.
+pub fn mr_damper(
+    model: &CableRivuletModel,
+    position_m: f64,
+    law: SemiactiveLaw,
+) -> Result<MrDamper, RwivError> {
+    let params = model.params();
+    let sp = &params.semiactive;
+    let cable = model.cable();
+    let point = cable.locate(position_m, params.damper.snap_to_node)?;
+    let f1 = taut_string_frequency_hz(&cable.string(), 1);
+    let mr = MrModel::of(sp, f1);
+    let filter = CommandFilter {
+        eta: sp.bouc_wen.eta,
+        v_max: sp.bouc_wen.v_max,
+    };
+    let running = match law {
+        SemiactiveLaw::PassiveOff => RunningLaw::Constant(0.0),
+        SemiactiveLaw::PassiveOn => RunningLaw::Constant(filter.v_max),
+        SemiactiveLaw::ClippedOptimal => {
+            RunningLaw::ClippedOptimal(Box::new(clipped_controller(model, position_m)?))
+        }
+        SemiactiveLaw::ClippedViscous => {
+            let a = point.support_distance_m(cable.length);
+            let kappa = sp.negative_stiffness_ratio;
+            RunningLaw::ClippedViscous {
+                coefficient: (1.0 + kappa) * krenk_optimal_coefficient(&cable.string(), 1, a),
+                stiffness: kappa * cable.tension / a,
+            }
+        }
+    };
+    let description = format!(
+        "MR damper ({}, {}) at {}, {} N at V_max and {} m/s",
+        sp.model.name(),
+        law.name(),
+        point.describe(),
+        Num(sp.max_force_n),
+        Num(sp.reference_velocity_mps)
+    );
+    Ok(MrDamper::new(
+        mr,
+        filter,
+        running,
+        sp.power_at_max_w,
+        point,
+        model.layout(),
+        &model.static_state(),
+        description,
+    )
+    .with_switching(sp.max_force_n, sp.switching_band))
+}
+
+/// The `[control]` design with its actuator at the MR damper, no limit and
+/// no lag, on `model`'s mesh.
+fn clipped_controller(
+    model: &CableRivuletModel,
+    position_m: f64,
+) -> Result<ActiveController, RwivError> {
+    let mut p = model.params().clone();
+    p.control.actuator.position_m = Some(position_m);
+    p.control.actuator.force_limit_n = None;
+    p.control.actuator.time_constant_s = None;
+    let at_damper = model.with_params(&p)?;
+    if at_damper.cable().mesh != model.cable().mesh {
+        return Err(ParamError::number(
+            "semiactive.position_m",
+            position_m,
+            "the clipped-optimal law designs its force at the MR damper, which needs the mesh of control.actuator_position_m: set both to the same position",
+        )
+        .into());
+    }
+    Ok(design_controller(&at_damper)?.controller)
+}

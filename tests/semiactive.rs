@@ -1,0 +1,312 @@
+//! The semi-active MR damper (issue 19): the model's exact linear limit, its
+//! energy bookkeeping, its force scaling, and on the galloping cable the two
+//! properties any semi-active device must have whatever its law: it never
+//! puts net energy into the cable, and it never gives more force than it can
+//! at full current.
+
+use std::f64::consts::PI;
+
+use rwiv::control::{
+    self, BoucWen, CommandFilter, MrModel, Stroke, equivalent_linearization, force_scale,
+    stroke_test,
+};
+use rwiv::modal::Complex64;
+use rwiv::{
+    AeroData, BoucWenParams, CableRivuletModel, ControlCase, DeviceParams, MrModelKind, Params,
+    Record, SemiactiveLaw, SemiactiveParams, StudyConfig, simulate,
+};
+
+fn filter(p: &BoucWenParams) -> CommandFilter {
+    CommandFilter {
+        eta: p.eta,
+        v_max: p.v_max,
+    }
+}
+
+/// With `gamma = beta = 0`, `z = A (x - y)` and the model is linear: a
+/// dashpot `c1` in series with a spring `K = alpha A + k0` beside a dashpot
+/// `c0`, and the spring `k1` beside them. Its force under `X sin(w t)` is
+/// `Re(H X e^{i w t})` with `H = k1 + i w c1 (K + i w c0) / (K + i w (c0 + c1))`.
+#[test]
+fn without_hysteresis_bouc_wen_is_the_exact_linear_damper_and_spring() {
+    let mut p = BoucWenParams::SPENCER_1997;
+    p.gamma = 0.0;
+    p.beta = 0.0;
+    p.a = 30.0; // a softer pre-yield spring: a slower, well-resolved transient
+    let model = MrModel::BoucWen(BoucWen { p });
+    let motion = Stroke {
+        amplitude_m: 0.01,
+        frequency_hz: 1.0,
+        command_v: p.v_max,
+    };
+    let u = p.v_max;
+    let (alpha, c0, c1) = (
+        p.alpha_a + p.alpha_b * u,
+        p.c0_a + p.c0_b * u,
+        p.c1_a + p.c1_b * u,
+    );
+    let k = alpha * p.a + p.k0;
+    let w = 2.0 * PI * motion.frequency_hz;
+    let iw = Complex64::new(0.0, w);
+    let h = p.k1 + iw * c1 * (k + iw * c0) / (k + iw * (c0 + c1));
+    // The transient decays at K / (c0 + c1) ~ 1.9e5 / 3e4 = 6 1/s: after 12
+    // cycles it is e^-72.
+    let samples = stroke_test(&model, filter(&p), &motion, 12, 400, 10);
+    let last = &samples[11 * 400..];
+    let peak = h.norm() * motion.amplitude_m;
+    for s in last {
+        let exact = (h * motion.amplitude_m * Complex64::new(0.0, w * s.t).exp()).im;
+        assert!(
+            (s.force - exact).abs() < 1e-8 * peak,
+            "t = {}: {} against the exact {exact}",
+            s.t,
+            s.force
+        );
+    }
+    // The equivalent linearisation of a linear damper is the damper itself.
+    let eq = equivalent_linearization(&model, filter(&p), &motion);
+    assert!((eq.stiffness - h.re).abs() < 1e-5 * h.norm(), "{eq:?} {h}");
+    assert!(
+        (eq.coefficient - h.im / w).abs() < 1e-5 * h.norm() / w,
+        "{eq:?} {h}"
+    );
+}
+
+/// The energy the damper dissipates over a cycle, integrated with its
+/// states, is the area of its force-displacement loop; and the equivalent
+/// coefficient dissipates the same energy: `E = pi c_eq w X^2`.
+#[test]
+fn the_energy_per_cycle_is_the_loop_area() {
+    let p = BoucWenParams::SPENCER_1997;
+    let model = MrModel::BoucWen(BoucWen { p });
+    for command in [0.0, 0.5 * p.v_max, p.v_max] {
+        let motion = Stroke {
+            amplitude_m: 0.01,
+            frequency_hz: 2.5,
+            command_v: command,
+        };
+        let per = 4000;
+        let s = stroke_test(&model, filter(&p), &motion, 3, per, 4);
+        let cycle = &s[2 * per..];
+        let area: f64 = cycle
+            .windows(2)
+            .map(|w| 0.5 * (w[0].force + w[1].force) * (w[1].x - w[0].x))
+            .sum();
+        let energy = cycle[per].energy_j - cycle[0].energy_j;
+        assert!(area > 0.0);
+        assert!(
+            (energy - area).abs() < 1e-3 * area,
+            "{command} V: integrated {energy} J, loop area {area} J"
+        );
+        let eq = equivalent_linearization(&model, filter(&p), &motion);
+        let w = 2.0 * PI * motion.frequency_hz;
+        let from_c = PI * eq.coefficient * w * motion.amplitude_m.powi(2);
+        assert!(
+            (from_c - eq.energy_per_cycle_j).abs() < 2e-3 * from_c,
+            "{command} V: {eq:?}, pi c w X^2 = {from_c}"
+        );
+    }
+}
+
+/// The scale factor makes the peak force at `V_max`, at the reference
+/// stroke, exactly the capacity; and the scaled damper's force is the
+/// laboratory damper's times the factor at every instant.
+#[test]
+fn the_force_is_scaled_to_the_capacity() {
+    let sp = SemiactiveParams::default();
+    let lab = BoucWen { p: sp.bouc_wen };
+    let f1 = 0.7;
+    let s = force_scale(&lab, &sp, f1);
+    let motion = Stroke {
+        amplitude_m: sp.reference_velocity_mps / (2.0 * PI * f1),
+        frequency_hz: f1,
+        command_v: sp.bouc_wen.v_max,
+    };
+    let scaled = MrModel::BoucWen(lab.scaled(s));
+    let per = 2000;
+    let a = stroke_test(&scaled, filter(&sp.bouc_wen), &motion, 3, per, 1);
+    let b = stroke_test(
+        &MrModel::BoucWen(lab),
+        filter(&sp.bouc_wen),
+        &motion,
+        3,
+        per,
+        1,
+    );
+    let peak = a[2 * per..]
+        .iter()
+        .fold(0.0f64, |m, x| m.max(x.force.abs()));
+    assert!(
+        (peak - sp.max_force_n).abs() < 1e-9 * sp.max_force_n,
+        "{peak}"
+    );
+    for (x, y) in a.iter().zip(&b) {
+        assert!((x.force - s * y.force).abs() <= 1e-9 * sp.max_force_n);
+    }
+    // The laboratory damper gives about 1.5 kN there (Spencer et al. 1997's
+    // Fig. 4 shows 1.0 to 1.5 kN at 2.25 V): the factor is several.
+    assert!((3.0..12.0).contains(&s), "scale {s}");
+}
+
+fn model(elements: usize, wind: f64, law: SemiactiveLaw, kind: MrModelKind) -> CableRivuletModel {
+    let mut p = Params::default();
+    p.cable.elements = elements;
+    p.simulation.duration_s = 40.0;
+    p.semiactive.law = law;
+    p.semiactive.model = kind;
+    CableRivuletModel::assemble(&p, &AeroData::default(), wind).unwrap()
+}
+
+/// At every galloping speed and with every law: the energy the damper has
+/// taken out of the cable is never negative, and its force never exceeds
+/// its capacity at the instant's motion.
+#[test]
+fn a_semiactive_damper_never_feeds_the_cable_and_never_exceeds_its_capacity() {
+    let mut runs: Vec<(f64, SemiactiveLaw, MrModelKind)> = Vec::new();
+    for wind in [9.0, 10.0, 11.0] {
+        runs.extend(SemiactiveLaw::ALL.map(|l| (wind, l, MrModelKind::BoucWen)));
+    }
+    runs.extend(
+        [SemiactiveLaw::PassiveOn, SemiactiveLaw::ClippedViscous]
+            .map(|l| (10.0, l, MrModelKind::Bingham)),
+    );
+    {
+        {
+            for (wind, law, kind) in runs {
+                let m = model(12, wind, law, kind);
+                let sim = simulate(&m, ControlCase::Semiactive, Record::Midspan).unwrap();
+                let energy = sim.channel("dissipated_energy_j").unwrap();
+                let capacity = sim.channel("capacity_n").unwrap();
+                let tag = format!("{wind} m/s, {}, {}", law.name(), kind.name());
+                let scale = energy.iter().fold(1.0f64, |m, e| m.max(e.abs()));
+                for (i, e) in energy.iter().enumerate() {
+                    assert!(*e >= -1e-9 * scale, "{tag}: E = {e} J at t = {}", sim.t[i]);
+                }
+                assert!(energy.last().unwrap() > &0.0, "{tag}");
+                for ((f, c), t) in sim.force.iter().zip(capacity).zip(&sim.t) {
+                    assert!(
+                        f.abs() <= c * (1.0 + 1e-9),
+                        "{tag}: |f| = {f} N > {c} N at t = {t}"
+                    );
+                }
+                let v = sim.channel("command_v").unwrap();
+                let vmax = m.params().semiactive.bouc_wen.v_max;
+                assert!(v.iter().all(|u| (0.0..=vmax).contains(u)), "{tag}");
+            }
+        }
+    }
+}
+
+/// Passive-off and passive-on hold their command; a clipped law switches.
+#[test]
+fn the_laws_choose_the_command_they_say() {
+    let vmax = BoucWenParams::SPENCER_1997.v_max;
+    let run = |law| {
+        let m = model(20, 9.0, law, MrModelKind::BoucWen);
+        simulate(&m, ControlCase::Semiactive, Record::Midspan).unwrap()
+    };
+    let off = run(SemiactiveLaw::PassiveOff);
+    assert!(off.channel("command_v").unwrap().iter().all(|&u| u == 0.0));
+    assert!(
+        off.channel("electrical_power_w")
+            .unwrap()
+            .iter()
+            .all(|&p| p == 0.0)
+    );
+    let on = run(SemiactiveLaw::PassiveOn);
+    assert!(
+        on.channel("command_v")
+            .unwrap()
+            .iter()
+            .all(|&u| (u - vmax).abs() < 1e-12)
+    );
+    let p = on.summary().mean_power_w.unwrap();
+    assert!((p - 50.0).abs() < 1e-9, "{p}");
+    for law in [SemiactiveLaw::ClippedOptimal, SemiactiveLaw::ClippedViscous] {
+        let sim = run(law);
+        let u = sim.channel("command_v").unwrap();
+        let (lo, hi) = (0.05 * vmax, 0.95 * vmax);
+        assert!(
+            u.iter().any(|&x| x < lo) && u.iter().any(|&x| x > hi),
+            "{}",
+            law.name()
+        );
+    }
+}
+
+/// A damper at full current damps the galloping cable: at 9 m/s the bare
+/// cable grows and the MR damper passive-on keeps it far below.
+#[test]
+fn passive_on_suppresses_the_galloping() {
+    let mut m = model(20, 9.0, SemiactiveLaw::PassiveOn, MrModelKind::BoucWen);
+    let mut p = m.params().clone();
+    p.simulation.duration_s = 200.0;
+    m = m.with_params(&p).unwrap();
+    let bare = simulate(&m, ControlCase::None, Record::Midspan)
+        .unwrap()
+        .summary();
+    let mr = simulate(&m, ControlCase::Semiactive, Record::Midspan)
+        .unwrap()
+        .summary();
+    assert!(
+        mr.steady_midspan_m < 0.5 * bare.steady_midspan_m,
+        "{mr:?} {bare:?}"
+    );
+}
+
+/// Bad parameters are named errors.
+#[test]
+fn bad_semiactive_input_is_refused_by_name() {
+    let check = |toml: &str, field: &str| {
+        let e = match StudyConfig::from_toml(toml, "x.toml") {
+            Ok(c) => c.params.validate().unwrap_err().to_string(),
+            Err(e) => e.to_string(),
+        };
+        assert!(e.contains(field), "{toml}: {e}");
+    };
+    check(
+        "[semiactive.bouc_wen]\nalpha_a = -1.0\n",
+        "semiactive.bouc_wen.alpha_a",
+    );
+    check(
+        "[semiactive.bouc_wen]\nv_max = 0.0\n",
+        "semiactive.bouc_wen.v_max",
+    );
+    check(
+        "[semiactive]\nmax_force_n = nan\n",
+        "semiactive.max_force_n",
+    );
+    check("[semiactive]\nlaw = \"clipped\"\n", "law");
+    check("[semiactive]\nmodel = \"Bingham\"\n", "model");
+    check(
+        "[semiactive]\nposition_m = 500.0\n",
+        "semiactive.position_m",
+    );
+    check(
+        "[[device]]\nkind = \"mr\"\nlaw = \"on\"\n",
+        "semi-active law",
+    );
+    check(
+        "[[device]]\nkind = \"mr\"\ncoefficient = 3.0\n",
+        "coefficient",
+    );
+}
+
+/// `[[device]] kind = "mr"` runs the same damper as the `semiactive` case.
+#[test]
+fn an_mr_device_is_the_semiactive_case() {
+    let mut p = Params::default();
+    p.cable.elements = 12;
+    p.simulation.duration_s = 10.0;
+    p.semiactive.law = SemiactiveLaw::PassiveOn;
+    p.devices = vec![DeviceParams::Mr {
+        position_m: None,
+        law: None,
+    }];
+    let m = CableRivuletModel::assemble(&p, &AeroData::default(), 9.0).unwrap();
+    let a = simulate(&m, ControlCase::Semiactive, Record::Midspan).unwrap();
+    let b = simulate(&m, ControlCase::Devices, Record::Midspan).unwrap();
+    assert_eq!(a.midspan, b.midspan);
+    assert_eq!(a.channels, b.channels);
+    let _ = control::MR_CHANNELS;
+}
