@@ -42,6 +42,7 @@ from ._rwiv import (
     LinearSystem,
     Params,
     RivuletParams,
+    SemiactiveParams,
     SimulationParams,
     SolverParams,
     WindParams,
@@ -60,6 +61,7 @@ __all__ = [
     "InitialParams",
     "SolverParams",
     "SimulationParams",
+    "SemiactiveParams",
     "Model",
     "LinearSystem",
     "Simulation",
@@ -75,6 +77,7 @@ __all__ = [
     "design_modal_controller",
     "design_controller",
     "damper_curve",
+    "device_test",
     "stability",
     "CASES",
     "SWEEP_SCHEMA",
@@ -139,6 +142,10 @@ class Simulation:
     several force ports (the ``devices`` case, e.g. a damper near each
     support), ``force`` and ``demand`` are the first port's and
     ``more_forces`` [N] (times x further ports) holds the others.
+    ``channels`` holds a device's own records by name (the semi-active MR
+    damper's ``command_v`` [V], ``dissipated_energy_j`` [J], the energy it has
+    taken out of the cable, ``electrical_power_w`` [W] and ``capacity_n`` [N],
+    the largest force it could give at that instant); empty otherwise.
     """
 
     t: np.ndarray
@@ -166,6 +173,7 @@ class Simulation:
     status: int = 0
     message: str = ""
     more_forces: np.ndarray | None = field(default=None, repr=False)
+    channels: dict[str, np.ndarray] = field(default_factory=dict, repr=False)
 
     @property
     def success(self) -> bool:
@@ -226,6 +234,7 @@ class Simulation:
             controller=d["controller"],
             warnings=list(d.get("warnings", [])),
             more_forces=d.get("more_forces"),
+            channels=dict(d.get("channels", {})),
             response=summary,
             wind_speed=wind_speed,
             case=case,
@@ -1119,6 +1128,33 @@ _CURVE_COLUMNS = (
     "exact_damping_ratio",
     "krenk_damping_ratio",
 )
+
+
+def device_test(
+    params: Params | None = None,
+    amplitude_m: float = 0.01,
+    frequency_hz: float | None = None,
+    commands_v: Iterable[float] | None = None,
+    cycles: int = 3,
+    samples_per_cycle: int = 400,
+) -> dict[str, Any]:
+    """The MR damper of ``params.semiactive`` alone under the stroke
+    ``x = amplitude_m sin(2 pi frequency_hz t)`` (default: the cable's first
+    natural frequency) at each constant command (default 0, V_max / 2 and
+    V_max [V]), as ``rwiv device --json``: ``model``, ``parameters`` (every
+    parameter by its name in the model, SI, after scaling), ``force_scale``,
+    ``max_force_n``, and ``runs``, one dict per command with its equivalent
+    damper (``equivalent_coefficient`` [N s/m], ``equivalent_stiffness``
+    [N/m], ``energy_per_cycle_j``, ``peak_force_n``) and its history as
+    arrays ``t_s``, ``x_m``, ``x_dot_mps``, ``force_n``, ``energy_j``. The
+    force excludes the accumulator's preload ``k1 x0``."""
+    p = Params() if params is None else params
+    cmds = None if commands_v is None else [float(v) for v in commands_v]
+    out = json.loads(_rwiv.device_test(p, amplitude_m, frequency_hz, cmds, cycles, samples_per_cycle))
+    for run in out["runs"]:
+        for key in ("t_s", "x_m", "x_dot_mps", "force_n", "energy_j"):
+            run[key] = np.asarray(run[key], dtype=np.float64)
+    return out
 
 
 def damper_curve(

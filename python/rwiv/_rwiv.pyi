@@ -160,6 +160,32 @@ class SimulationParams:
     def to_dict(self) -> dict[str, Any]: ...
     def update(self, fields: dict[str, Any]) -> None: ...
 
+class SemiactiveParams:
+    fields: ClassVar[list[str]]
+    model: Literal["bouc-wen", "bingham"]
+    """the MR damper's model: Spencer et al.'s modified Bouc-Wen, or Bingham (friction plus viscous)"""
+    law: Literal["passive-off", "passive-on", "clipped-optimal", "clipped-viscous"]
+    """how the command is chosen"""
+    position_m: float | None
+    """[m] from the lower support; None: damper.position_m"""
+    max_force_n: float
+    """[N], force capacity at V_max and reference_velocity_mps; [1, 1e8]"""
+    reference_velocity_mps: float
+    """[m/s], the stroke velocity amplitude the capacity is stated at; (0, 10]"""
+    negative_stiffness_ratio: float
+    """kappa = k a / T of the clipped-viscous law; [-0.9, 0]"""
+    power_at_max_w: float
+    """[W], the coil's electrical power at V_max; [0, 1e5]"""
+    bouc_wen: dict[str, float]
+    """the modified Bouc-Wen parameters before scaling, SI (alpha_a ... v_max)"""
+    bingham_smoothing_mps: float
+    """[m/s], v_s of the Bingham friction f_c tanh(x'/v_s); [1e-6, 1]"""
+    switching_band: float
+    """delta of the clipped laws' smoothed switch, relative to F_max^2; [1e-4, 1]"""
+    def __init__(self, **fields: Any) -> None: ...
+    def to_dict(self) -> dict[str, Any]: ...
+    def update(self, fields: dict[str, Any]) -> None: ...
+
 class Params:
     @property
     def cable(self) -> CableParams: ...
@@ -177,6 +203,8 @@ class Params:
     def solver(self) -> SolverParams: ...
     @property
     def simulation(self) -> SimulationParams: ...
+    @property
+    def semiactive(self) -> SemiactiveParams: ...
     aero: Table
     rivulet_equilibrium: Table
     #: The devices of the ``devices`` case, e.g.
@@ -313,6 +341,15 @@ def damper_curve(
     coefficients: FloatArray | None = None,
     wind_speed: float | None = None,
 ) -> str: ...  # the JSON of `rwiv damper --json`
+
+def device_test(
+    params: Params,
+    amplitude_m: float = 0.01,
+    frequency_hz: float | None = None,
+    commands_v: list[float] | None = None,
+    cycles: int = 3,
+    samples_per_cycle: int = 400,
+) -> str: ...  # the JSON of `rwiv device --json`
 
 def inert_settings(params: Params, cases: list[str]) -> list[str]: ...
 def read_input_file(what: str, path: str | os.PathLike[str]) -> str: ...

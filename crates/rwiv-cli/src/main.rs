@@ -68,6 +68,11 @@ enum Command {
     /// speed, the unstable bands and their edges, and yaw maps.
     #[command(allow_negative_numbers = true)]
     Stability(StabilityArgs),
+    /// The MR damper alone under a sinusoidal stroke at constant commands
+    /// (the standard damper test): force history, force-displacement and
+    /// force-velocity loops, the equivalent linear damper, every parameter.
+    #[command(allow_negative_numbers = true)]
+    Device(DeviceArgs),
     /// Write a commented TOML config with every default.
     Init {
         /// Where to write it (`-` for stdout).
@@ -397,6 +402,31 @@ struct DamperArgs {
     points: usize,
     #[command(flatten)]
     report: Report,
+    #[command(flatten)]
+    common: Common,
+}
+
+#[derive(Args)]
+struct DeviceArgs {
+    /// Stroke amplitude X [m].
+    #[arg(long, default_value_t = 0.01)]
+    amplitude: f64,
+    /// Stroke frequency f [Hz] (default: the cable's first natural frequency).
+    #[arg(long)]
+    frequency: Option<f64>,
+    /// Constant commands v [V], comma-separated (default: 0, V_max / 2, V_max).
+    #[arg(long, value_delimiter = ',')]
+    command: Vec<f64>,
+    /// Cycles (the equivalent damper is the last one's).
+    #[arg(long, default_value_t = 3)]
+    cycles: usize,
+    /// Samples per cycle.
+    #[arg(long, default_value_t = 400)]
+    samples_per_cycle: usize,
+    #[command(flatten)]
+    report: Report,
+    #[command(flatten)]
+    active: Control,
     #[command(flatten)]
     common: Common,
 }
@@ -1239,6 +1269,46 @@ fn run_damper(a: &DamperArgs) -> Result<(), Failure> {
     }
 }
 
+fn run_device(a: &DeviceArgs) -> Result<(), Failure> {
+    let (params, _, inputs) = resolve(&a.common, &Run::default(), &a.active)?;
+    check_outputs(
+        &[
+            ("--out", a.report.out.as_deref()),
+            ("--plot", a.report.plot.as_deref()),
+            ("--json", a.report.json.then_some(Path::new("-"))),
+        ],
+        &inputs,
+    )?;
+    let v_max = params.semiactive.bouc_wen.v_max;
+    let spec = rwiv_core::control::StrokeTestSpec {
+        amplitude_m: a.amplitude,
+        frequency_hz: a.frequency,
+        commands_v: if a.command.is_empty() {
+            vec![0.0, 0.5 * v_max, v_max]
+        } else {
+            a.command.clone()
+        },
+        cycles: a.cycles,
+        samples_per_cycle: a.samples_per_cycle,
+    };
+    let test = rwiv_core::control::device_test(&params, &spec)?;
+    if let Some(path) = &a.report.out {
+        output::write_atomic(path, |w| output::write_device_test(w, &test))
+            .map_err(write_failure)?;
+    }
+    if let Some(path) = &a.report.plot {
+        let svg = plot::device_svg(&test).map_err(Failure::failed)?;
+        output::write_atomic(path, |w| w.write_all(svg.as_bytes())).map_err(write_failure)?;
+    }
+    if a.report.json {
+        let text =
+            serde_json::to_string_pretty(&test).map_err(|e| Failure::failed(e.to_string()))?;
+        out(&format!("{text}\n"))
+    } else {
+        report_out(&output::device_table(&test), a.report.data_on_stdout())
+    }
+}
+
 /// `FROM:TO:STEP` as a grid.
 fn parse_range(flag: &str, text: &str) -> Result<Vec<f64>, Failure> {
     let parts: Vec<f64> = text
@@ -1405,6 +1475,7 @@ fn main() -> ExitCode {
         Command::Sweep(a) => run_sweep(a),
         Command::Poles(a) => run_poles(a),
         Command::Damper(a) => run_damper(a),
+        Command::Device(a) => run_device(a),
         Command::Stability(a) => run_stability(a),
         Command::Init { file, force } => run_init(file, *force),
     };

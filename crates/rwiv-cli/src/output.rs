@@ -1190,3 +1190,65 @@ fn robustness_table(title: &str, grid: &str, rows: &[rwiv_core::control::Robustn
     }
     s
 }
+
+/// A stroke test in long format:
+/// `command_v,t_s,x_m,x_dot_mps,force_n,energy_j`.
+pub fn write_device_test(
+    w: &mut dyn Write,
+    test: &rwiv_core::control::DeviceTest,
+) -> io::Result<()> {
+    let mut out = csv::Writer::from_writer(w);
+    out.write_record([
+        "command_v",
+        "t_s",
+        "x_m",
+        "x_dot_mps",
+        "force_n",
+        "energy_j",
+    ])
+    .map_err(csv_err)?;
+    for r in &test.runs {
+        for i in 0..r.t_s.len() {
+            out.write_record([
+                format!("{}", Num(r.command_v)),
+                format!("{:.9e}", r.t_s[i]),
+                format!("{:.9e}", r.x_m[i]),
+                format!("{:.9e}", r.x_dot_mps[i]),
+                format!("{:.9e}", r.force_n[i]),
+                format!("{:.9e}", r.energy_j[i]),
+            ])
+            .map_err(csv_err)?;
+        }
+    }
+    out.flush()
+}
+
+/// The stroke test's table: the parameters, then per command the peak
+/// force, the energy per cycle and the equivalent damper.
+pub fn device_table(test: &rwiv_core::control::DeviceTest) -> String {
+    let mut s = format!(
+        "MR damper ({}): laboratory force parameters x {:.4} (F_max = {} N at V_max and the reference velocity)\nstroke X = {} m at f = {:.4} Hz\nparameters (SI):",
+        test.model,
+        test.force_scale,
+        Num(test.max_force_n),
+        Num(test.amplitude_m),
+        test.frequency_hz
+    );
+    for (name, v) in &test.parameters {
+        s.push_str(&format!(" {name} = {v:.6e}"));
+    }
+    s.push_str(
+        "\n\n  command [V]   peak force [N]   energy/cycle [J]   c_eq [N s/m]   k_eq [N/m]\n",
+    );
+    for r in &test.runs {
+        s.push_str(&format!(
+            "  {:>11.4}   {:>14.1}   {:>16.4}   {:>12.5e}   {:>10.4e}\n",
+            r.command_v,
+            r.peak_force_n,
+            r.energy_per_cycle_j,
+            r.equivalent_coefficient,
+            r.equivalent_stiffness
+        ));
+    }
+    s
+}

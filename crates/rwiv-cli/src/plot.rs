@@ -658,3 +658,79 @@ pub fn yaw_map_svg(speeds: &[f64], yaws: &[f64], max_re: &[f64], case: ControlCa
     }
     Ok(svg)
 }
+
+/// The stroke test's loops: force against displacement (left) and against
+/// velocity (right), one curve per command, over the last cycle.
+pub fn device_svg(test: &rwiv_core::control::DeviceTest) -> PlotResult {
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (1100, 500)).into_drawing_area();
+        root.fill(&WHITE).map_err(err)?;
+        let panels = root.split_evenly((1, 2));
+        let fmax = test
+            .runs
+            .iter()
+            .flat_map(|r| r.force_n.iter())
+            .fold(1.0f64, |m, f| m.max(f.abs()))
+            * 1.1;
+        let colors = [
+            RGBColor(30, 90, 200),
+            RGBColor(230, 140, 20),
+            RGBColor(200, 30, 30),
+        ];
+        for (k, panel) in panels.iter().enumerate() {
+            let (label, xmax) = if k == 0 {
+                ("displacement x [m]", test.amplitude_m * 1.1)
+            } else {
+                (
+                    "velocity x' [m/s]",
+                    test.amplitude_m * 2.0 * std::f64::consts::PI * test.frequency_hz * 1.1,
+                )
+            };
+            let mut chart = ChartBuilder::on(panel)
+                .caption(
+                    format!(
+                        "MR damper ({}): force against {}",
+                        test.model,
+                        &label[..label.find(' ').unwrap_or(0)]
+                    ),
+                    ("sans-serif", 20),
+                )
+                .margin(15)
+                .x_label_area_size(45)
+                .y_label_area_size(70)
+                .build_cartesian_2d(-xmax..xmax, -fmax..fmax)
+                .map_err(err)?;
+            chart
+                .configure_mesh()
+                .x_desc(label)
+                .y_desc("force F [N]")
+                .draw()
+                .map_err(err)?;
+            for (j, r) in test.runs.iter().enumerate() {
+                let n = r.t_s.len();
+                let cycle = (n - 1) / cycles_of(test, r).max(1);
+                let first = n - 1 - cycle;
+                let xs = if k == 0 { &r.x_m } else { &r.x_dot_mps };
+                let color = colors[j % colors.len()];
+                chart
+                    .draw_series(LineSeries::new(
+                        (first..n).map(|i| (xs[i], r.force_n[i])),
+                        color.stroke_width(2),
+                    ))
+                    .map_err(err)?
+                    .label(format!("{:.3} V", r.command_v))
+                    .legend(line_key(color));
+            }
+            draw_legend(&mut chart, SeriesLabelPosition::UpperLeft, 0.8)?;
+        }
+        root.present().map_err(err)?;
+    }
+    Ok(svg)
+}
+
+/// The number of cycles in a run's history.
+fn cycles_of(test: &rwiv_core::control::DeviceTest, r: &rwiv_core::control::StrokeRun) -> usize {
+    let t_end = r.t_s.last().copied().unwrap_or(0.0);
+    (t_end * test.frequency_hz).round() as usize
+}

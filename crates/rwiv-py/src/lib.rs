@@ -181,6 +181,8 @@ struct PyParams {
     solver: Py<SolverSection>,
     #[pyo3(get)]
     simulation: Py<SimulationSection>,
+    #[pyo3(get)]
+    semiactive: Py<SemiactiveSection>,
     /// The `Cl, Cd` table: None (the shipped surrogate), a path, CSV text or a
     /// 2-D float array with columns `phi_deg, cl, cd`.
     #[pyo3(get)]
@@ -195,7 +197,7 @@ struct PyParams {
 /// What `Params` pickles to: its TOML and its two tables.
 type PickleState = (String, Option<Py<PyAny>>, Option<Py<PyAny>>);
 
-const SECTIONS: [&str; 8] = [
+const SECTIONS: [&str; 9] = [
     "cable",
     "wind",
     "rivulet",
@@ -204,6 +206,7 @@ const SECTIONS: [&str; 8] = [
     "initial",
     "solver",
     "simulation",
+    "semiactive",
 ];
 
 impl PyParams {
@@ -227,6 +230,12 @@ impl PyParams {
                     inner: p.simulation,
                 },
             )?,
+            semiactive: Py::new(
+                py,
+                SemiactiveSection {
+                    inner: p.semiactive,
+                },
+            )?,
             aero: None,
             rivulet_equilibrium: None,
             devices: p.devices,
@@ -244,6 +253,7 @@ impl PyParams {
             initial: self.initial.borrow(py).inner.clone(),
             solver: self.solver.borrow(py).inner.clone(),
             simulation: self.simulation.borrow(py).inner.clone(),
+            semiactive: self.semiactive.borrow(py).inner.clone(),
             devices: self.devices.clone(),
         }
     }
@@ -276,6 +286,7 @@ impl PyParams {
             "initial" => self.initial.bind(py).clone().into_any(),
             "solver" => self.solver.bind(py).clone().into_any(),
             "simulation" => self.simulation.bind(py).clone().into_any(),
+            "semiactive" => self.semiactive.bind(py).clone().into_any(),
             other => {
                 return Err(PyAttributeError::new_err(format!(
                     "Params has no section {other:?}; sections: {}",
@@ -1157,6 +1168,13 @@ fn summary_to_py<'py>(
     s.set_item("method", summary.method.name())?;
     s.set_item("settled", summary.settled)?;
     s.set_item("unsettled_note", summary.unsettled_note())?;
+    // A semi-active damper's energy and power (absent for the other devices).
+    if let Some(e) = summary.dissipated_energy_j {
+        s.set_item("dissipated_energy_j", e)?;
+    }
+    if let Some(p) = summary.mean_power_w {
+        s.set_item("mean_power_w", p)?;
+    }
     Ok(s)
 }
 
@@ -1215,6 +1233,11 @@ fn simulation_to_py<'py>(
     d.set_item("method", sim.method.name())?;
     d.set_item("controller", sim.controller)?;
     d.set_item("warnings", sim.warnings)?;
+    let channels = PyDict::new(py);
+    for (name, v) in sim.channels {
+        channels.set_item(name, PyArray1::from_vec(py, v))?;
+    }
+    d.set_item("channels", channels)?;
     Ok(d)
 }
 
@@ -1413,6 +1436,33 @@ fn damper_curve<'py>(
     })?
     .map_err(to_py_err)?;
     as_json(&curve)
+}
+
+/// The MR damper of `params.semiactive` alone under a sinusoidal stroke at
+/// each constant command: the JSON of `rwiv device --json`.
+#[pyfunction]
+#[pyo3(signature = (params, amplitude_m=0.01, frequency_hz=None, commands_v=None, cycles=3, samples_per_cycle=400))]
+fn device_test(
+    py: Python<'_>,
+    params: &PyParams,
+    amplitude_m: f64,
+    frequency_hz: Option<f64>,
+    commands_v: Option<Vec<f64>>,
+    cycles: i64,
+    samples_per_cycle: i64,
+) -> PyResult<String> {
+    let p = params.core(py);
+    let v_max = p.semiactive.bouc_wen.v_max;
+    let spec = rwiv_core::control::StrokeTestSpec {
+        amplitude_m,
+        frequency_hz,
+        commands_v: commands_v.unwrap_or_else(|| vec![0.0, 0.5 * v_max, v_max]),
+        cycles: whole_arg("cycles", cycles, 1)?,
+        samples_per_cycle: whole_arg("samples_per_cycle", samples_per_cycle, 8)?,
+    };
+    let test =
+        detached(py, move || rwiv_core::control::device_test(&p, &spec))?.map_err(to_py_err)?;
+    as_json(&test)
 }
 
 /// The stability diagram of `control` over `wind_speeds` (increasing): the
@@ -1747,6 +1797,8 @@ fn _rwiv(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<InitialSection>()?;
     m.add_class::<SolverSection>()?;
     m.add_class::<SimulationSection>()?;
+    m.add_class::<SemiactiveSection>()?;
+    m.add_function(wrap_pyfunction!(device_test, m)?)?;
     m.add_class::<Model>()?;
     m.add_class::<LinearSystem>()?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;

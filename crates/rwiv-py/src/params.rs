@@ -422,6 +422,15 @@ impl Field for Option<rwiv_core::Schedule> {
     }
 }
 serde_field!(
+    rwiv_core::SemiactiveLaw,
+    "\"passive-off\", \"passive-on\", \"clipped-optimal\" or \"clipped-viscous\""
+);
+serde_field!(rwiv_core::MrModelKind, "\"bouc-wen\" or \"bingham\"");
+serde_field!(
+    rwiv_core::BoucWenParams,
+    "a dict with alpha_a, alpha_b, c0_a, c0_b, c1_a, c1_b, k0, k1, x0, gamma, beta, a, n, eta, v_max (numbers, SI)"
+);
+serde_field!(
     rwiv_core::LqrParams,
     "a dict with force_weight, rivulet_weight, rivulet_rate_weight (numbers)"
 );
@@ -640,6 +649,25 @@ section!(
         max_displacement_ratio / set_max_displacement_ratio,
         max_time_outside_table_s / set_max_time_outside_table_s,
         max_record_mib / set_max_record_mib,
+    ]
+);
+
+section!(
+    SemiactiveSection,
+    rwiv_core::SemiactiveParams,
+    "SemiactiveParams",
+    "semiactive",
+    [
+        model / set_model,
+        law / set_law,
+        position_m / set_position_m,
+        max_force_n / set_max_force_n,
+        reference_velocity_mps / set_reference_velocity_mps,
+        negative_stiffness_ratio / set_negative_stiffness_ratio,
+        power_at_max_w / set_power_at_max_w,
+        bouc_wen / set_bouc_wen,
+        bingham_smoothing_mps / set_bingham_smoothing_mps,
+        switching_band / set_switching_band,
     ]
 );
 

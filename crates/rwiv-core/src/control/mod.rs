@@ -38,8 +38,9 @@ pub use modal::{
 pub use passive::{PassiveDamper, krenk_optimal_coefficient, krenk_optimal_damping_ratio};
 pub use riccati::{CareSolution, solve_care};
 pub use semiactive::{
-    Bingham, BoucWen, CommandFilter, EquivalentDamper, MR_CHANNELS, MrDamper, MrModel, MrRates,
-    MrState, RunningLaw, Stroke, StrokeSample, equivalent_linearization, force_scale, stroke_test,
+    Bingham, BoucWen, CommandFilter, DeviceTest, EquivalentDamper, MR_CHANNELS, MrDamper, MrModel,
+    MrRates, MrState, RunningLaw, Stroke, StrokeRun, StrokeSample, StrokeTestSpec, device_test,
+    equivalent_linearization, force_scale, smooth_step, stroke_test,
 };
 
 pub use crate::device::{Device, Devices};

@@ -15,6 +15,8 @@
 //! (`E' = -f x'`, `f` its force on the cable and `x'` the cable's velocity at
 //! the damper).
 
+use serde::Serialize;
+
 use crate::cable::CablePoint;
 use crate::device::{Device, Linearization};
 use crate::error::{Num, ParamError, RwivError};
@@ -667,32 +669,36 @@ fn rk4_step(
     std::array::from_fn(|i| q[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]))
 }
 
-/// The equivalent linear damper of `model` at `motion` (the last of
-/// `cycles` cycles, by the trapezoidal rule over its samples).
+/// The equivalent linear damper of `model` at `motion` (the last of four
+/// cycles, by the trapezoidal rule over 2000 samples).
 pub fn equivalent_linearization(
     model: &MrModel,
     filter: CommandFilter,
     motion: &Stroke,
 ) -> EquivalentDamper {
     let (cycles, per_cycle) = (4, 2000);
-    let samples = stroke_test(model, filter, motion, cycles, per_cycle, 2);
-    let last = &samples[(cycles - 1) * per_cycle..];
+    let sub = substeps(model, filter.eta, motion, per_cycle);
+    let samples = stroke_test(model, filter, motion, cycles, per_cycle, sub);
+    equivalent_of(&samples[(cycles - 1) * per_cycle..], motion)
+}
+
+/// The equivalent damper of one cycle's samples (first and last included).
+fn equivalent_of(cycle: &[StrokeSample], motion: &Stroke) -> EquivalentDamper {
     let omega = 2.0 * std::f64::consts::PI * motion.frequency_hz;
     let x = motion.amplitude_m;
     let (mut sin_part, mut cos_part) = (0.0, 0.0);
-    for w in last.windows(2) {
+    for w in cycle.windows(2) {
         let h = w[1].t - w[0].t;
         let g = |s: &StrokeSample| (s.force * (omega * s.t).sin(), s.force * (omega * s.t).cos());
         let (a, b) = (g(&w[0]), g(&w[1]));
         sin_part += 0.5 * h * (a.0 + b.0);
         cos_part += 0.5 * h * (a.1 + b.1);
     }
-    let energy = last[last.len() - 1].energy_j - last[0].energy_j;
     EquivalentDamper {
         coefficient: cos_part / (std::f64::consts::PI * x),
         stiffness: omega * sin_part / (std::f64::consts::PI * x),
-        energy_per_cycle_j: energy,
-        peak_force_n: last.iter().fold(0.0f64, |m, s| m.max(s.force.abs())),
+        energy_per_cycle_j: cycle[cycle.len() - 1].energy_j - cycle[0].energy_j,
+        peak_force_n: cycle.iter().fold(0.0f64, |m, s| m.max(s.force.abs())),
     }
 }
 
@@ -777,4 +783,175 @@ fn clipped_controller(
         .into());
     }
     Ok(design_controller(&at_damper)?.controller)
+}
+
+/// A stroke test of the MR damper of a `Params::semiactive`: the damper
+/// alone under `X sin(2 pi f t)` at each constant command.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StrokeTestSpec {
+    /// `X` \[m\]. Valid: (0, 1].
+    pub amplitude_m: f64,
+    /// `f` \[Hz\]; `None`: the cable's first taut-string frequency.
+    /// Valid: (0, 100].
+    pub frequency_hz: Option<f64>,
+    /// The commands \[V\]. Valid: each in [0, V_max]; 1 to 20 of them.
+    pub commands_v: Vec<f64>,
+    /// Cycles. Valid: 1 to 100.
+    pub cycles: usize,
+    /// Samples a cycle. Valid: 8 to 100000.
+    pub samples_per_cycle: usize,
+}
+
+/// A stroke test's outcome: the damper's scaled parameters and, per
+/// command, its history and its equivalent linear damper (last cycle).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DeviceTest {
+    /// `bouc-wen` or `bingham`.
+    pub model: &'static str,
+    /// Every parameter by its name in the model, SI, after scaling.
+    pub parameters: std::collections::BTreeMap<&'static str, f64>,
+    /// The factor on the laboratory damper's force parameters.
+    pub force_scale: f64,
+    /// `F_max` \[N\] at `V_max` and the reference velocity.
+    pub max_force_n: f64,
+    /// The stroke.
+    pub amplitude_m: f64,
+    pub frequency_hz: f64,
+    /// One per command.
+    pub runs: Vec<StrokeRun>,
+}
+
+/// One command of a [`DeviceTest`].
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StrokeRun {
+    /// `v` \[V\].
+    pub command_v: f64,
+    /// `c_eq` \[N s/m\], `k_eq` \[N/m\], `E_D` \[J\] over the last cycle.
+    pub equivalent_coefficient: f64,
+    pub equivalent_stiffness: f64,
+    pub energy_per_cycle_j: f64,
+    pub peak_force_n: f64,
+    /// The history: `t` \[s\], `x` \[m\], `x'` \[m/s\], `F` \[N\], the
+    /// energy dissipated since t = 0 \[J\].
+    pub t_s: Vec<f64>,
+    pub x_m: Vec<f64>,
+    pub x_dot_mps: Vec<f64>,
+    pub force_n: Vec<f64>,
+    pub energy_j: Vec<f64>,
+}
+
+/// RK4 steps between two samples that keep `h` times the hysteresis's
+/// fastest rate, `2 (gamma + beta) z_max X w`, at most 0.01 (and the
+/// filter's `eta h` too).
+fn substeps(model: &MrModel, eta: f64, motion: &Stroke, per_cycle: usize) -> usize {
+    let w = 2.0 * std::f64::consts::PI * motion.frequency_hz;
+    let rate = match model {
+        MrModel::BoucWen(b) => {
+            2.0 * (b.p.gamma + b.p.beta) * b.z_max() * motion.amplitude_m * w + b.p.a * w
+        }
+        MrModel::Bingham(b) => motion.amplitude_m * w / b.smoothing,
+    }
+    .max(eta);
+    let h_sample = 1.0 / (motion.frequency_hz * per_cycle as f64);
+    ((rate * h_sample / 0.01).ceil() as usize).clamp(1, 100_000)
+}
+
+/// Runs a stroke test of `params`' MR damper, scaled as on `params`'
+/// cable (to its first taut-string frequency).
+///
+/// # Errors
+/// A [`ParamError`] naming the field of `spec` out of range (as `device.*`),
+/// or of `params`.
+pub fn device_test(
+    params: &crate::params::Params,
+    spec: &StrokeTestSpec,
+) -> Result<DeviceTest, RwivError> {
+    let sp = &params.semiactive;
+    params.validate()?;
+    let natural_frequency_hz =
+        taut_string_frequency_hz(&crate::cable::Cable::new(&params.cable).string(), 1);
+    let frequency_hz = spec.frequency_hz.unwrap_or(natural_frequency_hz);
+    let v_max = sp.bouc_wen.v_max;
+    let bad = |f: &str, v: f64, e: &str| Err(ParamError::number(f, v, e).into());
+    if !(spec.amplitude_m.is_finite() && spec.amplitude_m > 0.0 && spec.amplitude_m <= 1.0) {
+        return bad(
+            "device.amplitude_m",
+            spec.amplitude_m,
+            "must be in (0, 1] m",
+        );
+    }
+    if !(frequency_hz.is_finite() && frequency_hz > 0.0 && frequency_hz <= 100.0) {
+        return bad(
+            "device.frequency_hz",
+            frequency_hz,
+            "must be in (0, 100] Hz",
+        );
+    }
+    if spec.commands_v.is_empty() || spec.commands_v.len() > 20 {
+        return bad(
+            "device.command_v",
+            spec.commands_v.len() as f64,
+            "give 1 to 20 commands",
+        );
+    }
+    if let Some(&v) = spec.commands_v.iter().find(|v| !(0.0..=v_max).contains(*v)) {
+        return bad(
+            "device.command_v",
+            v,
+            &format!("must be in [0, V_max = {}] V", Num(v_max)),
+        );
+    }
+    if !(1..=100).contains(&spec.cycles) {
+        return bad("device.cycles", spec.cycles as f64, "must be 1 to 100");
+    }
+    if !(8..=100_000).contains(&spec.samples_per_cycle) {
+        return bad(
+            "device.samples_per_cycle",
+            spec.samples_per_cycle as f64,
+            "must be 8 to 100000",
+        );
+    }
+    let lab = BoucWen { p: sp.bouc_wen };
+    let scale = force_scale(&lab, sp, natural_frequency_hz);
+    let model = MrModel::of(sp, natural_frequency_hz);
+    let filter = CommandFilter {
+        eta: sp.bouc_wen.eta,
+        v_max,
+    };
+    let runs = spec
+        .commands_v
+        .iter()
+        .map(|&v| {
+            let motion = Stroke {
+                amplitude_m: spec.amplitude_m,
+                frequency_hz,
+                command_v: v,
+            };
+            let per = spec.samples_per_cycle;
+            let sub = substeps(&model, filter.eta, &motion, per);
+            let s = stroke_test(&model, filter, &motion, spec.cycles, per, sub);
+            let eq = equivalent_of(&s[(spec.cycles - 1) * per..], &motion);
+            StrokeRun {
+                command_v: v,
+                equivalent_coefficient: eq.coefficient,
+                equivalent_stiffness: eq.stiffness,
+                energy_per_cycle_j: eq.energy_per_cycle_j,
+                peak_force_n: eq.peak_force_n,
+                t_s: s.iter().map(|x| x.t).collect(),
+                x_m: s.iter().map(|x| x.x).collect(),
+                x_dot_mps: s.iter().map(|x| x.x_dot).collect(),
+                force_n: s.iter().map(|x| x.force).collect(),
+                energy_j: s.iter().map(|x| x.energy_j).collect(),
+            }
+        })
+        .collect();
+    Ok(DeviceTest {
+        model: sp.model.name(),
+        parameters: model.named().into_iter().collect(),
+        force_scale: scale,
+        max_force_n: sp.max_force_n,
+        amplitude_m: spec.amplitude_m,
+        frequency_hz,
+        runs,
+    })
 }
