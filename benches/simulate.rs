@@ -86,6 +86,22 @@ fn simulation(c: &mut Criterion) {
     g.finish();
 }
 
+/// The semi-active MR damper's 600 s run at 9 m/s with each law, beside
+/// the viscous damper's (`simulate_600s_9mps/passive_N50_new_default`).
+fn semiactive(c: &mut Criterion) {
+    let mut g = c.benchmark_group("semiactive_600s_9mps");
+    g.sample_size(10).measurement_time(Duration::from_secs(60));
+    for law in rwiv::SemiactiveLaw::ALL {
+        let mut p = Params::default();
+        p.semiactive.law = law;
+        let model = CableRivuletModel::assemble(&p, &AeroData::default(), 9.0).unwrap();
+        g.bench_function(format!("{}_N50", law.name()), |b| {
+            b.iter(|| simulate(&model, ControlCase::Semiactive, Record::Midspan).unwrap())
+        });
+    }
+    g.finish();
+}
+
 fn default_sweep(c: &mut Criterion) {
     if std::env::var_os("RWIV_BENCH_SWEEP").is_none() {
         return;
@@ -93,6 +109,24 @@ fn default_sweep(c: &mut Criterion) {
     let mut g = c.benchmark_group("sweep");
     g.sample_size(10).measurement_time(Duration::from_secs(300));
     let speeds = wind_speed_grid(6.0, 14.0, 0.5).unwrap();
+    let five = [
+        ControlCase::None,
+        ControlCase::Passive,
+        ControlCase::Semiactive,
+        ControlCase::Active,
+    ];
+    g.bench_function("with_semiactive_17x4_N50_new_default", |b| {
+        b.iter(|| {
+            sweep(
+                &Params::default(),
+                &AeroData::default(),
+                &speeds,
+                &five,
+                &|_| {},
+            )
+            .unwrap()
+        })
+    });
     for (name, p) in settings() {
         g.bench_function(format!("default_17x3_N50_{name}"), |b| {
             b.iter(|| {
@@ -110,5 +144,12 @@ fn default_sweep(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, rhs, integrator_overhead, simulation, default_sweep);
+criterion_group!(
+    benches,
+    rhs,
+    integrator_overhead,
+    simulation,
+    semiactive,
+    default_sweep
+);
 criterion_main!(benches);
