@@ -46,13 +46,12 @@ def cluster_address():
             )
         yield address
     finally:
+        # SIGKILL: a worker's graceful shutdown on SIGTERM took 8 s of the
+        # suite, and nothing of theirs needs to outlive the tests.
         for p in reversed(procs):
-            p.terminate()
+            p.kill()
         for p in procs:
-            try:
-                p.wait(timeout=20)
-            except subprocess.TimeoutExpired:
-                p.kill()
+            p.wait(timeout=20)
 
 
 def _client(address):

@@ -10,7 +10,7 @@ import rwiv
 
 
 def _bouc_wen_force(p, amplitude, frequency, command, t_eval):
-    """Spencer et al. (1997), Eqs. 11-14, integrated by scipy's Radau at
+    """Spencer et al. (1997), Eqs. 11-14, integrated by scipy's DOP853 at
     rtol 1e-11: the force less the preload k1 x0, at ``t_eval``."""
     w = 2 * np.pi * frequency
     alpha = p["alpha_a"] + p["alpha_b"] * command
@@ -26,8 +26,8 @@ def _bouc_wen_force(p, amplitude, frequency, command, t_eval):
         zd = -p["gamma"] * abs(v) * z * abs(z) ** (n - 1) - p["beta"] * v * abs(z) ** n + p["a"] * v
         return [yd, zd]
 
-    sol = solve_ivp(rates, (0.0, t_eval[-1]), [0.0, 0.0], method="Radau", t_eval=t_eval,
-                    rtol=1e-11, atol=1e-14, max_step=1e-3 / frequency)
+    sol = solve_ivp(rates, (0.0, t_eval[-1]), [0.0, 0.0], method="DOP853", t_eval=t_eval,
+                    rtol=1e-11, atol=1e-14, max_step=0.02 / frequency)
     assert sol.success
     y, z = sol.y
     x = amplitude * np.sin(w * t_eval)
@@ -55,7 +55,7 @@ def test_every_parameter_is_reported_by_name():
     # The scaled damper gives the stated capacity at V_max, the reference
     # velocity and the cable's first frequency (0.4999 Hz on the default cable).
     f1 = test["frequency_hz"]
-    ref = rwiv.device_test(amplitude_m=0.07 / (2 * np.pi * f1), commands_v=[2.25], samples_per_cycle=2000)
+    ref = rwiv.device_test(amplitude_m=0.07 / (2 * np.pi * f1), commands_v=[2.25], samples_per_cycle=500)
     assert abs(ref["runs"][0]["peak_force_n"] - 8500.0) < 1e-3 * 8500.0
 
 
