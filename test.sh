@@ -23,6 +23,10 @@ logs=$(mktemp -d)
     echo "$((SECONDS - t))" > "$logs/pip_s"
 ) > "$logs/pip" 2>&1 &
 pip=$!
+long=""
+# A failure or Ctrl-C stops the background jobs too (a job started with & in
+# a script ignores SIGINT).
+trap 'kill $pip $long 2>/dev/null || true' EXIT
 
 t=$SECONDS
 cargo test --workspace --no-run
@@ -65,7 +69,10 @@ fi
 phase "maturin develop" "$t"
 
 t=$SECONDS
-.venv/bin/python -m pytest -q tests/python
+# Bytecode is written (into .venv and __pycache__, both ignored by git): the
+# tests start Python processes (Dask workers, Ctrl-C checks), and without it
+# each one compiled scipy, pandas and dask again (7 s, against 2 s).
+env -u PYTHONDONTWRITEBYTECODE .venv/bin/python -m pytest -q tests/python
 phase "pytest" "$t"
 rm -rf "$logs"
 

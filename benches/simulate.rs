@@ -109,7 +109,7 @@ fn default_sweep(c: &mut Criterion) {
     let mut g = c.benchmark_group("sweep");
     g.sample_size(10).measurement_time(Duration::from_secs(300));
     let speeds = wind_speed_grid(6.0, 14.0, 0.5).unwrap();
-    let five = [
+    let four = [
         ControlCase::None,
         ControlCase::Passive,
         ControlCase::Semiactive,
@@ -121,7 +121,7 @@ fn default_sweep(c: &mut Criterion) {
                 &Params::default(),
                 &AeroData::default(),
                 &speeds,
-                &five,
+                &four,
                 &|_| {},
             )
             .unwrap()

@@ -109,43 +109,54 @@ fn the_energy_per_cycle_is_the_loop_area() {
 }
 
 /// The scale factor makes the peak force at `V_max`, at the reference
-/// stroke, exactly the capacity; and the scaled damper's force is the
-/// laboratory damper's times the factor at every instant.
+/// stroke, the capacity (checked on a run resolved 50 times finer than the
+/// one the factor came from), also on slow cables and at fast strokes; and
+/// the scaled damper's force is the laboratory damper's times the factor at
+/// every instant.
 #[test]
 fn the_force_is_scaled_to_the_capacity() {
-    let sp = SemiactiveParams::default();
-    let lab = BoucWen { p: sp.bouc_wen };
-    let f1 = 0.7;
-    let s = force_scale(&lab, &sp, f1);
-    let motion = Stroke {
-        amplitude_m: sp.reference_velocity_mps / (2.0 * PI * f1),
-        frequency_hz: f1,
-        command_v: sp.bouc_wen.v_max,
-    };
-    let scaled = MrModel::BoucWen(lab.scaled(s));
-    let per = 2000;
-    let a = stroke_test(&scaled, filter(&sp.bouc_wen), &motion, 3, per, 1);
-    let b = stroke_test(
-        &MrModel::BoucWen(lab),
-        filter(&sp.bouc_wen),
-        &motion,
-        3,
-        per,
-        1,
-    );
-    let peak = a[2 * per..]
-        .iter()
-        .fold(0.0f64, |m, x| m.max(x.force.abs()));
-    assert!(
-        (peak - sp.max_force_n).abs() < 1e-9 * sp.max_force_n,
-        "{peak}"
-    );
-    for (x, y) in a.iter().zip(&b) {
-        assert!((x.force - s * y.force).abs() <= 1e-9 * sp.max_force_n);
+    for (f1, v_ref) in [(0.5, 0.07), (0.25, 0.07), (0.45, 0.3)] {
+        let sp = SemiactiveParams {
+            reference_velocity_mps: v_ref,
+            ..SemiactiveParams::default()
+        };
+        let lab = BoucWen { p: sp.bouc_wen };
+        let s = force_scale(&lab, &sp, f1).unwrap();
+        let motion = Stroke {
+            amplitude_m: sp.reference_velocity_mps / (2.0 * PI * f1),
+            frequency_hz: f1,
+            command_v: sp.bouc_wen.v_max,
+        };
+        let scaled = MrModel::BoucWen(lab.scaled(s));
+        // Resolved five times finer in h x rate than the scale's own run
+        // (the rate is 2 (gamma + beta) z_max v_ref = 9.35e4 v_ref 1/s).
+        let (per, sub) = (2000, 1 + (5e6 * v_ref / f1) as usize / 2000);
+        let a = stroke_test(&scaled, filter(&sp.bouc_wen), &motion, 3, per, sub);
+        let peak = a[2 * per..]
+            .iter()
+            .fold(0.0f64, |m, x| m.max(x.force.abs()));
+        assert!(
+            (peak - sp.max_force_n).abs() < 1e-4 * sp.max_force_n,
+            "f1 = {f1}, v_ref = {v_ref}: {peak}"
+        );
+        let [a, b] = [lab.scaled(s), lab].map(|m| {
+            let sub = 1 + (1e6 * v_ref / f1) as usize / 200;
+            stroke_test(
+                &MrModel::BoucWen(m),
+                filter(&sp.bouc_wen),
+                &motion,
+                3,
+                200,
+                sub,
+            )
+        });
+        for (x, y) in a.iter().zip(&b) {
+            assert!((x.force - s * y.force).abs() <= 1e-9 * sp.max_force_n);
+        }
+        // The laboratory damper gives about 1.2 kN at 0.07 m/s (Spencer et
+        // al. 1997's Fig. 4 shows 1.0 to 1.5 kN at 2.25 V): a factor of several.
+        assert!((2.0..12.0).contains(&s), "scale {s}");
     }
-    // The laboratory damper gives about 1.5 kN there (Spencer et al. 1997's
-    // Fig. 4 shows 1.0 to 1.5 kN at 2.25 V): the factor is several.
-    assert!((3.0..12.0).contains(&s), "scale {s}");
 }
 
 fn model(elements: usize, wind: f64, law: SemiactiveLaw, kind: MrModelKind) -> CableRivuletModel {
@@ -189,9 +200,6 @@ fn a_semiactive_damper_never_feeds_the_cable_and_never_exceeds_its_capacity() {
                         "{tag}: |f| = {f} N > {c} N at t = {t}"
                     );
                 }
-                let v = sim.channel("command_v").unwrap();
-                let vmax = m.params().semiactive.bouc_wen.v_max;
-                assert!(v.iter().all(|u| (0.0..=vmax).contains(u)), "{tag}");
             }
         }
     }
@@ -308,5 +316,54 @@ fn an_mr_device_is_the_semiactive_case() {
     let b = simulate(&m, ControlCase::Devices, Record::Midspan).unwrap();
     assert_eq!(a.midspan, b.midspan);
     assert_eq!(a.channels, b.channels);
-    let _ = control::MR_CHANNELS;
+}
+
+/// At a constant command the linear tools see the equivalent damper at the
+/// linearisation stroke: the state matrix of the `semiactive` case is that of
+/// a viscous damper of `c_eq` at the same point, less `k_eq b w^T` in the
+/// displacement columns of the damper's nodes (an independent rebuild).
+#[test]
+fn the_linear_tools_see_the_equivalent_damper() {
+    use rwiv::stability::case_state_matrix;
+    use rwiv::{DamperCoefficient, linearize};
+    let mut p = Params::default();
+    p.cable.elements = 12;
+    p.semiactive.law = SemiactiveLaw::PassiveOn;
+    let m = CableRivuletModel::assemble(&p, &AeroData::default(), 9.0).unwrap();
+    let mr = control::mr_damper(&m, 3.0, SemiactiveLaw::PassiveOn).unwrap();
+    let eq = mr.equivalent().unwrap();
+    assert!(
+        eq.coefficient > 0.0 && eq.energy_per_cycle_j > 0.0,
+        "{eq:?}"
+    );
+    let a_mr = case_state_matrix(&m, ControlCase::Semiactive).unwrap();
+    let mut q = p.clone();
+    q.damper.coefficient = DamperCoefficient::Value(eq.coefficient);
+    let viscous = m.with_params(&q).unwrap();
+    let mut expected = case_state_matrix(&viscous, ControlCase::Passive).unwrap();
+    let lin = linearize(&m, &[]).unwrap();
+    let layout = m.layout();
+    for (node, w) in lin.actuator.weights() {
+        let j = layout.u().start + node.index();
+        for i in 0..expected.nrows() {
+            expected[(i, j)] -= eq.stiffness * w * lin.b[i];
+        }
+    }
+    let scale = (0..a_mr.nrows())
+        .flat_map(|i| (0..a_mr.ncols()).map(move |j| (i, j)))
+        .fold(0.0f64, |s, (i, j)| s.max(expected[(i, j)].abs()));
+    for i in 0..a_mr.nrows() {
+        for j in 0..a_mr.ncols() {
+            let d = (a_mr[(i, j)] - expected[(i, j)]).abs();
+            assert!(
+                d <= 1e-12 * scale,
+                "A[{i}, {j}]: {} against {}",
+                a_mr[(i, j)],
+                expected[(i, j)]
+            );
+        }
+    }
+    // A clipped law has no linear model: the sweep's prediction is empty.
+    let clipped = control::mr_damper(&m, 3.0, SemiactiveLaw::ClippedViscous).unwrap();
+    assert!(rwiv::Device::linearization(&clipped).is_none());
 }

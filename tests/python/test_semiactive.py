@@ -81,3 +81,13 @@ def test_the_semiactive_case_runs_from_python():
     assert e.shape == sim.t.shape and np.all(e >= -1e-9 * np.max(np.abs(e))) and e[-1] > 0
     assert np.all(np.abs(sim.force) <= sim.channels["capacity_n"] * (1 + 1e-9))
     assert sim.response["dissipated_energy_j"] == pytest.approx(e[-1], rel=1e-12)
+
+
+def test_an_mr_device_keeps_its_position_and_law():
+    p = rwiv.Params()
+    p.devices = [{"kind": "mr", "position_m": 147.0, "law": "passive-on"}]
+    assert p.devices == [{"kind": "mr", "position_m": 147.0, "law": "passive-on"}]
+    p.devices = p.devices
+    assert p.devices[0]["law"] == "passive-on"
+    with pytest.raises(ValueError, match="semi-active law"):
+        p.devices = [{"kind": "mr", "law": "on"}]

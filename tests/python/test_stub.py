@@ -56,7 +56,7 @@ def test_the_stub_has_what_the_module_has():
 
 
 SECTIONS = ["CableParams", "WindParams", "RivuletParams", "DamperParams", "ControlParams",
-            "InitialParams", "SolverParams", "SimulationParams"]
+            "InitialParams", "SolverParams", "SimulationParams", "SemiactiveParams"]
 
 
 @pytest.mark.parametrize("name", SECTIONS)

@@ -152,7 +152,7 @@ from_static = true        # start from the static deflection under the mean wind
 rivulet_angle_rad = 0.0   # theta(0) [rad], relative to theta0; [-pi, pi]
 
 [solver]
-method = "auto"           # "auto" (ROS34PW2 for the bare cable and the damper, DOPRI5 for active control), "dopri5", "ros34pw2"
+method = "auto"           # "auto" (ROS34PW2 for the bare cable and the damper, DOPRI5 for active control and the MR damper), "dopri5", "ros34pw2"
 rtol = 5e-5               # relative tolerance; [1e-13, 1) (5e-5: the sweep's amplitudes within 0.5 % of rtol 1e-9)
 atol = 1e-9               # absolute tolerance [m, rad, m/s, rad/s]; [1e-15, 1]
 max_steps = 20000000      # largest number of steps per simulation
@@ -165,6 +165,43 @@ output_interval_s = 0.02  # [s], output sampling (dense output); (0, duration]
 max_displacement_ratio = 0.05   # largest |u - u_s| at any node, as a fraction of L; (0, 1]
 max_time_outside_table_s = 1.0  # [s] an angle of attack may stay outside the aero table; >= 0
 max_record_mib = 2048.0         # [MiB], largest record kept in memory; [1, 1048576]
+
+[semiactive]
+# The MR damper of the `semiactive` case (docs/semiactive.md).
+model = "bouc-wen"        # "bouc-wen" (Spencer et al. 1997) or "bingham" (friction + viscous, fitted to it)
+law = "clipped-optimal"   # "passive-off", "passive-on", "clipped-optimal" (clips the [control] design's force), "clipped-viscous"
+# position_m = 3.0        # [m] from the lower support; default damper.position_m
+max_force_n = 8500.0      # F_max [N] at V_max and reference_velocity_mps (the force parameters are scaled to it); [1, 1e8]
+reference_velocity_mps = 0.07   # [m/s], stroke velocity amplitude of F_max, at the cable's first frequency; (0, 10]
+negative_stiffness_ratio = -0.3 # kappa = k a / T of "clipped-viscous"; [-0.9, 0]
+power_at_max_w = 50.0     # [W], the coil's power at V_max (Yang et al. 2002: < 50 W at 200 kN); [0, 1e5]
+bingham_smoothing_mps = 0.005   # v_s [m/s] of the Bingham friction f_c tanh(x'/v_s); [1e-6, 1]
+switching_band = 0.01     # delta of the clipped laws' smoothed switch; [1e-4, 1]
+# linearization_amplitude_m = 0.0223  # [m], stroke of the equivalent linear damper in stability/poles; default the reference stroke
+
+[semiactive.bouc_wen]
+# The laboratory damper before scaling, SI (Spencer et al. 1997, Table 1; Dyke et al. 1996, Table 1).
+alpha_a = 14000.0         # [N/m]
+alpha_b = 69500.0         # [N/(m V)]
+c0_a = 2100.0             # [N s/m]
+c0_b = 350.0              # [N s/(m V)]
+c1_a = 28300.0            # [N s/m]; > 0
+c1_b = 295.0              # [N s/(m V)]
+k0 = 4690.0               # [N/m]
+k1 = 500.0                # [N/m], the accumulator
+x0 = 0.143                # [m], the accumulator's initial stroke (its preload k1 x0 is taken at installation)
+gamma = 3630000.0         # [m^-n]; gamma + beta > 0
+beta = 3630000.0          # [m^-n]
+a = 301.0                 # A [-]
+n = 2.0                   # [-]; [1, 10]
+eta = 190.0               # [1/s], the command filter; (0, 1e5]
+v_max = 2.25              # [V]
+
+# Devices of the `devices` case, as many as you like, e.g.:
+# [[device]]
+# kind = "mr"             # the [semiactive] damper; also "viscous" (position_m, coefficient) and "active"
+# position_m = 147.0      # default semiactive.position_m
+# law = "passive-on"      # default semiactive.law
 
 [data]
 # Your own tables, in the format of the shipped ones (paths relative to this file).

@@ -156,7 +156,7 @@ pub trait Device: Send + Sync {
     /// The names (with units) of extra quantities a simulation records for
     /// this device at each output time (an MR damper's command, the energy
     /// it took out of the cable, its electrical power); default none.
-    fn channels(&self) -> Vec<&'static str> {
+    fn channels(&self) -> Vec<String> {
         Vec::new()
     }
     /// The values of [`Device::channels`] at time `t`, into `out`.
@@ -294,10 +294,28 @@ impl Device for Devices {
         self.members.iter().flat_map(|d| d.warnings()).collect()
     }
 
-    /// Each member's channels in order (its name repeats with two members
-    /// of one kind: they are numbered by the order of `[[device]]`).
-    fn channels(&self) -> Vec<&'static str> {
-        self.members.iter().flat_map(|d| d.channels()).collect()
+    /// Each member's channels in order; when more than one member keeps
+    /// records, each name ends in `_device<k>`, `k` the member's 1-based
+    /// place in `[[device]]` (so that no two channels share a name).
+    fn channels(&self) -> Vec<String> {
+        let keeping = self
+            .members
+            .iter()
+            .filter(|d| !d.channels().is_empty())
+            .count();
+        self.members
+            .iter()
+            .enumerate()
+            .flat_map(|(k, d)| {
+                d.channels().into_iter().map(move |n| {
+                    if keeping > 1 {
+                        format!("{n}_device{}", k + 1)
+                    } else {
+                        n
+                    }
+                })
+            })
+            .collect()
     }
 
     fn channel_values(&self, t: f64, plant: &[f64], own: &[f64], out: &mut [f64]) {

@@ -1949,6 +1949,12 @@ pub struct SemiactiveParams {
     /// mode no adaptive integrator steps through). Default 0.01.
     /// Valid: [1e-4, 1].
     pub switching_band: f64,
+    /// `X_lin` \[m\], the stroke amplitude at which a constant-command
+    /// damper is replaced by its equivalent linear damper in the linear
+    /// tools (`stability`, `poles`, the sweep's linear prediction), at the
+    /// cable's first frequency; `None`: the reference stroke,
+    /// `reference_velocity_mps / (2 pi f_1)`. Valid: (0, 1].
+    pub linearization_amplitude_m: Option<f64>,
 }
 
 impl Default for SemiactiveParams {
@@ -1964,6 +1970,7 @@ impl Default for SemiactiveParams {
             bouc_wen: BoucWenParams::SPENCER_1997,
             bingham_smoothing_mps: 0.005,
             switching_band: 0.01,
+            linearization_amplitude_m: None,
         }
     }
 }
@@ -2145,21 +2152,34 @@ impl BoucWenParams {
         ]
     }
 
-    /// Each parameter finite and >= 0; `c0_a + c1_a`, `A`, `n`, `eta` and
-    /// `V_max` > 0; `n` in [1, 10].
+    /// Each parameter finite and in [0, 1e12]; `c1_a`, `A`, `eta` and
+    /// `V_max` > 0, `gamma + beta` > 0; `gamma`, `beta` <= 1e9 and
+    /// `eta` <= 1e5; `n` in [1, 10].
     fn validate(&self) -> Result<(), ParamError> {
         for (name, v) in self.named() {
             let field = format!("semiactive.bouc_wen.{name}");
             within(&field, v, 0.0, 1e12)?;
         }
         for (name, v) in [
-            ("c0_a", self.c0_a + self.c1_a),
+            ("c1_a", self.c1_a),
             ("a", self.a),
             ("eta", self.eta),
             ("v_max", self.v_max),
         ] {
             positive(&format!("semiactive.bouc_wen.{name}"), v)?;
         }
+        if self.gamma + self.beta <= 0.0 {
+            return Err(ParamError::number(
+                "semiactive.bouc_wen.gamma",
+                self.gamma,
+                "gamma + beta must be > 0 (the hysteresis's bound z_max = (A / (gamma + beta))^(1/n))",
+            ));
+        }
+        // The rates an explicit step must resolve stay within what the
+        // stroke tests' RK4 (at most 1e5 steps a sample) can follow.
+        within("semiactive.bouc_wen.gamma", self.gamma, 0.0, 1e9)?;
+        within("semiactive.bouc_wen.beta", self.beta, 0.0, 1e9)?;
+        within("semiactive.bouc_wen.eta", self.eta, 0.0, 1e5)?;
         within("semiactive.bouc_wen.n", self.n, 1.0, 10.0)
     }
 }
@@ -2171,6 +2191,13 @@ impl Default for BoucWenParams {
 }
 
 impl SemiactiveParams {
+    /// The stroke amplitude of the equivalent linear damper \[m\] on a
+    /// cable of first frequency `f1` \[Hz\].
+    pub fn linearization_stroke(&self, f1: f64) -> f64 {
+        self.linearization_amplitude_m
+            .unwrap_or(self.reference_velocity_mps / (2.0 * std::f64::consts::PI * f1))
+    }
+
     /// Where the MR damper acts \[m\].
     pub fn position(&self, damper: &DamperParams) -> f64 {
         self.position_m.unwrap_or(damper.position_m)
@@ -2206,6 +2233,10 @@ impl SemiactiveParams {
             1.0,
         )?;
         within("semiactive.switching_band", self.switching_band, 1e-4, 1.0)?;
+        if let Some(x) = self.linearization_amplitude_m {
+            positive("semiactive.linearization_amplitude_m", x)?;
+            within("semiactive.linearization_amplitude_m", x, 0.0, 1.0)?;
+        }
         self.bouc_wen.validate()
     }
 }

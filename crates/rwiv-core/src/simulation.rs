@@ -548,7 +548,7 @@ pub fn simulate_with_stop(
     let channels = device.map(|d| d.channels()).unwrap_or_default();
     sim.channels = channels
         .iter()
-        .map(|n| ((*n).to_owned(), Vec::with_capacity(times.len())))
+        .map(|n| (n.clone(), Vec::with_capacity(times.len())))
         .collect();
     let mut z = start_state(model, device);
     let mut system = model.system(device).with_stop(stop);

@@ -482,14 +482,21 @@ fn fixed_design(
     };
     // The active case, or a devices case with an active member (made here
     // too, so that a design it cannot make is refused up front).
-    let active_device = params
-        .devices
-        .iter()
-        .any(|d| matches!(d, crate::params::DeviceParams::Active));
-    if !points
-        .iter()
-        .any(|&(_, c)| c == ControlCase::Active || (c == ControlCase::Devices && active_device))
-    {
+    // The clipped-optimal MR damper clips a [control] design too (made at
+    // each point at the fixed speed: checked here once).
+    let clipped = |law: Option<crate::params::SemiactiveLaw>| {
+        law.unwrap_or(params.semiactive.law) == crate::params::SemiactiveLaw::ClippedOptimal
+    };
+    let active_device = params.devices.iter().any(|d| match d {
+        crate::params::DeviceParams::Active => true,
+        crate::params::DeviceParams::Mr { law, .. } => clipped(*law),
+        crate::params::DeviceParams::Viscous { .. } => false,
+    });
+    if !points.iter().any(|&(_, c)| {
+        c == ControlCase::Active
+            || (c == ControlCase::Devices && active_device)
+            || (c == ControlCase::Semiactive && clipped(None))
+    }) {
         return Ok(None);
     }
     let at = CableRivuletModel::assemble(params, data, u).map_err(|e| match e {

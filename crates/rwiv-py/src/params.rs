@@ -668,6 +668,7 @@ section!(
         bouc_wen / set_bouc_wen,
         bingham_smoothing_mps / set_bingham_smoothing_mps,
         switching_band / set_switching_band,
+        linearization_amplitude_m / set_linearization_amplitude_m,
     ]
 );
 
@@ -730,6 +731,14 @@ pub fn device_to_dict<'py>(
         out.set_item("position_m", *position_m)?;
         out.set_item("coefficient", coefficient.to_object(py)?)?;
         out.set_item("target_mode", *target_mode)?;
+    }
+    if let rwiv_core::DeviceParams::Mr { position_m, law } = d {
+        if let Some(a) = position_m {
+            out.set_item("position_m", *a)?;
+        }
+        if let Some(l) = law {
+            out.set_item("law", l.name())?;
+        }
     }
     Ok(out)
 }

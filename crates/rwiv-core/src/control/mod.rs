@@ -40,7 +40,7 @@ pub use riccati::{CareSolution, solve_care};
 pub use semiactive::{
     Bingham, BoucWen, CommandFilter, DeviceTest, EquivalentDamper, MR_CHANNELS, MrDamper, MrModel,
     MrRates, MrState, RunningLaw, Stroke, StrokeRun, StrokeSample, StrokeTestSpec, device_test,
-    equivalent_linearization, force_scale, smooth_step, stroke_test,
+    equivalent_linearization, force_scale, mr_damper, smooth_step, stroke_test,
 };
 
 pub use crate::device::{Device, Devices};
@@ -140,11 +140,49 @@ pub fn inert_settings(params: &Params, cases: &[ControlCase]) -> Vec<String> {
                 DeviceParams::Mr { law, .. } => clipped(*law),
                 DeviceParams::Viscous { .. } => false,
             }));
-    if active {
+    let mut out = if active {
         unused_by_the_design(&params.control)
     } else {
         unused_without_control(&params.control, cases)
+    };
+    out.extend(unused_semiactive(params, cases));
+    out
+}
+
+/// `[semiactive]` set while no case runs an MR damper; a clipped-optimal
+/// damper's design given an actuator limit or lag (the MR damper is the
+/// actuator: they are not used).
+fn unused_semiactive(params: &Params, cases: &[ControlCase]) -> Vec<String> {
+    use crate::params::{SemiactiveLaw, SemiactiveParams};
+    let mr_device = params
+        .devices
+        .iter()
+        .any(|d| matches!(d, DeviceParams::Mr { .. }));
+    let runs_mr = cases.contains(&ControlCase::Semiactive)
+        || (cases.contains(&ControlCase::Devices) && mr_device);
+    let sp = &params.semiactive;
+    if !runs_mr {
+        return if *sp != SemiactiveParams::default() {
+            vec![format!(
+                "semiactive: the MR damper's settings are set, but no case of this run ({}) runs it (--cases semiactive, or [[device]] kind = \"mr\"): they are not used",
+                cases
+                    .iter()
+                    .map(|c| c.name())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )]
+        } else {
+            Vec::new()
+        };
     }
+    let a = &params.control.actuator;
+    if sp.law == SemiactiveLaw::ClippedOptimal
+        && !cases.contains(&ControlCase::Active)
+        && (a.force_limit_n.is_some() || a.time_constant_s.is_some())
+    {
+        return vec!["control.force_limit_n/actuator_time_constant_s: the clipped-optimal MR damper clips its design's force itself (the damper is the actuator): the actuator's limit and lag are not used".to_owned()];
+    }
+    Vec::new()
 }
 
 /// With no case running the active controller: every control setting that

@@ -17,8 +17,10 @@
 
 use serde::Serialize;
 
-use crate::cable::CablePoint;
-use crate::device::{Device, Linearization};
+use std::sync::OnceLock;
+
+use crate::cable::{CablePoint, Dashpot};
+use crate::device::{Device, Linearization, LtiBlock};
 use crate::error::{Num, ParamError, RwivError};
 use crate::layout::StateLayout;
 use crate::params::{BoucWenParams, MrModelKind, SemiactiveLaw, SemiactiveParams};
@@ -195,15 +197,18 @@ pub struct CommandFilter {
 impl MrModel {
     /// The model of `p` with its force scaled to the capacity (see
     /// [`force_scale`]).
-    pub fn of(p: &SemiactiveParams, natural_frequency_hz: f64) -> MrModel {
+    ///
+    /// # Errors
+    /// As [`force_scale`].
+    pub fn of(p: &SemiactiveParams, natural_frequency_hz: f64) -> Result<MrModel, ParamError> {
         let lab = BoucWen { p: p.bouc_wen };
-        let bw = lab.scaled(force_scale(&lab, p, natural_frequency_hz));
-        match p.model {
+        let bw = lab.scaled(force_scale(&lab, p, natural_frequency_hz)?);
+        Ok(match p.model {
             MrModelKind::BoucWen => MrModel::BoucWen(bw),
             MrModelKind::Bingham => {
                 MrModel::Bingham(Bingham::post_yield_of(&bw, p.bingham_smoothing_mps))
             }
-        }
+        })
     }
 
     /// Own hysteresis states (`y`, `z` for Bouc-Wen; none for Bingham).
@@ -257,7 +262,15 @@ impl MrModel {
 /// amplitude `reference_velocity_mps` at the cable's first natural
 /// frequency, equal to `max_force_n`. Exact in one evaluation: the force is
 /// linear in `s` ([`BoucWen::scaled`]).
-pub fn force_scale(lab: &BoucWen, p: &SemiactiveParams, frequency_hz: f64) -> f64 {
+///
+/// # Errors
+/// A [`ParamError`] on `semiactive.max_force_n` when the laboratory damper
+/// gives no finite force there (a set of parameters without force).
+pub fn force_scale(
+    lab: &BoucWen,
+    p: &SemiactiveParams,
+    frequency_hz: f64,
+) -> Result<f64, ParamError> {
     let omega = 2.0 * std::f64::consts::PI * frequency_hz;
     let motion = Stroke {
         amplitude_m: p.reference_velocity_mps / omega,
@@ -265,7 +278,19 @@ pub fn force_scale(lab: &BoucWen, p: &SemiactiveParams, frequency_hz: f64) -> f6
         command_v: lab.p.v_max,
     };
     let peak = peak_force(&MrModel::BoucWen(*lab), lab.p.eta, &motion);
-    p.max_force_n / peak
+    let s = p.max_force_n / peak;
+    if s.is_finite() && s > 0.0 {
+        Ok(s)
+    } else {
+        Err(ParamError::number(
+            "semiactive.max_force_n",
+            p.max_force_n,
+            &format!(
+                "cannot be reached: semiactive.bouc_wen gives a peak force of {} N at V_max and the reference stroke",
+                Num(peak)
+            ),
+        ))
+    }
 }
 
 /// A prescribed sinusoidal stroke `x = X sin(2 pi f t)` at a constant
@@ -297,7 +322,8 @@ fn peak_force(model: &MrModel, eta: f64, motion: &Stroke) -> f64 {
         v_max: motion.command_v,
     };
     let per_cycle = 2000;
-    stroke_test(model, filter, motion, 3, per_cycle, 1)[2 * per_cycle..]
+    let sub = substeps(model, eta, motion, per_cycle, DERIVED_STEP);
+    stroke_test(model, filter, motion, 3, per_cycle, sub)[2 * per_cycle..]
         .iter()
         .fold(0.0f64, |m, s| m.max(s.force.abs()))
 }
@@ -339,8 +365,18 @@ pub struct MrDamper {
     capacity_n: f64,
     /// `delta`, the clipping's switching band relative to `F_max^2`.
     switching_band: f64,
+    /// The stroke the equivalent linear damper is taken at (constant
+    /// commands only; a clipped law has no linear model).
+    equivalent_at: Option<Stroke>,
+    /// That linear model, made when first asked for (a stroke test).
+    linear: OnceLock<Option<Linearization>>,
     description: String,
 }
+
+/// The smoothed switch's offset: `H(w)` becomes `smooth_step(w / delta - 3)`,
+/// below 0.25 % of `V_max` for `w <= 0` (the damper at rest draws no
+/// current) and above 99.75 % for `w >= 6 delta`.
+pub const SWITCH_OFFSET: f64 = 3.0;
 
 /// `H(w)` smoothed: `(1 + tanh w) / 2`, within 1e-3 of the step for
 /// `|w| > 3.5`. Dyke et al.'s exact switch turns into a sliding mode
@@ -392,8 +428,30 @@ impl MrDamper {
             controller_states,
             capacity_n: 1.0,
             switching_band: 1.0,
+            equivalent_at: None,
+            linear: OnceLock::new(),
             description,
         }
+    }
+
+    /// Gives a constant-command damper the linear model of its equivalent
+    /// damper at `stroke` amplitude and `frequency_hz` (for the linear tools).
+    pub fn with_equivalent_at(mut self, stroke_m: f64, frequency_hz: f64) -> Self {
+        if let RunningLaw::Constant(v) = self.law {
+            self.equivalent_at = Some(Stroke {
+                amplitude_m: stroke_m,
+                frequency_hz,
+                command_v: v,
+            });
+        }
+        self
+    }
+
+    /// The equivalent linear damper at the linearisation stroke (`None` for
+    /// a clipped law).
+    pub fn equivalent(&self) -> Option<EquivalentDamper> {
+        self.equivalent_at
+            .map(|m| equivalent_linearization(&self.model, self.filter, &m))
     }
 
     /// The clipping's band: `delta` relative to `capacity_n^2`.
@@ -448,6 +506,7 @@ impl MrDamper {
             RunningLaw::Constant(_) => applied,
             RunningLaw::ClippedOptimal(c) => {
                 let mut f = [0.0];
+                // (The gain row is time-invariant: t does not enter.)
                 c.demands(0.0, plant, &own[..self.controller_states], &mut f);
                 f[0]
             }
@@ -467,8 +526,12 @@ impl MrDamper {
             RunningLaw::Constant(v) => *v,
             _ => {
                 let fc = self.desired(plant, own, s, applied);
-                let w = (fc - applied) * applied / (self.capacity_n * self.capacity_n);
-                self.filter.v_max * smooth_step(w / self.switching_band)
+                // Relative to the larger of the two forces (1 % of the
+                // capacity at least): the same switch at 100 N as at 8 kN.
+                let floor = 0.01 * self.capacity_n;
+                let scale = fc.abs().max(applied.abs()).max(floor);
+                let w = (fc - applied) * applied / (scale * scale);
+                self.filter.v_max * smooth_step(w / self.switching_band - SWITCH_OFFSET)
             }
         }
     }
@@ -538,14 +601,31 @@ impl Device for MrDamper {
         d_own[i + 1] = -applied * s.x_dot;
     }
 
-    /// Nonlinear: no linear model here (the equivalent linearisation at an
-    /// amplitude is [`equivalent_linearization`]).
+    /// At a constant command: the equivalent linear damper at the
+    /// linearisation stroke, a dashpot `c_eq` and a spring `k_eq` at the
+    /// damper (a static gain on its displacement). A clipped law: none (its
+    /// force depends on the state through the switch).
     fn linearization(&self) -> Option<Linearization> {
-        None
+        self.linear
+            .get_or_init(|| {
+                let eq = self.equivalent()?;
+                let mut gain = vec![0.0; self.layout.dim()];
+                for (node, w) in self.point.weights() {
+                    gain[self.layout.u().start + node.index()] += eq.stiffness * w;
+                }
+                Some(Linearization {
+                    dashpots: vec![Dashpot {
+                        point: self.point,
+                        coefficient: eq.coefficient,
+                    }],
+                    blocks: vec![LtiBlock::state_feedback(&gain, self.point)],
+                })
+            })
+            .clone()
     }
 
-    fn channels(&self) -> Vec<&'static str> {
-        MR_CHANNELS.to_vec()
+    fn channels(&self) -> Vec<String> {
+        MR_CHANNELS.iter().map(|n| (*n).to_owned()).collect()
     }
 
     fn channel_values(&self, _t: f64, plant: &[f64], own: &[f64], out: &mut [f64]) {
@@ -677,7 +757,7 @@ pub fn equivalent_linearization(
     motion: &Stroke,
 ) -> EquivalentDamper {
     let (cycles, per_cycle) = (4, 2000);
-    let sub = substeps(model, filter.eta, motion, per_cycle);
+    let sub = substeps(model, filter.eta, motion, per_cycle, DERIVED_STEP);
     let samples = stroke_test(model, filter, motion, cycles, per_cycle, sub);
     equivalent_of(&samples[(cycles - 1) * per_cycle..], motion)
 }
@@ -722,7 +802,7 @@ pub fn mr_damper(
     let cable = model.cable();
     let point = cable.locate(position_m, params.damper.snap_to_node)?;
     let f1 = taut_string_frequency_hz(&cable.string(), 1);
-    let mr = MrModel::of(sp, f1);
+    let mr = MrModel::of(sp, f1)?;
     let filter = CommandFilter {
         eta: sp.bouc_wen.eta,
         v_max: sp.bouc_wen.v_max,
@@ -743,7 +823,7 @@ pub fn mr_damper(
         }
     };
     let description = format!(
-        "MR damper ({}, {}) at {}, {} N at V_max and {} m/s",
+        "MR damper ({}, {}) at {}, capacity {} N at V_max and {} m/s",
         sp.model.name(),
         law.name(),
         point.describe(),
@@ -760,7 +840,8 @@ pub fn mr_damper(
         &model.static_state(),
         description,
     )
-    .with_switching(sp.max_force_n, sp.switching_band))
+    .with_switching(sp.max_force_n, sp.switching_band)
+    .with_equivalent_at(sp.linearization_stroke(f1), f1))
 }
 
 /// The `[control]` design with its actuator at the MR damper, no limit and
@@ -776,7 +857,7 @@ fn clipped_controller(
     let at_damper = model.with_params(&p)?;
     if at_damper.cable().mesh != model.cable().mesh {
         return Err(ParamError::number(
-            "semiactive.position_m",
+            "position_m of the MR damper (semiactive, or its [[device]])",
             position_m,
             "the clipped-optimal law designs its force at the MR damper, which needs the mesh of control.actuator_position_m: set both to the same position",
         )
@@ -784,6 +865,12 @@ fn clipped_controller(
     }
     Ok(design_controller(&at_damper)?.controller)
 }
+
+/// The most samples a stroke test keeps (commands x cycles x samples).
+pub const MAX_STROKE_SAMPLES: usize = 2_000_000;
+
+/// The most RK4 steps a stroke test takes (about ten seconds).
+pub const MAX_STROKE_STEPS: f64 = 2e8;
 
 /// A stroke test of the MR damper of a `Params::semiactive`: the damper
 /// alone under `X sin(2 pi f t)` at each constant command.
@@ -840,10 +927,19 @@ pub struct StrokeRun {
     pub energy_j: Vec<f64>,
 }
 
+/// `h` times the hysteresis's fastest rate for a stroke test shown to a
+/// user or compared with scipy (1e-6 of the peak force).
+const FINE_STEP: f64 = 0.01;
+
+/// The same for the figures rwiv derives itself (the force scale, the
+/// equivalent damper): within 1e-4, at a tenth of the cost (RK4's error
+/// falls as the fourth power of the step).
+const DERIVED_STEP: f64 = 0.1;
+
 /// RK4 steps between two samples that keep `h` times the hysteresis's
-/// fastest rate, `2 (gamma + beta) z_max X w`, at most 0.01 (and the
-/// filter's `eta h` too).
-fn substeps(model: &MrModel, eta: f64, motion: &Stroke, per_cycle: usize) -> usize {
+/// fastest rate, `2 (gamma + beta) z_max X w`, (and the filter's `eta h`)
+/// at most `accuracy`.
+fn substeps(model: &MrModel, eta: f64, motion: &Stroke, per_cycle: usize, accuracy: f64) -> usize {
     let w = 2.0 * std::f64::consts::PI * motion.frequency_hz;
     let rate = match model {
         MrModel::BoucWen(b) => {
@@ -853,7 +949,7 @@ fn substeps(model: &MrModel, eta: f64, motion: &Stroke, per_cycle: usize) -> usi
     }
     .max(eta);
     let h_sample = 1.0 / (motion.frequency_hz * per_cycle as f64);
-    ((rate * h_sample / 0.01).ceil() as usize).clamp(1, 100_000)
+    ((rate * h_sample / accuracy).ceil() as usize).clamp(1, 100_000)
 }
 
 /// Runs a stroke test of `params`' MR damper, scaled as on `params`'
@@ -911,13 +1007,45 @@ pub fn device_test(
             "must be 8 to 100000",
         );
     }
+    let samples = spec.commands_v.len() * spec.cycles * spec.samples_per_cycle;
+    if samples > MAX_STROKE_SAMPLES {
+        return bad(
+            "device.samples_per_cycle",
+            spec.samples_per_cycle as f64,
+            &format!(
+                "commands x cycles x samples_per_cycle = {samples} exceeds {MAX_STROKE_SAMPLES} samples"
+            ),
+        );
+    }
     let lab = BoucWen { p: sp.bouc_wen };
-    let scale = force_scale(&lab, sp, natural_frequency_hz);
-    let model = MrModel::of(sp, natural_frequency_hz);
+    let scale = force_scale(&lab, sp, natural_frequency_hz)?;
+    let model = MrModel::of(sp, natural_frequency_hz)?;
     let filter = CommandFilter {
         eta: sp.bouc_wen.eta,
         v_max,
     };
+    let probe = Stroke {
+        amplitude_m: spec.amplitude_m,
+        frequency_hz,
+        command_v: v_max,
+    };
+    let steps = samples as f64
+        * substeps(
+            &model,
+            filter.eta,
+            &probe,
+            spec.samples_per_cycle,
+            FINE_STEP,
+        ) as f64;
+    if steps > MAX_STROKE_STEPS {
+        return bad(
+            "device.amplitude_m",
+            spec.amplitude_m,
+            &format!(
+                "this stroke needs {steps:.1e} integration steps (the hysteresis is fast at this amplitude and frequency), more than {MAX_STROKE_STEPS:.0e}: fewer cycles, commands or samples, or a smaller stroke"
+            ),
+        );
+    }
     let runs = spec
         .commands_v
         .iter()
@@ -928,10 +1056,17 @@ pub fn device_test(
                 command_v: v,
             };
             let per = spec.samples_per_cycle;
-            let sub = substeps(&model, filter.eta, &motion, per);
+            let sub = substeps(&model, filter.eta, &motion, per, FINE_STEP);
             let s = stroke_test(&model, filter, &motion, spec.cycles, per, sub);
+            if let Some(bad) = s.iter().find(|x| !x.force.is_finite()) {
+                return Err(RwivError::from(ParamError::number(
+                    "semiactive.bouc_wen",
+                    bad.t,
+                    "gives a non-finite force (reported here as the time [s] it appeared): the parameters are outside what the model can represent",
+                )));
+            }
             let eq = equivalent_of(&s[(spec.cycles - 1) * per..], &motion);
-            StrokeRun {
+            Ok(StrokeRun {
                 command_v: v,
                 equivalent_coefficient: eq.coefficient,
                 equivalent_stiffness: eq.stiffness,
@@ -942,12 +1077,16 @@ pub fn device_test(
                 x_dot_mps: s.iter().map(|x| x.x_dot).collect(),
                 force_n: s.iter().map(|x| x.force).collect(),
                 energy_j: s.iter().map(|x| x.energy_j).collect(),
-            }
+            })
         })
-        .collect();
+        .collect::<Result<Vec<_>, RwivError>>()?;
     Ok(DeviceTest {
         model: sp.model.name(),
-        parameters: model.named().into_iter().collect(),
+        parameters: model
+            .named()
+            .into_iter()
+            .chain([("eta", filter.eta), ("v_max", v_max)])
+            .collect(),
         force_scale: scale,
         max_force_n: sp.max_force_n,
         amplitude_m: spec.amplitude_m,
