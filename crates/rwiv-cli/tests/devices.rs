@@ -245,6 +245,41 @@ fn bad_semiactive_input_exits_2_by_name() {
         2,
         &["semiactive.max_force_n"],
     );
+    // A fixed design the clipped-optimal damper cannot get: refused up
+    // front, not in every row.
+    expect_failure(
+        d,
+        &[
+            "sweep",
+            "--cases",
+            "semiactive",
+            "--design-wind",
+            "30",
+            "--elements",
+            "12",
+        ],
+        2,
+        &["control.design_wind_speed_mps"],
+    );
+    // MR settings with no MR case: a warning, and the run goes on.
+    let out = rwiv(
+        d,
+        &[
+            "simulate",
+            "--wind",
+            "9",
+            "--mr-max-force",
+            "5000",
+            "--elements",
+            "12",
+        ],
+    );
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(
+        text(&out.stderr).contains("warning: semiactive:"),
+        "{}",
+        text(&out.stderr)
+    );
     std::fs::write(d.join("bad.toml"), "[semiactive.bouc_wen]\nv_max = 0.0\n").unwrap();
     expect_failure(
         d,
