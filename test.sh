@@ -37,12 +37,11 @@ phase "cargo test --no-run (build)" "$t"
 # 1598-state design) and leave a core idle, so they run beside the rest. The
 # same workspace-wide selection in both, so nothing is compiled twice.
 t=$SECONDS
-LONG=(mode_1_damping_converges_with_n_to_the_exact_string
-      the_default_sweep_matches_the_tight_tolerance_reference
-      the_design_survives_the_dense_rivulet_cluster_at_400_elements)
+LONG=(damper_curve::mode_1_damping_converges_with_n_to_the_exact_string
+      sweep_accuracy::the_default_sweep_matches_the_tight_tolerance_reference
+      modal_control::the_design_survives_the_dense_rivulet_cluster_at_400_elements)
 long_log="$logs/long"
-cargo test --workspace --test damper_curve --test sweep_accuracy --test modal_control \
-    -- --exact "${LONG[@]}" > "$long_log" 2>&1 &
+cargo test --workspace --test suite -- --exact "${LONG[@]}" > "$long_log" 2>&1 &
 long=$!
 skips=()
 for t_ in "${LONG[@]}"; do skips+=(--skip "$t_"); done

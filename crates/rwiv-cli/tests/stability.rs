@@ -158,7 +158,7 @@ fn poles_work_with_repeated_rivulet_eigenvalues() {
     // N times. (The dense near-repeated cluster at N = 400, which only the
     // cluster repair decomposes, is the design test
     // `the_design_survives_the_dense_rivulet_cluster_at_400_elements` in
-    // tests/modal_control.rs: the same decomposition, 19 s there against
+    // tests/suite/modal_control.rs: the same decomposition, 19 s there against
     // 55 s through this command.)
     let dir = tempfile::tempdir().unwrap();
     let out = rwiv(dir.path(), &["poles", "--wind", "0"]);

@@ -927,7 +927,7 @@ impl Default for SolverParams {
 /// The default relative tolerance of a simulation: 5e-5. Against DOPRI5 at
 /// rtol 1e-9, the default sweep's peak and steady midspan amplitudes are then
 /// within 0.47 % (or 1 mm) and its peak forces within 0.15 % (the test
-/// `tests/sweep_accuracy.rs` and `benches/README.md`), inside the 1 % (or
+/// `tests/suite/sweep_accuracy.rs` and `benches/README.md`), inside the 1 % (or
 /// 1 mm) and 2 % that a design study needs, at a fifth of the work of 1e-6.
 pub const DEFAULT_RTOL: f64 = 5e-5;
 

@@ -14,7 +14,7 @@ struct Row {
 }
 
 fn reference() -> Vec<Row> {
-    let text = include_str!("data/sweep_reference.csv");
+    let text = include_str!("../data/sweep_reference.csv");
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     let col = |name: &str| header.iter().position(|h| *h == name).unwrap();

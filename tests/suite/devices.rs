@@ -5,9 +5,7 @@
 //! inverts `I - g A` of the dense closed loop; `[[device]]` configs parse and
 //! their errors name the device.
 
-mod common;
-
-use common::{UnitForce, check_inverse};
+use crate::common::{UnitForce, check_inverse};
 use rwiv::control::{self, Devices, PassiveDamper, StateFeedback, case_dashpots};
 use rwiv::faer::Mat;
 use rwiv::integrate::OdeSystem;

@@ -2,9 +2,7 @@
 //! against the dense linearisation, the order of convergence, stiff stability,
 //! and agreement with DOPRI5.
 
-mod common;
-
-use common::check_inverse;
+use crate::common::check_inverse;
 use rwiv::control::{PassiveDamper, design_active};
 
 use rwiv::integrate::LinearlyImplicit;

@@ -2,9 +2,7 @@
 //! differences (proptest), and the state matrix A against the finite-difference
 //! Jacobian of the nonlinear right-hand side.
 
-mod common;
-
-use common::UnitForce;
+use crate::common::UnitForce;
 use proptest::prelude::*;
 use rwiv::aero::{ElementLoad, WindGeometry};
 use rwiv::linearize::equivalent_rivulet_damping;
