@@ -480,23 +480,14 @@ fn fixed_design(
     let Some(u) = params.control.schedule.design_wind_speed_mps else {
         return Ok(None);
     };
-    // The active case, or a devices case with an active member (made here
-    // too, so that a design it cannot make is refused up front).
-    // The clipped-optimal MR damper clips a [control] design too (made at
-    // each point at the fixed speed: checked here once).
-    let clipped = |law: Option<crate::params::SemiactiveLaw>| {
-        law.unwrap_or(params.semiactive.law) == crate::params::SemiactiveLaw::ClippedOptimal
-    };
-    let active_device = params.devices.iter().any(|d| match d {
-        crate::params::DeviceParams::Active => true,
-        crate::params::DeviceParams::Mr { law, .. } => clipped(*law),
-        crate::params::DeviceParams::Viscous { .. } => false,
-    });
-    if !points.iter().any(|&(_, c)| {
-        c == ControlCase::Active
-            || (c == ControlCase::Devices && active_device)
-            || (c == ControlCase::Semiactive && clipped(None))
-    }) {
+    // Every case that runs a [control] design (an active [[device]] and a
+    // clipped-optimal MR damper too: made here, so that a design they cannot
+    // make is refused up front; the damper designs again at each point at
+    // the fixed speed, with its actuator at the damper).
+    if !points
+        .iter()
+        .any(|&(_, c)| control::runs_a_design(params, c))
+    {
         return Ok(None);
     }
     let at = CableRivuletModel::assemble(params, data, u).map_err(|e| match e {

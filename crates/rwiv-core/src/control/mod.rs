@@ -128,18 +128,7 @@ impl std::str::FromStr for ControlCase {
 /// `Params` is shared between runs; settings that contradict each other
 /// (a gain row with a design that makes its own) are refused instead.
 pub fn inert_settings(params: &Params, cases: &[ControlCase]) -> Vec<String> {
-    // The clipped-optimal MR damper clips the [control] design's force.
-    let clipped = |law: Option<crate::params::SemiactiveLaw>| {
-        law.unwrap_or(params.semiactive.law) == crate::params::SemiactiveLaw::ClippedOptimal
-    };
-    let active = cases.contains(&ControlCase::Active)
-        || (cases.contains(&ControlCase::Semiactive) && clipped(None))
-        || (cases.contains(&ControlCase::Devices)
-            && params.devices.iter().any(|x| match x {
-                DeviceParams::Active => true,
-                DeviceParams::Mr { law, .. } => clipped(*law),
-                DeviceParams::Viscous { .. } => false,
-            }));
+    let active = cases.iter().any(|&c| runs_a_design(params, c));
     let mut out = if active {
         unused_by_the_design(&params.control)
     } else {
@@ -147,6 +136,27 @@ pub fn inert_settings(params: &Params, cases: &[ControlCase]) -> Vec<String> {
     };
     out.extend(unused_semiactive(params, cases));
     out
+}
+
+/// Whether `case` runs a `[control]` design: the active controller, an
+/// active `[[device]]`, or a clipped-optimal MR damper (which clips the
+/// design's force). The one rule for warnings and for the sweep's fixed
+/// design.
+pub fn runs_a_design(params: &Params, case: ControlCase) -> bool {
+    use crate::params::SemiactiveLaw;
+    let clipped = |law: Option<SemiactiveLaw>| {
+        law.unwrap_or(params.semiactive.law) == SemiactiveLaw::ClippedOptimal
+    };
+    match case {
+        ControlCase::Active => true,
+        ControlCase::Semiactive => clipped(None),
+        ControlCase::Devices => params.devices.iter().any(|d| match d {
+            DeviceParams::Active => true,
+            DeviceParams::Mr { law, .. } => clipped(*law),
+            DeviceParams::Viscous { .. } => false,
+        }),
+        ControlCase::None | ControlCase::Passive => false,
+    }
 }
 
 /// `[semiactive]` set while no case runs an MR damper; a clipped-optimal
