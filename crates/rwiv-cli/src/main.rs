@@ -370,6 +370,42 @@ impl Report {
         let dash = Some(Path::new("-"));
         self.out.as_deref() == dash || self.plot.as_deref() == dash
     }
+
+    /// Refuses a bad output path (or one that is an input) before any work.
+    fn check(&self, inputs: &Inputs) -> Result<(), Failure> {
+        check_outputs(
+            &[
+                ("--out", self.out.as_deref()),
+                ("--plot", self.plot.as_deref()),
+                ("--json", self.json.then_some(Path::new("-"))),
+            ],
+            inputs,
+        )
+    }
+
+    /// Writes a result: the CSV to `--out`, the SVG to `--plot`, then the
+    /// JSON (`--json`) or the table on stdout (stderr when a file is on `-`).
+    fn write(
+        &self,
+        csv: impl FnOnce(&mut dyn std::io::Write) -> std::io::Result<()>,
+        svg: impl FnOnce() -> Result<String, String>,
+        json: impl FnOnce() -> Result<String, serde_json::Error>,
+        table: impl FnOnce() -> String,
+    ) -> Result<(), Failure> {
+        if let Some(path) = &self.out {
+            output::write_atomic(path, csv).map_err(write_failure)?;
+        }
+        if let Some(path) = &self.plot {
+            let svg = svg().map_err(Failure::failed)?;
+            output::write_atomic(path, |w| w.write_all(svg.as_bytes())).map_err(write_failure)?;
+        }
+        if self.json {
+            let text = json().map_err(|e| Failure::failed(e.to_string()))?;
+            out(&format!("{text}\n"))
+        } else {
+            report_out(&table(), self.data_on_stdout())
+        }
+    }
 }
 
 /// True when the CSV `out` or the SVG `plot` goes to stdout (`-`): the report
@@ -1230,14 +1266,7 @@ fn run_damper(a: &DamperArgs) -> Result<(), Failure> {
         common.damper_position = a.position;
     }
     let (params, data, inputs) = resolve(&common, &Run::default(), &Control::default())?;
-    check_outputs(
-        &[
-            ("--out", a.report.out.as_deref()),
-            ("--plot", a.report.plot.as_deref()),
-            ("--json", a.report.json.then_some(Path::new("-"))),
-        ],
-        &inputs,
-    )?;
+    a.report.check(&inputs)?;
     let curve = rwiv_core::damper_curve::damper_curve_study(
         &params,
         &data,
@@ -1249,36 +1278,17 @@ fn run_damper(a: &DamperArgs) -> Result<(), Failure> {
             points: a.points,
         },
     )?;
-    if let Some(path) = &a.report.out {
-        output::write_atomic(path, |w| output::write_damper_curve(w, &curve))
-            .map_err(write_failure)?;
-    }
-    if let Some(path) = &a.report.plot {
-        let svg = plot::damper_svg(&curve).map_err(Failure::failed)?;
-        output::write_atomic(path, |w| w.write_all(svg.as_bytes())).map_err(write_failure)?;
-    }
-    if a.report.json {
-        let text =
-            serde_json::to_string_pretty(&curve).map_err(|e| Failure::failed(e.to_string()))?;
-        out(&format!("{text}\n"))
-    } else {
-        report_out(
-            &output::damper_table(&curve, params.cable.elements),
-            a.report.data_on_stdout(),
-        )
-    }
+    a.report.write(
+        |w| output::write_damper_curve(w, &curve),
+        || plot::damper_svg(&curve),
+        || serde_json::to_string_pretty(&curve),
+        || output::damper_table(&curve, params.cable.elements),
+    )
 }
 
 fn run_device(a: &DeviceArgs) -> Result<(), Failure> {
     let (params, _, inputs) = resolve(&a.common, &Run::default(), &a.active)?;
-    check_outputs(
-        &[
-            ("--out", a.report.out.as_deref()),
-            ("--plot", a.report.plot.as_deref()),
-            ("--json", a.report.json.then_some(Path::new("-"))),
-        ],
-        &inputs,
-    )?;
+    a.report.check(&inputs)?;
     let v_max = params.semiactive.bouc_wen.v_max;
     let spec = rwiv_core::control::StrokeTestSpec {
         amplitude_m: a.amplitude,
@@ -1292,21 +1302,12 @@ fn run_device(a: &DeviceArgs) -> Result<(), Failure> {
         samples_per_cycle: a.samples_per_cycle,
     };
     let test = rwiv_core::control::device_test(&params, &spec)?;
-    if let Some(path) = &a.report.out {
-        output::write_atomic(path, |w| output::write_device_test(w, &test))
-            .map_err(write_failure)?;
-    }
-    if let Some(path) = &a.report.plot {
-        let svg = plot::device_svg(&test).map_err(Failure::failed)?;
-        output::write_atomic(path, |w| w.write_all(svg.as_bytes())).map_err(write_failure)?;
-    }
-    if a.report.json {
-        let text =
-            serde_json::to_string_pretty(&test).map_err(|e| Failure::failed(e.to_string()))?;
-        out(&format!("{text}\n"))
-    } else {
-        report_out(&output::device_table(&test), a.report.data_on_stdout())
-    }
+    a.report.write(
+        |w| output::write_device_test(w, &test),
+        || plot::device_svg(&test),
+        || serde_json::to_string_pretty(&test),
+        || output::device_table(&test),
+    )
 }
 
 /// `FROM:TO:STEP` as a grid.
@@ -1330,14 +1331,7 @@ fn parse_range(flag: &str, text: &str) -> Result<Vec<f64>, Failure> {
 
 fn run_stability(a: &StabilityArgs) -> Result<(), Failure> {
     let (params, data, inputs) = resolve(&a.common, &Run::default(), &a.active)?;
-    check_outputs(
-        &[
-            ("--out", a.report.out.as_deref()),
-            ("--plot", a.report.plot.as_deref()),
-            ("--json", a.report.json.then_some(Path::new("-"))),
-        ],
-        &inputs,
-    )?;
+    a.report.check(&inputs)?;
     let speeds =
         wind_speed_grid(a.from, a.to, a.step).map_err(|e| Failure::input(e.to_string()))?;
     warn_inert(&params, &[a.control]);
@@ -1348,22 +1342,12 @@ fn run_stability(a: &StabilityArgs) -> Result<(), Failure> {
     }
     let d =
         rwiv_core::stability::stability_diagram(&params, &data, &speeds, a.control, a.track_modes)?;
-    if let Some(path) = &a.report.out {
-        output::write_atomic(path, |w| output::write_stability(w, &d)).map_err(write_failure)?;
-    }
-    if let Some(path) = &a.report.plot {
-        let svg = plot::stability_svg(&d).map_err(Failure::failed)?;
-        output::write_atomic(path, |w| w.write_all(svg.as_bytes())).map_err(write_failure)?;
-    }
-    if a.report.json {
-        let text = serde_json::to_string_pretty(&d).map_err(|e| Failure::failed(e.to_string()))?;
-        out(&format!("{text}\n"))
-    } else {
-        report_out(
-            &output::stability_table(&d, params.cable.elements),
-            a.report.data_on_stdout(),
-        )
-    }
+    a.report.write(
+        |w| output::write_stability(w, &d),
+        || plot::stability_svg(&d),
+        || serde_json::to_string_pretty(&d),
+        || output::stability_table(&d, params.cable.elements),
+    )
 }
 
 fn write_yaw_map(
@@ -1372,38 +1356,28 @@ fn write_yaw_map(
     yaws: &[f64],
     map: &[f64],
 ) -> Result<(), Failure> {
-    if let Some(path) = &a.report.out {
-        output::write_atomic(path, |w| output::write_yaw_map(w, speeds, yaws, map))
-            .map_err(write_failure)?;
-    }
-    if let Some(path) = &a.report.plot {
-        let svg = plot::yaw_map_svg(speeds, yaws, map, a.control).map_err(Failure::failed)?;
-        output::write_atomic(path, |w| w.write_all(svg.as_bytes())).map_err(write_failure)?;
-    }
     let unstable = map.iter().filter(|&&r| r > 0.0).count();
     let worst = map.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    if a.report.json {
-        let j = serde_json::json!({
-            "case": a.control.to_string(),
-            "wind_speed_mps": speeds,
-            "yaw_deg": yaws,
-            "max_real_part_per_s": map.chunks(speeds.len()).collect::<Vec<_>>(),
-        });
-        out(&format!(
-            "{}\n",
-            serde_json::to_string_pretty(&j).map_err(|e| Failure::failed(e.to_string()))?
-        ))
-    } else {
-        report_out(
-            &format!(
+    a.report.write(
+        |w| output::write_yaw_map(w, speeds, yaws, map),
+        || plot::yaw_map_svg(speeds, yaws, map, a.control),
+        || {
+            serde_json::to_string_pretty(&serde_json::json!({
+                "case": a.control.to_string(),
+                "wind_speed_mps": speeds,
+                "yaw_deg": yaws,
+                "max_real_part_per_s": map.chunks(speeds.len()).collect::<Vec<_>>(),
+            }))
+        },
+        || {
+            format!(
                 "yaw map ({}): {} wind speeds x {} yaws, {unstable} cells unstable, largest real part {worst:.4e} 1/s\n",
                 a.control,
                 speeds.len(),
                 yaws.len()
-            ),
-            a.report.data_on_stdout(),
-        )
-    }
+            )
+        },
+    )
 }
 
 fn run_init(file: &Path, force: bool) -> Result<(), Failure> {
