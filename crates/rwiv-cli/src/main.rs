@@ -200,6 +200,14 @@ struct Control {
     /// Actuator distance from the lower support [m] (default: the damper's).
     #[arg(long)]
     actuator_position: Option<f64>,
+    #[command(flatten)]
+    mr: Mr,
+}
+
+/// The semi-active MR damper's options (`simulate`, `sweep`, `poles`,
+/// `stability`, and alone for `device`).
+#[derive(Args, Clone, Default)]
+struct Mr {
     /// The semi-active MR damper's law (the `semiactive` case).
     #[arg(
         long,
@@ -271,14 +279,14 @@ impl Control {
         if self.actuator_lag.is_some() {
             c.actuator.time_constant_s = self.actuator_lag;
         }
-        let sa = &mut p.semiactive;
-        if let Some(l) = self.semiactive_law {
+        let (sa, mr) = (&mut p.semiactive, &self.mr);
+        if let Some(l) = mr.semiactive_law {
             sa.law = l;
         }
-        if let Some(m) = self.mr_model {
+        if let Some(m) = mr.mr_model {
             sa.model = m;
         }
-        if let Some(f) = self.mr_max_force {
+        if let Some(f) = mr.mr_max_force {
             sa.max_force_n = f;
         }
         Ok(())
@@ -462,7 +470,7 @@ struct DeviceArgs {
     #[command(flatten)]
     report: Report,
     #[command(flatten)]
-    active: Control,
+    mr: Mr,
     #[command(flatten)]
     common: Common,
 }
@@ -1287,7 +1295,11 @@ fn run_damper(a: &DamperArgs) -> Result<(), Failure> {
 }
 
 fn run_device(a: &DeviceArgs) -> Result<(), Failure> {
-    let (params, _, inputs) = resolve(&a.common, &Run::default(), &a.active)?;
+    let only_mr = Control {
+        mr: a.mr.clone(),
+        ..Control::default()
+    };
+    let (params, _, inputs) = resolve(&a.common, &Run::default(), &only_mr)?;
     a.report.check(&inputs)?;
     let v_max = params.semiactive.bouc_wen.v_max;
     let spec = rwiv_core::control::StrokeTestSpec {
