@@ -367,3 +367,39 @@ fn the_linear_tools_see_the_equivalent_damper() {
     let clipped = control::mr_damper(&m, 3.0, SemiactiveLaw::ClippedViscous).unwrap();
     assert!(rwiv::Device::linearization(&clipped).is_none());
 }
+
+/// The command filter and the energy, from the device's own rates: with the
+/// current off and the law on, `u' = eta (V_max - u)`; `E' = -f x'` with the
+/// force the device applies; `y'` and `z'` as the model gives them.
+#[test]
+fn the_filter_and_the_energy_enter_the_rates_as_written() {
+    let m = model(12, 9.0, SemiactiveLaw::PassiveOn, MrModelKind::BoucWen);
+    let mr = control::mr_damper(&m, 3.0, SemiactiveLaw::PassiveOn).unwrap();
+    let layout = m.layout();
+    let mut plant = m.static_state();
+    // A stroke velocity of 0.05 m/s at the damper's nodes.
+    for i in layout.u_dot() {
+        plant[i] = 0.05;
+    }
+    let n_own = rwiv::Device::states(&mr);
+    assert_eq!(n_own, 4, "y, z, u, E");
+    let own = [0.0, 1e-3, 0.0, 0.0]; // y, z, u = 0, E
+    let mut f = [0.0];
+    rwiv::Device::forces(&mr, 0.0, &plant, &own, &mut f);
+    let mut d = [0.0; 4];
+    let mut scratch = vec![0.0; layout.cable_dofs()];
+    let accel = vec![0.0; layout.cable_dofs()];
+    rwiv::Device::state_derivative(&mr, 0.0, &plant, &own, &accel, &f, &mut d, &mut scratch);
+    let p = &m.params().semiactive.bouc_wen;
+    assert!(
+        (d[2] - p.eta * p.v_max).abs() < 1e-12 * p.eta * p.v_max,
+        "{d:?}"
+    );
+    assert!(
+        (d[3] - (-f[0] * 0.05)).abs() < 1e-12 * f[0].abs(),
+        "{d:?} {f:?}"
+    );
+    // The model's own rates at that state: the damper force opposes the
+    // stroke, and z grows with it (A (x' - y') > 0 dominates at small z).
+    assert!(f[0] < 0.0 && d[1] > 0.0, "{d:?} {f:?}");
+}
