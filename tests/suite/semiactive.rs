@@ -131,8 +131,8 @@ fn the_force_is_scaled_to_the_capacity() {
         // Resolved five times finer in h x rate than the scale's own run
         // (the rate is 2 (gamma + beta) z_max v_ref = 9.35e4 v_ref 1/s).
         let (per, sub) = (2000, 1 + (5e6 * v_ref / f1) as usize / 2000);
-        let a = stroke_test(&scaled, filter(&sp.bouc_wen), &motion, 3, per, sub);
-        let peak = a[2 * per..]
+        let a = stroke_test(&scaled, filter(&sp.bouc_wen), &motion, 4, per, sub);
+        let peak = a[3 * per..]
             .iter()
             .fold(0.0f64, |m, x| m.max(x.force.abs()));
         assert!(

@@ -1301,15 +1301,10 @@ fn run_device(a: &DeviceArgs) -> Result<(), Failure> {
     };
     let (params, _, inputs) = resolve(&a.common, &Run::default(), &only_mr)?;
     a.report.check(&inputs)?;
-    let v_max = params.semiactive.bouc_wen.v_max;
     let spec = rwiv_core::control::StrokeTestSpec {
         amplitude_m: a.amplitude,
         frequency_hz: a.frequency,
-        commands_v: if a.command.is_empty() {
-            vec![0.0, 0.5 * v_max, v_max]
-        } else {
-            a.command.clone()
-        },
+        commands_v: a.command.clone(),
         cycles: a.cycles,
         samples_per_cycle: a.samples_per_cycle,
     };

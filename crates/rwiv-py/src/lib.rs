@@ -1452,11 +1452,10 @@ fn device_test(
     samples_per_cycle: i64,
 ) -> PyResult<String> {
     let p = params.core(py);
-    let v_max = p.semiactive.bouc_wen.v_max;
     let spec = rwiv_core::control::StrokeTestSpec {
         amplitude_m,
         frequency_hz,
-        commands_v: commands_v.unwrap_or_else(|| vec![0.0, 0.5 * v_max, v_max]),
+        commands_v: commands_v.unwrap_or_default(),
         cycles: whole_arg("cycles", cycles, 1)?,
         samples_per_cycle: whole_arg("samples_per_cycle", samples_per_cycle, 8)?,
     };

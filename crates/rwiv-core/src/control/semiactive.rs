@@ -277,7 +277,12 @@ pub fn force_scale(
         frequency_hz,
         command_v: lab.p.v_max,
     };
-    let peak = peak_force(&MrModel::BoucWen(*lab), lab.p.eta, &motion);
+    let filter = CommandFilter {
+        eta: lab.p.eta,
+        v_max: lab.p.v_max,
+    };
+    // The steady cycle's peak (the last of the equivalent damper's four).
+    let peak = equivalent_linearization(&MrModel::BoucWen(*lab), filter, &motion).peak_force_n;
     let s = p.max_force_n / peak;
     if s.is_finite() && s > 0.0 {
         Ok(s)
@@ -312,20 +317,6 @@ impl Stroke {
         let (s, c) = (w * t).sin_cos();
         (self.amplitude_m * s, self.amplitude_m * w * c)
     }
-}
-
-/// The largest `|F|` over the third cycle of `motion` (two cycles settle
-/// the hysteresis from rest).
-fn peak_force(model: &MrModel, eta: f64, motion: &Stroke) -> f64 {
-    let filter = CommandFilter {
-        eta,
-        v_max: motion.command_v,
-    };
-    let per_cycle = 2000;
-    let sub = substeps(model, eta, motion, per_cycle, DERIVED_STEP);
-    stroke_test(model, filter, motion, 3, per_cycle, sub)[2 * per_cycle..]
-        .iter()
-        .fold(0.0f64, |m, s| m.max(s.force.abs()))
 }
 
 /// The law as it runs: the command it chooses at each instant.
@@ -459,16 +450,6 @@ impl MrDamper {
         self.capacity_n = capacity_n;
         self.switching_band = band;
         self
-    }
-
-    /// The law's name.
-    pub fn law_name(&self) -> SemiactiveLaw {
-        match &self.law {
-            RunningLaw::Constant(v) if *v == 0.0 => SemiactiveLaw::PassiveOff,
-            RunningLaw::Constant(_) => SemiactiveLaw::PassiveOn,
-            RunningLaw::ClippedOptimal(_) => SemiactiveLaw::ClippedOptimal,
-            RunningLaw::ClippedViscous { .. } => SemiactiveLaw::ClippedViscous,
-        }
     }
 
     /// Index of `u` among the own states (`y`, `z` before it).
@@ -881,7 +862,8 @@ pub struct StrokeTestSpec {
     /// `f` \[Hz\]; `None`: the cable's first taut-string frequency.
     /// Valid: (0, 100].
     pub frequency_hz: Option<f64>,
-    /// The commands \[V\]. Valid: each in [0, V_max]; 1 to 20 of them.
+    /// The commands \[V\]; empty: 0, `V_max / 2` and `V_max`. Valid: each
+    /// in [0, V_max]; at most 20.
     pub commands_v: Vec<f64>,
     /// Cycles. Valid: 1 to 100.
     pub cycles: usize,
@@ -983,14 +965,19 @@ pub fn device_test(
             "must be in (0, 100] Hz",
         );
     }
-    if spec.commands_v.is_empty() || spec.commands_v.len() > 20 {
+    let commands_v = if spec.commands_v.is_empty() {
+        vec![0.0, 0.5 * v_max, v_max]
+    } else {
+        spec.commands_v.clone()
+    };
+    if commands_v.len() > 20 {
         return bad(
             "device.command_v",
-            spec.commands_v.len() as f64,
-            "give 1 to 20 commands",
+            commands_v.len() as f64,
+            "give at most 20 commands",
         );
     }
-    if let Some(&v) = spec.commands_v.iter().find(|v| !(0.0..=v_max).contains(*v)) {
+    if let Some(&v) = commands_v.iter().find(|v| !(0.0..=v_max).contains(*v)) {
         return bad(
             "device.command_v",
             v,
@@ -1007,7 +994,7 @@ pub fn device_test(
             "must be 8 to 100000",
         );
     }
-    let samples = spec.commands_v.len() * spec.cycles * spec.samples_per_cycle;
+    let samples = commands_v.len() * spec.cycles * spec.samples_per_cycle;
     if samples > MAX_STROKE_SAMPLES {
         return bad(
             "device.samples_per_cycle",
@@ -1046,8 +1033,7 @@ pub fn device_test(
             ),
         );
     }
-    let runs = spec
-        .commands_v
+    let runs = commands_v
         .iter()
         .map(|&v| {
             let motion = Stroke {
