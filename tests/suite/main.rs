@@ -22,6 +22,7 @@ mod physics;
 mod semiactive;
 mod stability;
 mod sweep_accuracy;
+mod tune;
 mod turbulence;
 mod unit;
 mod validity;

@@ -9,6 +9,7 @@ mod netcdf;
 mod output;
 mod plot;
 mod report;
+mod tune;
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -85,6 +86,11 @@ enum Command {
     /// model's galloping bands beside them; writes DIR/cables.csv,
     /// DIR/report.html and DIR/bridge.nc.
     Bridge(bridge::BridgeArgs),
+    /// One fixed-order output-feedback controller for every wind speed and
+    /// rivulet state of a grid (worst-case spectral abscissa, then H2, over
+    /// reduced plants; checked on the full plants of the grid and of a grid
+    /// twice as fine); writes it as JSON for `--controller`.
+    Tune(tune::TuneArgs),
     /// Write a commented TOML config with every default.
     Init {
         /// Where to write it (`-` for stdout).
@@ -183,6 +189,11 @@ struct Control {
     /// entries in the layout [u, theta, u', theta']; implies --design given.
     #[arg(long, value_name = "FILE")]
     gain: Option<PathBuf>,
+    /// A fixed-order controller written by `rwiv tune` (JSON), run by the
+    /// `tuned` case at every wind speed; its actuator position is the
+    /// actuator's.
+    #[arg(long, value_name = "FILE")]
+    controller: Option<PathBuf>,
     /// The linear model the gain and observer are designed on: full (cable and
     /// rivulet) or cable (the rivulet's load left out, treated as unknown).
     #[arg(long, value_name = "full|cable")]
@@ -261,6 +272,14 @@ impl Control {
         if self.actuator_position.is_some() {
             c.actuator.position_m = self.actuator_position;
         }
+        if let Some(path) = &self.controller {
+            let t = tune::read_controller(path).map_err(Failure::input)?;
+            if c.actuator.position_m.is_none() {
+                c.actuator.position_m = Some(t.controller.actuator_position_m);
+            }
+            p.tuned = Some(t.controller);
+        }
+        let c = &mut p.control;
         if let Some(d) = self.design {
             c.design = d;
         }
@@ -711,6 +730,7 @@ fn resolve(
             eq,
         ),
         named("--gain", "", true, control.gain.as_deref()),
+        named("--controller", "", true, control.controller.as_deref()),
     ]
     .into_iter()
     .flatten()
@@ -1763,7 +1783,7 @@ fn main() -> ExitCode {
     // design behind `poles` cannot be cut, so Ctrl-C ends it at once.
     interrupt::install(matches!(
         cli.command,
-        Command::Simulate(_) | Command::Sweep(_) | Command::Bridge(_)
+        Command::Simulate(_) | Command::Sweep(_) | Command::Bridge(_) | Command::Tune(_)
     ));
     let result = match &cli.command {
         Command::Simulate(a) => run_simulate(a),
@@ -1774,6 +1794,7 @@ fn main() -> ExitCode {
         Command::Stability(a) => run_stability(a),
         Command::Wind(a) => run_wind(a),
         Command::Bridge(a) => bridge::run(a),
+        Command::Tune(a) => tune::run(a),
         Command::Init { file, force } => run_init(file, *force),
     };
     match result {

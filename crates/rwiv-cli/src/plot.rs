@@ -19,6 +19,7 @@ fn case_color(case: ControlCase) -> RGBColor {
         ControlCase::Active => RGBColor(20, 150, 60),
         ControlCase::Devices => RGBColor(150, 60, 170),
         ControlCase::Semiactive => RGBColor(230, 140, 20),
+        ControlCase::Tuned => RGBColor(20, 20, 20),
     }
 }
 
@@ -53,6 +54,7 @@ fn case_label(case: ControlCase, passive_optimal: bool) -> &'static str {
         ControlCase::Active => "active modal control",
         ControlCase::Devices => "configured devices",
         ControlCase::Semiactive => "semi-active MR damper",
+        ControlCase::Tuned => "tuned fixed controller",
     }
 }
 

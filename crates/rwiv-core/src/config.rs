@@ -79,6 +79,8 @@ impl StudyConfig {
             semiactive: f.semiactive,
             turbulence: f.turbulence,
             devices: f.devices,
+            // A tuned controller comes from its own file (--controller).
+            tuned: None,
         };
         Ok(StudyConfig {
             params,

@@ -22,6 +22,7 @@
 //! | [`rivulet`] | the rivulet oscillator terms (Eqs. 2-4) |
 //! | [`aero`] | `Cl, Cd(phi)` and `theta0(U0)` tables, wind geometry (Eq. 7), the load kernel (Eqs. 5-6), the [`WindField`] door |
 //! | [`turbulence`] | a seeded turbulent field along the cable (spectral representation, von Karman or Kaimal, Davenport coherence): [`TurbulentField`], a [`WindField`] |
+//! | [`optimize`] | BFGS with a weak Wolfe line search and gradient sampling, for nonsmooth objectives |
 //! | [`implicit`] | `I - g J` of the cable-rivulet system in O(N), for ROS34PW2; the devices' [`LinearPart`] (dashpots, Woodbury feedback rows) |
 //! | [`device`] | the [`Device`] trait (force ports, own states, linear part) and [`Devices`], several devices acting as one |
 //! | [`system`] | the assembled model at one wind speed, its RHS, the [`Device`] input |
@@ -33,6 +34,7 @@
 //! | [`stability`] | the linear model over wind speed: tracked cable modes, unstable bands (edges bisected), yaw maps |
 //! | [`sweep`](mod@sweep) | a study: [`simulate`] one case, [`sweep()`] many wind speeds x cases in parallel |
 //! | [`bridge`] | a bridge's cables: the PTI and Eurocode Scruton numbers, the damper that meets the threshold (exact taut-string curve), the model's galloping bands beside them |
+//! | [`tune`] | one fixed-order controller for a set of plants (wind speeds x rivulet sigmas): the reduced design models, the worst-case spectral abscissa and H2 objectives with their gradients, the check on the full plants |
 //! | [`exact`] | exact reference solutions for the tests and benches |
 //!
 //! ## The flow
@@ -94,6 +96,7 @@ pub mod integrate;
 pub mod layout;
 pub mod linearize;
 pub mod modal;
+pub mod optimize;
 pub mod params;
 pub mod rivulet;
 pub mod simulation;
@@ -102,6 +105,7 @@ pub mod sweep;
 pub mod system;
 pub mod table;
 pub mod taut_string;
+pub mod tune;
 pub mod turbulence;
 
 pub use aero::{AeroCoefficients, AeroData, Inflow, RivuletEquilibrium, WindField, WindGeometry};
@@ -120,11 +124,11 @@ pub use linearize::{
 };
 pub use params::{
     ActuatorParams, BoucWenParams, CableParams, ControlFields, ControlParams, DamperCoefficient,
-    DamperParams, DampingTarget, DesignMethod, DeviceParams, Feedback, InitialParams, LinearModel,
-    LqrParams, MAX_WIND_SPEEDS, ModeSelection, MrModelKind, ObserverParams, OptimalTag, Params,
-    Quantity, RivuletParams, Schedule, SemiactiveLaw, SemiactiveParams, SensorParams,
-    SimulationParams, SolverMethod, SolverParams, SpectrumKind, TurbulenceParams, UnstableTag,
-    WindParams, check_wind_speed_count,
+    DamperParams, DampingTarget, DesignMethod, DeviceParams, Feedback, FixedOrderParams,
+    InitialParams, LinearModel, LqrParams, MAX_WIND_SPEEDS, ModeSelection, MrModelKind,
+    ObserverParams, OptimalTag, Params, Quantity, RivuletParams, Schedule, SemiactiveLaw,
+    SemiactiveParams, SensorParams, SimulationParams, SolverMethod, SolverParams, SpectrumKind,
+    TurbulenceParams, UnstableTag, WindParams, check_wind_speed_count,
 };
 pub use simulation::{
     Record, ResponseSummary, Simulation, check_record_size, output_times, simulate_with,

@@ -33,6 +33,129 @@ pub struct Params {
     /// order. Default none. Valid: at most one `active` device.
     #[serde(rename = "device", skip_serializing_if = "Vec::is_empty")]
     pub devices: Vec<DeviceParams>,
+    /// The fixed-order controller of the `tuned` case (`rwiv tune`'s
+    /// result, `--controller ctrl.json`). Default none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tuned: Option<FixedOrderParams>,
+}
+
+/// The most states a fixed-order controller may have.
+pub const MAX_CONTROLLER_ORDER: usize = 20;
+
+/// A fixed-order output-feedback controller on sensors of the cable, acting
+/// through one actuator: `x_k' = A_k x_k + B_k y`, `f = C_k x_k + D_k y`,
+/// with `y` the sensor readings (displacement minus its static value \[m\],
+/// velocity \[m/s\]) and `f` \[N\] the demanded force, through the
+/// actuator's limit and lag. Order `n_k = 0` is static output feedback
+/// (`f = D_k y`). `rwiv tune` makes one; the `tuned` case runs it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FixedOrderParams {
+    /// `A_k` \[1/s\] (`n_k` rows of `n_k`).
+    pub a: Vec<Vec<f64>>,
+    /// `B_k` (`n_k` rows of one entry per sensor).
+    pub b: Vec<Vec<f64>>,
+    /// `C_k` \[N\] (one row of `n_k`).
+    pub c: Vec<Vec<f64>>,
+    /// `D_k` \[N/m, N s/m\] (one row of one entry per sensor).
+    pub d: Vec<Vec<f64>>,
+    /// The sensors `y` reads, in order (displacement or velocity). Valid: 1
+    /// to 16, each position strictly inside the cable.
+    pub sensors: Vec<SensorParams>,
+    /// `a_c` \[m\], the actuator's distance from the lower support. Valid as
+    /// a force port.
+    pub actuator_position_m: f64,
+    /// `f_max` \[N\], the actuator's force limit. Default none. Valid: 1 to 1e8.
+    #[serde(default)]
+    pub force_limit_n: Option<f64>,
+    /// `tau` \[s\], the actuator's first-order lag. Default none. Valid: 1e-5 to 1e3.
+    #[serde(default)]
+    pub time_constant_s: Option<f64>,
+}
+
+impl FixedOrderParams {
+    /// The controller's order `n_k`.
+    pub fn order(&self) -> usize {
+        self.a.len()
+    }
+
+    /// Checks the shapes (`A_k` square, `B_k`, `C_k`, `D_k` fitting the
+    /// order and the sensors), every entry finite and within
+    /// +-[`MAX_GAIN`], the sensors and the actuator, on a cable of
+    /// `length` \[m\]; fields are named `tuned.<field>`.
+    pub fn validate(&self, length: f64) -> Result<(), ParamError> {
+        let (nk, p) = (self.order(), self.sensors.len());
+        if nk > MAX_CONTROLLER_ORDER {
+            return Err(ParamError::new(
+                "tuned.a",
+                format!("{nk} rows"),
+                &format!("the order n_k must be at most {MAX_CONTROLLER_ORDER}"),
+            ));
+        }
+        if p == 0 || p > MAX_SENSORS {
+            return Err(ParamError::new(
+                "tuned.sensors",
+                format!("{p} sensors"),
+                &format!("a fixed-order controller reads 1 to {MAX_SENSORS} sensors"),
+            ));
+        }
+        for (name, m, rows, cols) in [
+            ("tuned.a", &self.a, nk, nk),
+            ("tuned.b", &self.b, nk, p),
+            ("tuned.c", &self.c, 1, nk),
+            ("tuned.d", &self.d, 1, p),
+        ] {
+            let shape_ok = m.len() == rows && m.iter().all(|r| r.len() == cols);
+            if !shape_ok {
+                let got: Vec<usize> = m.iter().map(Vec::len).collect();
+                return Err(ParamError::new(
+                    name,
+                    format!("{} rows of {:?} entries", m.len(), got),
+                    &format!(
+                        "must be {rows} x {cols} (order n_k = {nk}, {p} sensors, one actuator)"
+                    ),
+                ));
+            }
+            if let Some(v) = m
+                .iter()
+                .flatten()
+                .find(|v| !(v.is_finite() && v.abs() <= MAX_GAIN))
+            {
+                return Err(ParamError::number(
+                    name,
+                    *v,
+                    &format!("every entry must be finite and within +-{MAX_GAIN:e}"),
+                ));
+            }
+        }
+        for (i, s) in self.sensors.iter().enumerate() {
+            if s.quantity == Quantity::Acceleration {
+                return Err(ParamError::new(
+                    &format!("tuned.sensors[{}].quantity", i + 1),
+                    "acceleration",
+                    "a fixed-order controller reads displacement or velocity sensors (an accelerometer's feed-through of the force is not modelled in tuning)",
+                ));
+            }
+            inside_cable(
+                &format!("tuned.sensors[{}].position_m", i + 1),
+                s.position_m,
+                length,
+            )?;
+            positive(&format!("tuned.sensors[{}].noise_std", i + 1), s.noise())?;
+        }
+        port_position(
+            "tuned.actuator_position_m",
+            self.actuator_position_m,
+            length,
+        )?;
+        if let Some(f) = self.force_limit_n {
+            within("tuned.force_limit_n", f, 1.0, 1e8)?;
+        }
+        if let Some(t) = self.time_constant_s {
+            within("tuned.time_constant_s", t, 1e-5, 1e3)?;
+        }
+        Ok(())
+    }
 }
 
 /// One device of the `devices` case (`[[device]]`, told apart by `kind`).
@@ -1157,6 +1280,20 @@ impl Params {
         self.solver.validate(self.simulation.duration_s)?;
         self.semiactive.validate(self)?;
         self.turbulence.validate(self.simulation.duration_s)?;
+        if let Some(t) = &self.tuned {
+            t.validate(c.length)?;
+            let here = self.actuator_position_m();
+            if (t.actuator_position_m - here).abs() > 1e-9 * c.length {
+                return Err(ParamError::number(
+                    "tuned.actuator_position_m",
+                    t.actuator_position_m,
+                    &format!(
+                        "the controller was tuned for an actuator there, but control.actuator_position_m is {} m: set it to the controller's (or leave it unset)",
+                        Num(here)
+                    ),
+                ));
+            }
+        }
         self.validate_devices()
     }
 

@@ -119,17 +119,18 @@ pub fn markov_factor(decay: f64, f: f64, x: &[f64], mean: f64) -> Vec<f64> {
 /// SplitMix64 (Steele, Lea and Flood 2014): a small, well-mixed generator
 /// whose stream is fixed by its 64-bit state.
 #[derive(Debug, Clone)]
-struct SplitMix64(u64);
+pub struct SplitMix64(u64);
 
 impl SplitMix64 {
     const GOLDEN: u64 = 0x9e37_79b9_7f4a_7c15;
 
     /// The stream `index` of `seed`.
-    fn stream(seed: u64, index: u64) -> Self {
+    pub fn stream(seed: u64, index: u64) -> Self {
         let mut key = SplitMix64(index.wrapping_mul(Self::GOLDEN) ^ 0x5851_f42d_4c95_7f2d);
         SplitMix64(seed ^ key.next())
     }
 
+    /// The next 64 random bits.
     fn next(&mut self) -> u64 {
         self.0 = self.0.wrapping_add(Self::GOLDEN);
         let mut z = self.0;
@@ -139,7 +140,7 @@ impl SplitMix64 {
     }
 
     /// Uniform on `[0, 1)`, 53 bits.
-    fn uniform(&mut self) -> f64 {
+    pub fn uniform(&mut self) -> f64 {
         (self.next() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
     }
 }

@@ -265,6 +265,8 @@ impl PyParams {
             semiactive: self.semiactive.borrow(py).inner.clone(),
             turbulence: self.turbulence.borrow(py).inner.clone(),
             devices: self.devices.clone(),
+            // A tuned controller is given per call (`controller=`).
+            tuned: None,
         }
     }
 

@@ -11,6 +11,7 @@
 mod assess;
 mod design;
 pub mod feedback;
+mod fixed_order;
 mod law;
 mod lqg;
 mod modal;
@@ -26,6 +27,7 @@ pub use design::{
     run_design, sigma_robustness, wind_robustness,
 };
 pub use feedback::{closed_loop, controller_block, feedback};
+pub use fixed_order::FixedOrderController;
 pub use law::{ActiveController, Actuator, RunningObserver};
 pub use lqg::{
     Kalman, Lqr, OutputEquation, PlacedSensor, kalman, lqr, lqr_weights, output_equation,
@@ -66,6 +68,9 @@ pub enum ControlCase {
     Devices,
     /// The semi-active MR damper of `Params::semiactive` with its law.
     Semiactive,
+    /// The fixed-order controller of `Params::tuned` (`rwiv tune`'s result,
+    /// `--controller ctrl.json`): one controller at every wind speed.
+    Tuned,
 }
 
 impl ControlCase {
@@ -74,11 +79,12 @@ impl ControlCase {
         [ControlCase::None, ControlCase::Passive, ControlCase::Active];
 
     /// The paper's cases and the configured devices, in report order.
-    pub const EVERY: [ControlCase; 5] = [
+    pub const EVERY: [ControlCase; 6] = [
         ControlCase::None,
         ControlCase::Passive,
         ControlCase::Semiactive,
         ControlCase::Active,
+        ControlCase::Tuned,
         ControlCase::Devices,
     ];
 
@@ -90,6 +96,7 @@ impl ControlCase {
             ControlCase::Active => "active",
             ControlCase::Devices => "devices",
             ControlCase::Semiactive => "semiactive",
+            ControlCase::Tuned => "tuned",
         }
     }
 }
@@ -109,11 +116,19 @@ impl std::str::FromStr for ControlCase {
             "active" => Ok(ControlCase::Active),
             "devices" => Ok(ControlCase::Devices),
             "semiactive" => Ok(ControlCase::Semiactive),
+            "tuned" => Ok(ControlCase::Tuned),
             other => Err(format!(
-                "unknown control case `{other}`: expected one of none, passive, semiactive, active, devices{}",
+                "unknown control case `{other}`: expected one of none, passive, semiactive, active, tuned, devices{}",
                 crate::params::lowercase_hint(
                     other,
-                    &["none", "passive", "semiactive", "active", "devices"]
+                    &[
+                        "none",
+                        "passive",
+                        "semiactive",
+                        "active",
+                        "tuned",
+                        "devices"
+                    ]
                 )
             )),
         }
@@ -135,6 +150,12 @@ pub fn inert_settings(params: &Params, cases: &[ControlCase]) -> Vec<String> {
         unused_without_control(&params.control, cases)
     };
     out.extend(unused_semiactive(params, cases));
+    if params.tuned.is_some() && !cases.contains(&ControlCase::Tuned) {
+        out.push(format!(
+            "tuned: a fixed-order controller is given (--controller), but no case of this run ({}) runs it: add `tuned` to the cases",
+            cases.iter().map(|c| c.name()).collect::<Vec<_>>().join(", ")
+        ));
+    }
     out
 }
 
@@ -155,7 +176,7 @@ pub fn runs_a_design(params: &Params, case: ControlCase) -> bool {
             DeviceParams::Mr { law, .. } => clipped(*law),
             DeviceParams::Viscous { .. } => false,
         }),
-        ControlCase::None | ControlCase::Passive => false,
+        ControlCase::None | ControlCase::Passive | ControlCase::Tuned => false,
     }
 }
 
@@ -199,6 +220,8 @@ fn unused_semiactive(params: &Params, cases: &[ControlCase]) -> Vec<String> {
 /// differs from its default, in one warning.
 fn unused_without_control(c: &ControlParams, cases: &[ControlCase]) -> Vec<String> {
     let d = ControlParams::default();
+    // The tuned controller runs through the actuator's limit and lag.
+    let tuned = cases.contains(&ControlCase::Tuned);
     let set: Vec<&str> = [
         ("control.design", c.design != d.design),
         ("control.model", c.model != d.model),
@@ -211,10 +234,13 @@ fn unused_without_control(c: &ControlParams, cases: &[ControlCase]) -> Vec<Strin
         ("control.sensor", !c.sensors.is_empty()),
         ("control.observer", c.observer != d.observer),
         ("control.design_wind_speed_mps", c.schedule != d.schedule),
-        ("control.force_limit_n", c.actuator.force_limit_n.is_some()),
+        (
+            "control.force_limit_n",
+            c.actuator.force_limit_n.is_some() && !tuned,
+        ),
         (
             "control.actuator_time_constant_s",
-            c.actuator.time_constant_s.is_some(),
+            c.actuator.time_constant_s.is_some() && !tuned,
         ),
     ]
     .into_iter()
@@ -285,6 +311,16 @@ pub fn build(
             let sp = &model.params().semiactive;
             let at = sp.position(&model.params().damper);
             Some(Box::new(semiactive::mr_damper(model, at, sp.law)?))
+        }
+        ControlCase::Tuned => {
+            let t = model.params().tuned.as_ref().ok_or_else(|| {
+                ParamError::new(
+                    "tuned",
+                    "none",
+                    "the `tuned` case needs a fixed-order controller (--controller ctrl.json from `rwiv tune`)",
+                )
+            })?;
+            Some(Box::new(FixedOrderController::on(model, t)?))
         }
     })
 }

@@ -1,0 +1,335 @@
+//! `rwiv tune`'s pieces against independent computations: the reduced design
+//! model against the full plant's eigenvalues, the closed loop against
+//! `feedback` on the full plant, the gradients of the spectral abscissa and
+//! of the H2 objective against central differences, the Lyapunov solve by
+//! its residual.
+
+use rwiv::control::{ControlCase, FixedOrderController, feedback};
+use rwiv::faer::Mat;
+use rwiv::modal::Complex64;
+use rwiv::tune::{
+    DesignPlant, Gains, Scaling, TuneOptions, closed_loop, design_plant, lyapunov, mean_h2,
+    worst_abscissa,
+};
+use rwiv::{
+    AeroData, CableRivuletModel, Params, Quantity, Record, SensorParams, linearize_at_sigma,
+    simulate,
+};
+
+fn model(elements: usize, wind: f64) -> CableRivuletModel {
+    let mut p = Params::default();
+    p.cable.elements = elements;
+    CableRivuletModel::assemble(&p, &AeroData::default(), wind).unwrap()
+}
+
+fn sensors(model: &CableRivuletModel) -> Vec<SensorParams> {
+    TuneOptions::default().sensors_for(model)
+}
+
+fn rightmost(a: &Mat<f64>, k: usize) -> Vec<Complex64> {
+    let mut ev: Vec<Complex64> = a.eigenvalues().unwrap();
+    ev.retain(|z| z.im >= 0.0);
+    ev.sort_by(|x, y| y.re.total_cmp(&x.re));
+    ev.truncate(k);
+    ev
+}
+
+#[test]
+fn the_design_model_has_the_full_plants_rightmost_eigenvalues() {
+    for (wind, sigma) in [(9.0, 0.0), (9.0, 0.3), (12.0, 0.1), (6.0, 0.5)] {
+        let m = model(50, wind);
+        let full = linearize_at_sigma(&m, &[], sigma).unwrap();
+        let red = design_plant(&m, sigma, 4, &sensors(&m)).unwrap();
+        let (f, r) = (rightmost(&full.a, 3), rightmost(&red.a, 3));
+        for (x, y) in f.iter().zip(&r) {
+            assert!(
+                (x - y).norm() <= 1e-8 * x.norm(),
+                "U = {wind}, sigma = {sigma}: full {x} vs reduced {y}"
+            );
+        }
+    }
+}
+
+/// Central differences of `f` at `x`, against `grad`, to `rtol` of the
+/// gradient's largest entry.
+fn check_gradient(f: &dyn Fn(&[f64]) -> f64, x: &[f64], grad: &[f64], rtol: f64) {
+    let scale = grad.iter().fold(0.0f64, |m, g| m.max(g.abs()));
+    assert!(scale > 0.0, "a zero gradient checks nothing");
+    for i in 0..x.len() {
+        let h = 1e-6 * (1.0 + x[i].abs());
+        let (mut up, mut dn) = (x.to_vec(), x.to_vec());
+        up[i] += h;
+        dn[i] -= h;
+        let fd = (f(&up) - f(&dn)) / (2.0 * h);
+        assert!(
+            (fd - grad[i]).abs() <= rtol * scale,
+            "entry {i}: analytic {} vs central difference {fd} (scale {scale})",
+            grad[i]
+        );
+    }
+}
+
+/// A point in the scaled parameters of a controller of order `nk`.
+fn point(len: usize, amplitude: f64) -> Vec<f64> {
+    (0..len)
+        .map(|i| amplitude * (((i * 7 + 3) % 11) as f64 / 11.0 - 0.45))
+        .collect()
+}
+
+#[test]
+fn the_abscissa_gradient_matches_central_differences() {
+    let m = model(12, 9.0);
+    let sensors = sensors(&m);
+    let plant = design_plant(&m, 0.3, 4, &sensors).unwrap();
+    for nk in [0, 2] {
+        let scaling = Scaling::new(&m, &sensors, nk, 1e4);
+        let x = point(scaling.len(), 0.4);
+        let plants = [plant.clone()];
+        let (_, grad, _) = worst_abscissa(&plants, &scaling, &x);
+        check_gradient(&|x| worst_abscissa(&plants, &scaling, x).0, &x, &grad, 1e-5);
+    }
+}
+
+#[test]
+fn the_h2_gradient_matches_central_differences() {
+    // 6 m/s at sigma 0.5: a stable plant, so a small controller keeps it stable.
+    let m = model(12, 6.0);
+    let sensors = sensors(&m);
+    let plant = design_plant(&m, 0.5, 4, &sensors).unwrap();
+    for nk in [0, 2] {
+        let scaling = Scaling::new(&m, &sensors, nk, 1e4);
+        let x = point(scaling.len(), 0.05);
+        let plants = [plant.clone()];
+        let (f0, grad) = mean_h2(&plants, &scaling, &x, 2e-6, f64::INFINITY);
+        assert!(f0.is_finite() && f0 > 0.0, "J = {f0}");
+        check_gradient(
+            &|x| mean_h2(&plants, &scaling, x, 2e-6, f64::INFINITY).0,
+            &x,
+            &grad,
+            1e-5,
+        );
+    }
+}
+
+#[test]
+fn the_lyapunov_solution_has_a_small_residual() {
+    let m = model(12, 6.0);
+    let sensors = sensors(&m);
+    let plant = design_plant(&m, 0.5, 4, &sensors).unwrap();
+    let scaling = Scaling::new(&m, &sensors, 2, 1e4);
+    let a = closed_loop(&plant, &scaling.gains(&point(scaling.len(), 0.05)));
+    let n = a.nrows();
+    let w = Mat::<f64>::from_fn(n, n, |i, j| if i == j { 1.0 + i as f64 } else { 0.0 });
+    let x = lyapunov(&a, &w).expect("a stable closed loop");
+    let r = &a * &x + &x * a.transpose() + &w;
+    assert!(
+        r.norm_l2() <= 1e-9 * (a.norm_l2() * x.norm_l2()),
+        "residual {}",
+        r.norm_l2()
+    );
+    let asym = (&x - x.transpose()).norm_l2();
+    assert!(asym <= 1e-12 * x.norm_l2(), "X not symmetric: {asym}");
+    // An unstable A has no solution of this kind: refused, not a wrong X.
+    let unstable = Mat::<f64>::from_fn(2, 2, |i, j| [[0.1, 1.0], [-1.0, 0.1]][i][j]);
+    assert!(lyapunov(&unstable, &Mat::identity(2, 2)).is_none());
+}
+
+#[test]
+fn the_closed_loop_is_feedbacks_on_the_full_plant() {
+    // tune's closed loop, on the full plant as a design model, against the
+    // running controller's block fed back by `feedback` (stability, poles).
+    let m = model(12, 9.0);
+    let sensors = sensors(&m);
+    let full = linearize_at_sigma(&m, &[], 0.1).unwrap();
+    let pts: Vec<(Quantity, rwiv::CablePoint)> = sensors
+        .iter()
+        .map(|s| (s.quantity, m.cable().locate(s.position_m, false).unwrap()))
+        .collect();
+    let (c_y, _) = full.outputs(&pts);
+    let n = full.a.nrows();
+    let plant = DesignPlant {
+        wind_speed: 9.0,
+        sigma: 0.1,
+        a: full.a.clone(),
+        b: full.b.clone(),
+        c_y,
+        b_w: Mat::zeros(n, 1),
+        c_z: Mat::zeros(1, n),
+    };
+    for nk in [0, 3] {
+        let scaling = Scaling::new(&m, &sensors, nk, 1e4);
+        let g: Gains = scaling.gains(&point(scaling.len(), 0.3));
+        let ours = closed_loop(&plant, &g);
+        let params = g.to_params(
+            sensors.clone(),
+            m.params().actuator_position_m(),
+            None,
+            None,
+        );
+        let device = FixedOrderController::on(&m, &params).unwrap();
+        let theirs = feedback(&full, std::slice::from_ref(device.block())).unwrap();
+        let diff = (&ours - &theirs).norm_l2();
+        assert!(
+            diff <= 1e-12 * theirs.norm_l2(),
+            "order {nk}: |difference| = {diff}"
+        );
+    }
+}
+
+#[test]
+fn a_collocated_velocity_feedback_runs_as_the_viscous_damper() {
+    // f = -c v at the actuator (the damper's point) is the damper, in the
+    // nonlinear run too.
+    let mut p = Params::default();
+    p.cable.elements = 12;
+    p.simulation.duration_s = 20.0;
+    // One integrator for both (auto takes ROS34PW2 for the damper only).
+    p.solver.method = rwiv::SolverMethod::Dopri5;
+    let base = CableRivuletModel::assemble(&p, &AeroData::default(), 10.0).unwrap();
+    let damper = simulate(&base, ControlCase::Passive, Record::Midspan).unwrap();
+    let c = rwiv::control::PassiveDamper::design(&base)
+        .unwrap()
+        .dashpot
+        .coefficient;
+    let mut q = p.clone();
+    q.tuned = Some(rwiv::FixedOrderParams {
+        a: vec![],
+        b: vec![],
+        c: vec![vec![]],
+        d: vec![vec![-c]],
+        sensors: vec![SensorParams {
+            quantity: Quantity::Velocity,
+            position_m: p.damper.position_m,
+            noise_std: None,
+        }],
+        actuator_position_m: p.damper.position_m,
+        force_limit_n: None,
+        time_constant_s: None,
+    });
+    let tuned_model = CableRivuletModel::assemble(&q, &AeroData::default(), 10.0).unwrap();
+    let tuned = simulate(&tuned_model, ControlCase::Tuned, Record::Midspan).unwrap();
+    let (a, b) = (damper.summary(), tuned.summary());
+    for (what, x, y) in [
+        ("peak", a.peak_midspan_m, b.peak_midspan_m),
+        ("steady", a.steady_midspan_m, b.steady_midspan_m),
+        ("peak force", a.peak_force_n, b.peak_force_n),
+    ] {
+        assert!(
+            (x - y).abs() <= 1e-7 * x.abs(),
+            "{what}: damper {x} vs tuned {y}"
+        );
+    }
+}
+
+#[test]
+fn bad_tuning_options_are_named() {
+    let m = model(12, 9.0);
+    let base = TuneOptions {
+        modes: 4,
+        ..TuneOptions::default()
+    };
+    base.validate(&m).unwrap();
+    let cases: Vec<(TuneOptions, &str)> = vec![
+        (
+            TuneOptions {
+                order: 21,
+                ..base.clone()
+            },
+            "tune.order",
+        ),
+        (
+            TuneOptions {
+                margin: 0.0,
+                ..base.clone()
+            },
+            "tune.margin",
+        ),
+        (
+            TuneOptions {
+                modes: 11,
+                ..base.clone()
+            },
+            "tune.modes",
+        ),
+        (
+            TuneOptions {
+                sigmas: vec![-0.1],
+                ..base.clone()
+            },
+            "tune.sigmas",
+        ),
+        (
+            TuneOptions {
+                force_limit_n: f64::NAN,
+                ..base.clone()
+            },
+            "tune.force_limit_n",
+        ),
+        (
+            TuneOptions {
+                sensors: vec![SensorParams {
+                    quantity: Quantity::Acceleration,
+                    position_m: 10.0,
+                    noise_std: None,
+                }],
+                ..base.clone()
+            },
+            "tuned.sensors[1].quantity",
+        ),
+    ];
+    for (o, field) in cases {
+        let e = o.validate(&m).unwrap_err().to_string();
+        assert!(e.contains(field), "{field}: {e}");
+    }
+}
+
+#[test]
+fn tuning_a_small_set_checks_its_controller_on_the_full_plants() {
+    // Two wind speeds x two sigmas at N = 12, static output feedback: the
+    // tuned loop beats the damper it starts from, and the design model's
+    // abscissa is the full plants' (every unstable mode is in the model).
+    let m = model(12, 10.0);
+    let opts = TuneOptions {
+        wind_speeds: vec![10.0, 12.0],
+        sigmas: vec![0.3, 0.5],
+        order: 0,
+        modes: 10,
+        random_starts: 0,
+        max_iterations: 40,
+        ..TuneOptions::default()
+    };
+    let r = rwiv::tune::tune(&m, &opts, &mut |_| true).unwrap();
+    // The optimal damper as the start: its worst-case abscissa.
+    let sensors = opts.sensors_for(&m);
+    let c = rwiv::control::PassiveDamper::design(&m)
+        .unwrap()
+        .dashpot
+        .coefficient;
+    let scaling = Scaling::new(&m, &sensors, 0, opts.force_limit_n);
+    let k = Mat::from_fn(1, 2, |_, j| if j == 0 { -c } else { 0.0 });
+    let x0 = scaling.params(&Gains {
+        k,
+        order: 0,
+        sensors: 2,
+    });
+    let plants = rwiv::tune::design_plants(&m, &opts).unwrap();
+    let a0 = worst_abscissa(&plants, &scaling, &x0).0;
+    let chosen = &r.starts[r.chosen_start];
+    let a = &r.achieved;
+    assert!(
+        chosen.final_abscissa_per_s < a0 - 1e-6,
+        "the damper's {a0} vs tuned {:?}",
+        r.starts
+    );
+    assert!(
+        (a.full_plants.worst_per_s - a.design_abscissa_per_s).abs()
+            <= 1e-6 * a.design_abscissa_per_s.abs().max(1e-3),
+        "design {} vs full {}",
+        a.design_abscissa_per_s,
+        a.full_plants.worst_per_s
+    );
+    assert_eq!(a.finer_grid.wind_speeds_mps, vec![10.0, 11.0, 12.0]);
+    assert_eq!(a.finer_grid.sigmas_rad_s, vec![0.3, 0.4, 0.5]);
+    // The finer grid holds the tuning grid's plants.
+    assert!(a.finer_grid.worst_per_s >= a.full_plants.worst_per_s);
+}
