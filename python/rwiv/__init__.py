@@ -82,6 +82,8 @@ __all__ = [
     "damper_curve",
     "device_test",
     "stability",
+    "tune",
+    "TunedController",
     "bridge",
     "BridgeResult",
     "CASES",
@@ -758,10 +760,16 @@ class Model:
     ``scipy.integrate.solve_ivp(model.rhs, (0, T), model.initial_state())``.
     """
 
-    def __init__(self, params: Params, wind_speed: float, control: str = "none"):
-        self._m = _rwiv.Model(params, float(wind_speed), control)
+    def __init__(
+        self,
+        params: Params,
+        wind_speed: float,
+        control: str = "none",
+        tuned: "TunedController | None" = None,
+    ):
+        self._m = _rwiv.Model(params, float(wind_speed), control, _tuned_json(tuned))
         self._params = params.copy()
-        self._recipe: tuple[Any, ...] = (Model, (self._params, float(wind_speed), control))
+        self._recipe: tuple[Any, ...] = (Model, (self._params, float(wind_speed), control, tuned))
 
     def __reduce__(self) -> tuple[Any, ...]:
         """Pickles (and deep-copies) by its recipe: the parameters, the wind
@@ -898,7 +906,7 @@ def simulate(
     wind_speed: float,
     control: str = "none",
     full: bool = True,
-    controller: "ControllerDesign | np.ndarray | Sequence[float] | None" = None,
+    controller: "ControllerDesign | TunedController | np.ndarray | Sequence[float] | None" = None,
 ) -> Simulation:
     """Integrates the nonlinear cable-rivulet system at mean wind speed
     ``wind_speed`` [m/s] for ``params.simulation.duration_s`` with control
@@ -909,9 +917,14 @@ def simulate(
     observer's model the design's, its actuator and sensors those of
     ``design.params``; a plant with another number of elements is refused),
     a :class:`ModalDesign` (its gain row) or a plain gain row
-    (``f = -k (z - z_s)``, 4N - 2 entries, e.g. from ``control.lqr``).
+    (``f = -k (z - z_s)``, 4N - 2 entries, e.g. from ``control.lqr``); or a
+    :class:`TunedController` from :func:`tune` (runs the ``"tuned"`` case).
     ``full=False`` keeps only the midspan and the force. Without
     ``controller=``, the same as ``Model(params, wind_speed, control).simulate(full)``."""
+    if isinstance(controller, TunedController):
+        if control not in ("none", "tuned"):
+            raise ValueError(f"a TunedController runs the tuned case, not control={control!r}")
+        return Model(params, wind_speed, "tuned", controller).simulate(full)
     if controller is not None:
         if control not in ("none", "active"):
             raise ValueError(f"controller= runs the active case, not control={control!r}")
@@ -979,6 +992,7 @@ def sweep(
     threads: int | None = None,
     progress: Any = None,
     seeds: int | Sequence[int] | None = None,
+    controller: "TunedController | None" = None,
 ) -> SweepResult:
     """Runs every (wind speed [m/s], case) in parallel inside Rust; one row per
     point, in the order wind speed, then case. ``threads`` bounds the worker
@@ -1000,14 +1014,21 @@ def sweep(
     themselves. Each (wind speed, case, seed) is one row (``seed``,
     ``above_fraction``), and ``statistics`` holds the mean and the spread
     over the seeds (:meth:`SweepResult.statistics_frame`;
-    :meth:`SweepResult.to_xarray` has a ``seed`` dimension)."""
+    :meth:`SweepResult.to_xarray` has a ``seed`` dimension).
+
+    ``controller``: a :class:`TunedController` for the ``"tuned"`` case
+    (one fixed controller at every wind speed)."""
+    if "tuned" in cases and controller is None:
+        raise ValueError("the `tuned` case runs a fixed-order controller: give it as controller= (from rwiv.tune)")
     if not isinstance(wind_speeds, np.ndarray):
         wind_speeds = list(wind_speeds)
     speeds = np.ascontiguousarray(wind_speeds, dtype=np.float64).ravel()
     seed_list = _seed_list(params, seeds)
     _warn_inert(params, list(cases))
     try:
-        d = _rwiv.sweep(params, speeds, list(cases), threads, _progress(progress, "rwiv sweep"), seed_list)
+        d = _rwiv.sweep(
+            params, speeds, list(cases), threads, _progress(progress, "rwiv sweep"), seed_list, _tuned_json(controller)
+        )
     except BaseException as e:
         partial = getattr(e, "partial", None)
         if isinstance(partial, dict):
@@ -1414,16 +1435,214 @@ def stability(
     wind_speeds: Iterable[float],
     control: str = "none",
     modes: int = 5,
+    controller: "TunedController | None" = None,
 ) -> StabilityDiagram:
     """The stability diagram of the linear model (open loop for ``"none"``,
     with the damper for ``"passive"``, closed loop for ``"active"``, the
     configured ``params.devices`` for ``"devices"``) over increasing
     ``wind_speeds`` [m/s]: a :class:`StabilityDiagram` with the keys of
-    ``rwiv stability --json``."""
+    ``rwiv stability --json``. ``controller``: the :class:`TunedController`
+    of ``control="tuned"``."""
     _warn_linear(params)
     speeds = np.ascontiguousarray(list(wind_speeds), dtype=np.float64)
     _warn_inert(params, [control])
-    return StabilityDiagram._from(json.loads(_rwiv.stability(params, speeds, control, modes)))
+    return StabilityDiagram._from(
+        json.loads(_rwiv.stability(params, speeds, control, modes, _tuned_json(controller)))
+    )
+
+
+def _tuned_json(controller: "TunedController | None") -> str | None:
+    if controller is None:
+        return None
+    if not isinstance(controller, TunedController):
+        raise TypeError(f"controller: expected a TunedController (from rwiv.tune), not {type(controller).__name__}")
+    return controller.to_json()
+
+
+class TunedController:
+    """A fixed-order output-feedback controller tuned over a plant set
+    (:func:`tune`, or ``rwiv tune``'s JSON via :meth:`load`):
+    ``x_k' = A x_k + B y``, ``f = C x_k + D y`` on ``sensors`` (displacement
+    minus its static value [m], velocity [m/s]) through the actuator at
+    ``actuator_position_m`` with ``force_limit_n``. ``achieved`` holds the
+    worst-case margins on the design models, on the full plants of the
+    tuning grid and of a grid twice as fine; ``starts`` each start's outcome.
+    Pass it as ``controller=`` to :func:`simulate`, :func:`sweep` (case
+    ``"tuned"``) and :func:`stability` (``control="tuned"``);
+    :meth:`to_control` gives a ``control.StateSpace``."""
+
+    def __init__(self, doc: dict[str, Any]):
+        if not isinstance(doc, dict) or "controller" not in doc:
+            raise ValueError("TunedController: expected the JSON object rwiv tune writes (with a 'controller' key)")
+        self._doc = doc
+
+    @classmethod
+    def from_json(cls, text: str) -> "TunedController":
+        """From the JSON text ``rwiv tune`` writes."""
+        return cls(json.loads(text))
+
+    @classmethod
+    def load(cls, path: str) -> "TunedController":
+        """From a file ``rwiv tune --out`` wrote."""
+        return cls.from_json(_rwiv.read_input_file("controller", str(path)))
+
+    def to_json(self) -> str:
+        return json.dumps(self._doc)
+
+    def save(self, path: str) -> None:
+        """Writes the JSON (the file ``--controller`` reads)."""
+        import os
+        import tempfile
+
+        d = os.path.dirname(os.path.abspath(path))
+        fd, tmp = tempfile.mkstemp(dir=d, prefix=".rwiv-")
+        try:
+            with os.fdopen(fd, "w") as f:
+                f.write(json.dumps(self._doc, indent=2) + "\n")
+            os.replace(tmp, path)
+        except BaseException:
+            if os.path.exists(tmp):
+                os.unlink(tmp)
+            raise
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (TunedController.from_json, (self.to_json(),))
+
+    def _mat(self, key: str, rows: int, cols: int) -> np.ndarray:
+        return np.array(self._doc["controller"][key], dtype=np.float64).reshape(rows, cols)
+
+    @property
+    def order(self) -> int:
+        return len(self._doc["controller"]["a"])
+
+    @property
+    def sensors(self) -> list[dict[str, Any]]:
+        """The sensors, as dicts ``quantity``, ``position_m`` (and
+        ``noise_std`` when one was given): what :func:`linearize` takes."""
+        return [{k: v for k, v in s.items() if v is not None} for s in self._doc["controller"]["sensors"]]
+
+    @property
+    def A(self) -> np.ndarray:
+        return self._mat("a", self.order, self.order)
+
+    @property
+    def B(self) -> np.ndarray:
+        return self._mat("b", self.order, len(self.sensors))
+
+    @property
+    def C(self) -> np.ndarray:
+        return self._mat("c", 1, self.order)
+
+    @property
+    def D(self) -> np.ndarray:
+        return self._mat("d", 1, len(self.sensors))
+
+    @property
+    def actuator_position_m(self) -> float:
+        return float(self._doc["controller"]["actuator_position_m"])
+
+    @property
+    def force_limit_n(self) -> float | None:
+        return self._doc["controller"].get("force_limit_n")
+
+    @property
+    def achieved(self) -> dict[str, Any]:
+        return self._doc["achieved"]
+
+    @property
+    def plant_set(self) -> dict[str, Any]:
+        return self._doc["plant_set"]
+
+    @property
+    def starts(self) -> list[dict[str, Any]]:
+        return self._doc["starts"]
+
+    def abcd(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        return self.A, self.B, self.C, self.D
+
+    def to_control(self) -> Any:
+        """The controller as a ``control.StateSpace`` (python-control), inputs
+        named by sensor (``velocity_at_3m``, ``displacement_at_37p5m``: a dot
+        is not allowed in a signal name), output ``f`` [N]."""
+        import control
+
+        names = [
+            f"{s['quantity']}_at_{s['position_m']:g}m".replace(".", "p").replace("-", "m")
+            for s in self.sensors
+        ]
+        return control.ss(*self.abcd(), inputs=names, outputs=["f"])
+
+    def __repr__(self) -> str:
+        a = self.achieved
+        return _summary_repr(
+            "TunedController",
+            [
+                ("order", self.order),
+                ("sensors", len(self.sensors)),
+                ("force_limit_n", self.force_limit_n),
+                ("design_abscissa_per_s", a["design_abscissa_per_s"]),
+                ("finer_grid_worst_per_s", a["finer_grid"]["worst_per_s"]),
+                ("stable_on_finer_grid", a["finer_grid"]["stable"]),
+            ],
+        )
+
+
+def _sensor_dict(s: Any) -> dict[str, Any]:
+    if isinstance(s, str):
+        q, _, rest = s.partition("@")
+        pos, _, noise = rest.partition(":")
+        try:
+            d: dict[str, Any] = {"quantity": q.strip().lower(), "position_m": float(pos)}
+            if noise:
+                d["noise_std"] = float(noise)
+        except ValueError:
+            raise ValueError(f"sensors: `{s}` is not QUANTITY@POSITION[:NOISE_STD]") from None
+        return d
+    if isinstance(s, dict):
+        return dict(s)
+    raise TypeError(f"sensors: each is 'quantity@position' or a dict, not {type(s).__name__}")
+
+
+def tune(
+    params: Params,
+    sensors: Sequence[Any] | None = None,
+    force_limit: float = 1e4,
+    wind_speeds: Iterable[float] | None = None,
+    sigmas: Iterable[float] | None = None,
+    order: int = 2,
+    design_modes: int = 12,
+    margin: float = 0.01,
+    force_weight: float | None = None,
+    starts: int = 3,
+    seed: int = 1,
+    max_iterations: int = 150,
+    threads: int | None = None,
+    progress: Any = None,
+) -> TunedController:
+    """Tunes one fixed-order controller (``rwiv tune``) for every wind speed
+    [m/s] and rivulet sigma [rad/s] of the grid (default 6 to 14 in 0.5,
+    and 0 to 0.5 in 0.05): worst-case spectral abscissa, then the mean H2
+    norm, on reduced plants; checked on the full plants of the grid and of
+    one twice as fine. ``sensors``: ``"velocity@3"`` strings or dicts
+    (default: velocity at the actuator, displacement at L/4).
+    ``progress`` as in :func:`sweep` (iterations against a budget)."""
+    opts: dict[str, Any] = {
+        "order": int(order),
+        "modes": int(design_modes),
+        "margin": float(margin),
+        "force_limit_n": float(force_limit),
+        "force_weight": None if force_weight is None else float(force_weight),
+        "random_starts": int(starts),
+        "seed": int(seed),
+        "max_iterations": int(max_iterations),
+        "sensors": [_sensor_dict(s) for s in (sensors or [])],
+    }
+    if wind_speeds is not None:
+        opts["wind_speeds"] = [float(u) for u in wind_speeds]
+    if sigmas is not None:
+        opts["sigmas"] = [float(x) for x in sigmas]
+    text = _rwiv.tune(params, json.dumps(opts), threads, _progress(progress, "rwiv tune"))
+    return TunedController.from_json(text)
 
 
 @dataclass(frozen=True)

@@ -317,7 +317,9 @@ class LinearSystem:
     def _from_state(state: str) -> LinearSystem: ...
 
 class Model:
-    def __init__(self, params: Params, wind_speed: float, control: str = "none") -> None: ...
+    def __init__(
+        self, params: Params, wind_speed: float, control: str = "none", tuned: str | None = None
+    ) -> None: ...  # tuned: the JSON of `rwiv tune`
     @staticmethod
     def applying(
         params: Params,
@@ -367,13 +369,21 @@ def sweep(
     threads: int | None = None,
     progress: Any = None,
     seeds: list[int] | None = None,
+    tuned: str | None = None,
 ) -> dict[str, Any]: ...
 def wind_field(params: Params, wind_speed: float, seed: int | None = None) -> dict[str, Any]: ...
 def linear_tools_note(params: Params) -> str | None: ...
 def modal(a: LinearSystem | FloatArray) -> dict[str, Any]: ...
 def stability(
-    params: Params, wind_speeds: FloatArray, control: str = "none", modes: int = 5
+    params: Params,
+    wind_speeds: FloatArray,
+    control: str = "none",
+    modes: int = 5,
+    tuned: str | None = None,
 ) -> str: ...  # the JSON of `rwiv stability --json`
+def tune(
+    params: Params, options: str, threads: int | None = None, progress: Any = None
+) -> str: ...  # options: the JSON of core's TuneOptions; returns the JSON `rwiv tune` writes
 def bridge(
     params: Params,
     cables: str,

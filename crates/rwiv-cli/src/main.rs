@@ -738,6 +738,16 @@ fn resolve(
     Ok((p, data, inputs))
 }
 
+/// The `tuned` case without a controller: refused before any work.
+fn check_tuned(params: &Params, cases: &[ControlCase]) -> Result<(), Failure> {
+    if cases.contains(&ControlCase::Tuned) && params.tuned.is_none() {
+        return Err(Failure::input(
+            "the `tuned` case runs a fixed-order controller: give it with --controller FILE (written by `rwiv tune`)",
+        ));
+    }
+    Ok(())
+}
+
 /// The settings no case of the run uses, as warnings on stderr.
 fn warn_inert(params: &Params, cases: &[ControlCase]) {
     for w in rwiv_core::control::inert_settings(params, cases) {
@@ -934,6 +944,7 @@ fn write_simulate_outputs(
 fn run_simulate(a: &SimulateArgs) -> Result<(), Failure> {
     let (params, data, inputs) = resolve(&a.common, &a.run, &a.active)?;
     check_simulate_cases(a)?;
+    check_tuned(&params, &a.control)?;
     warn_inert(&params, &a.control);
     check_outputs(
         &[("--out", Some(&a.out)), ("--plot", a.plot.as_deref())],
@@ -1297,6 +1308,7 @@ fn run_sweep(a: &SweepArgs) -> Result<(), Failure> {
             flag.0
         )));
     }
+    check_tuned(&params, &a.cases)?;
     warn_inert(&params, &a.cases);
     check_outputs(
         &[("--out", Some(&a.out)), ("--plot", a.plot.as_deref())],
@@ -1407,6 +1419,7 @@ fn run_turbulent_sweep(
         ],
         inputs,
     )?;
+    check_tuned(&params, &a.cases)?;
     warn_inert(&params, &a.cases);
     let bar = progress_bar((grid.len() * seeds.len()) as u64);
     let on_done = |p: &SweepPoint| {
@@ -1539,6 +1552,9 @@ fn run_wind(a: &WindArgs) -> Result<(), Failure> {
 
 fn run_poles(a: &PolesArgs) -> Result<(), Failure> {
     let (params, data, inputs) = resolve(&a.common, &Run::default(), &a.active)?;
+    if params.tuned.is_some() {
+        return tuned_poles(a, &params, &data);
+    }
     warn_inert(&params, &[ControlCase::Active]);
     warn_linear(&params);
     check_outputs(
@@ -1589,6 +1605,70 @@ fn run_poles(a: &PolesArgs) -> Result<(), Failure> {
         }
     }
     Ok(())
+}
+
+/// `poles --controller FILE`: the tuned controller's closed loop on the full
+/// plant at `--wind` (or each speed of `--wind-range`) and each sigma of
+/// `--sigma-grid`.
+fn tuned_poles(a: &PolesArgs, params: &Params, data: &AeroData) -> Result<(), Failure> {
+    warn_linear(params);
+    for (flag, given) in [
+        ("--plot", a.plot.is_some()),
+        ("--save-gain", a.save_gain.is_some()),
+        ("--all", a.all),
+    ] {
+        if given {
+            return Err(Failure::input(format!(
+                "{flag} is for a designed controller's poles; with --controller, poles tabulates the tuned controller's closed loop (largest real part per wind speed and sigma)"
+            )));
+        }
+    }
+    let tuned = params
+        .tuned
+        .as_ref()
+        .ok_or_else(|| Failure::input("--controller"))?;
+    let winds = match a.wind_range.as_deref() {
+        Some(r) => parse_range("--wind-range", r)?,
+        None => vec![a.wind],
+    };
+    let sigmas = a
+        .sigma_grid
+        .clone()
+        .unwrap_or_else(|| rwiv_core::control::SIGMA_GRID.to_vec());
+    let model = CableRivuletModel::assemble(params, data, a.wind)?;
+    let description = rwiv_core::control::FixedOrderController::on(&model, tuned)?;
+    let grid = rwiv_core::tune::grid_check(&model, tuned, &winds, &sigmas, 0.0)?;
+    if a.json {
+        let text = serde_json::to_string_pretty(&serde_json::json!({
+            "controller": rwiv_core::Device::describe(&description),
+            "closed_loop": grid,
+        }))
+        .map_err(|e| Failure::failed(e.to_string()))?;
+        return out(&format!("{text}\n"));
+    }
+    let mut t = format!(
+        "{}\nthe closed loop on the full plant: the largest real part of the movable eigenvalues [1/s]\n wind m/s  sigma rad/s    max Re\n",
+        rwiv_core::Device::describe(&description)
+    );
+    for (i, u) in grid.wind_speeds_mps.iter().enumerate() {
+        for (j, s) in grid.sigmas_rad_s.iter().enumerate() {
+            let re = grid.max_real_part_per_s[i][j];
+            t.push_str(&format!(
+                "{:>9} {:>12} {:>+12.5e}  {}\n",
+                Num(*u).to_string(),
+                Num(*s).to_string(),
+                re,
+                if re < 0.0 { "stable" } else { "UNSTABLE" }
+            ));
+        }
+    }
+    if grid.neutral_fixed_modes > 0 {
+        t.push_str(&format!(
+            "({} eigenvalues at Re = 0 to round-off that the open loop has too are left out: the undamped rivulet patterns no force on the cable moves)\n",
+            grid.neutral_fixed_modes
+        ));
+    }
+    out(&t)
 }
 
 fn run_damper(a: &DamperArgs) -> Result<(), Failure> {
@@ -1674,6 +1754,7 @@ fn run_stability(a: &StabilityArgs) -> Result<(), Failure> {
     a.report.check(&inputs)?;
     let speeds =
         wind_speed_grid(a.from, a.to, a.step).map_err(|e| Failure::input(e.to_string()))?;
+    check_tuned(&params, &[a.control])?;
     warn_inert(&params, &[a.control]);
     warn_linear(&params);
     if let Some(range) = &a.yaw_range {

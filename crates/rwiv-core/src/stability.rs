@@ -192,7 +192,7 @@ fn candidates_at(
         return Err(crate::error::ControlError::BadMatrix {
             what: "the stability diagram".to_owned(),
             reason: format!(
-                "tracks the cable modes of the plant's {} states, but this active controller adds {} states of its own (an observer's estimate or an actuator lag): use `rwiv poles --wind U --wind-range FROM:TO:STEP` for its closed loop over wind speed, or state feedback without a lag here",
+                "tracks the cable modes of the plant's {} states, but this controller adds {} states of its own (an observer's estimate, an actuator lag, a tuned controller's states): use `rwiv poles --wind U --wind-range FROM:TO:STEP` (with --controller FILE for a tuned one) for its closed loop over wind speed, or a controller without states here",
                 model.layout().dim(),
                 a.nrows() - model.layout().dim()
             ),

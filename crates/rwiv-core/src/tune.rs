@@ -64,8 +64,9 @@ use crate::optimize::{MinimizeOptions, Stop, minimize};
 use crate::params::{FixedOrderParams, MAX_CONTROLLER_ORDER, MAX_SENSORS, Quantity, SensorParams};
 use crate::system::CableRivuletModel;
 
-/// The options of [`tune`].
-#[derive(Debug, Clone, PartialEq)]
+/// The options of [`tune`] (serde: Python passes them by these names).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct TuneOptions {
     /// The plant set's mean wind speeds \[m/s\]. Default 6 to 14 in 0.5.
     pub wind_speeds: Vec<f64>,

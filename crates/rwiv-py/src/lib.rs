@@ -1257,7 +1257,8 @@ fn simulation_to_py<'py>(
 /// A sweep over wind speeds x cases, in parallel inside Rust (rayon); the
 /// columns of `rwiv sweep`'s CSV.
 #[pyfunction]
-#[pyo3(signature = (params, wind_speeds, cases, threads=None, progress=None, seeds=None))]
+#[pyo3(signature = (params, wind_speeds, cases, threads=None, progress=None, seeds=None, tuned=None))]
+#[allow(clippy::too_many_arguments)]
 fn sweep<'py>(
     py: Python<'py>,
     params: &PyParams,
@@ -1266,8 +1267,10 @@ fn sweep<'py>(
     threads: Option<i64>,
     progress: Option<Bound<'py, PyAny>>,
     seeds: Option<Vec<u64>>,
+    tuned: Option<&str>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (params, data) = params.study(py)?;
+    let params = with_tuned(params, tuned)?;
     let speeds: Vec<f64> = wind_speeds.as_array().iter().copied().collect();
     let cases: Vec<ControlCase> = cases
         .iter()
@@ -1734,16 +1737,18 @@ fn device_test(
 /// largest real part per speed, the tracked cable modes 1..=`modes`, and the
 /// unstable bands with their edges.
 #[pyfunction]
-#[pyo3(signature = (params, wind_speeds, control="none", modes=5))]
+#[pyo3(signature = (params, wind_speeds, control="none", modes=5, tuned=None))]
 fn stability<'py>(
     py: Python<'py>,
     params: &PyParams,
     wind_speeds: PyReadonlyArray1<'py, f64>,
     control: &str,
     modes: i64,
+    tuned: Option<&str>,
 ) -> PyResult<String> {
     let modes = whole_arg("modes", modes, 1)?;
     let (params, data) = params.study(py)?;
+    let params = with_tuned(params, tuned)?;
     let case = parse_case(control)?;
     let speeds: Vec<f64> = wind_speeds.as_array().iter().copied().collect();
     let d = detached(py, move || {
@@ -1765,6 +1770,73 @@ fn whole_arg(field: &str, v: i64, at_least: i64) -> PyResult<usize> {
                 "`{field}` = {v}: must be a whole number >= {at_least}"
             ))
         })
+}
+
+/// `params` running the tuned controller `tuned` (the JSON `rwiv tune`
+/// writes, or its `controller` object): its actuator position becomes the
+/// actuator's unless one is set; validated.
+fn with_tuned(mut params: Params, tuned: Option<&str>) -> PyResult<Params> {
+    let Some(text) = tuned else {
+        return Ok(params);
+    };
+    let c: rwiv_core::FixedOrderParams =
+        match serde_json::from_str::<rwiv_core::tune::TunedController>(text) {
+            Ok(t) => t.controller,
+            Err(_) => serde_json::from_str(text).map_err(|e| {
+                PyValueError::new_err(format!(
+                    "controller: not a controller written by rwiv tune: {e}"
+                ))
+            })?,
+        };
+    if params.control.actuator.position_m.is_none() {
+        params.control.actuator.position_m = Some(c.actuator_position_m);
+    }
+    params.tuned = Some(c);
+    params.validate().map_err(value_error)?;
+    Ok(params)
+}
+
+/// Tunes a fixed-order controller over a plant set (`rwiv tune`):
+/// `options` is the JSON of core's `TuneOptions`; returns the JSON `rwiv
+/// tune` writes. `progress(iterations, budget)` on the calling thread;
+/// Ctrl-C stops the tuning and raises `KeyboardInterrupt`.
+#[pyfunction]
+#[pyo3(signature = (params, options, threads=None, progress=None))]
+fn tune<'py>(
+    py: Python<'py>,
+    params: &PyParams,
+    options: &str,
+    threads: Option<i64>,
+    progress: Option<Bound<'py, PyAny>>,
+) -> PyResult<String> {
+    let (params, data) = params.study(py)?;
+    let opts: rwiv_core::tune::TuneOptions = serde_json::from_str(options)
+        .map_err(|e| PyValueError::new_err(format!("tune options: {e}")))?;
+    let first = opts.wind_speeds.first().copied().unwrap_or(0.0);
+    let model = CableRivuletModel::assemble(&params, &data, first).map_err(to_py_err)?;
+    opts.validate(&model).map_err(value_error)?;
+    let pool = thread_pool(threads)?;
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let starts = opts.random_starts + 2;
+    let budget = 2 * opts.max_iterations * starts;
+    let run = |stop: &AtomicBool| {
+        let go = || {
+            rwiv_core::tune::tune(&model, &opts, &mut |_| {
+                done.fetch_add(1, Ordering::Relaxed);
+                !stop.load(Ordering::Relaxed)
+            })
+        };
+        match &pool {
+            Some(p) => p.install(go),
+            None => go(),
+        }
+    };
+    let tick = progress_tick(progress.as_ref(), &done, budget);
+    let (stopped, result) = interruptible_keeping(py, run, tick)?;
+    if let Some(e) = stopped {
+        return Err(e);
+    }
+    as_json(&result.map_err(to_py_err)?)
 }
 
 /// A core result as the JSON the CLI prints (`--json`): Python builds its
@@ -1792,9 +1864,16 @@ impl Model {
 #[pymethods]
 impl Model {
     #[new]
-    #[pyo3(signature = (params, wind_speed, control="none"))]
-    fn new(py: Python<'_>, params: &PyParams, wind_speed: f64, control: &str) -> PyResult<Self> {
+    #[pyo3(signature = (params, wind_speed, control="none", tuned=None))]
+    fn new(
+        py: Python<'_>,
+        params: &PyParams,
+        wind_speed: f64,
+        control: &str,
+        tuned: Option<&str>,
+    ) -> PyResult<Self> {
         let (params, data) = params.study(py)?;
+        let params = with_tuned(params, tuned)?;
         let case = parse_case(control)?;
         detached(py, move || -> Result<_, RwivError> {
             // The linear tools use the model as assembled (the mean wind);
@@ -2083,6 +2162,7 @@ fn _rwiv(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(modal, m)?)?;
     m.add_function(wrap_pyfunction!(damper_curve, m)?)?;
     m.add_function(wrap_pyfunction!(stability, m)?)?;
+    m.add_function(wrap_pyfunction!(tune, m)?)?;
     m.add_function(wrap_pyfunction!(bridge, m)?)?;
     m.add_function(wrap_pyfunction!(bridge_defaults, m)?)?;
     m.add_function(wrap_pyfunction!(bridge_cables, m)?)?;
