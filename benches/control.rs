@@ -107,11 +107,42 @@ fn observer_simulation(c: &mut Criterion) {
     g.finish();
 }
 
+/// `rwiv tune`'s objectives over the default 17 x 11 plant set at N = 50:
+/// the worst-case spectral abscissa and the mean H2 norm, each with its
+/// gradient, for an order-2 controller on the default two sensors, with the
+/// design model of 4 and of 12 cable modes.
+fn tune_objectives(c: &mut Criterion) {
+    use rwiv::tune::{Scaling, TuneOptions, design_plants, mean_h2, worst_abscissa};
+    let mut g = c.benchmark_group("tune_N50");
+    g.sample_size(10).measurement_time(Duration::from_secs(20));
+    let model = CableRivuletModel::assemble(&Params::default(), &AeroData::default(), 9.0).unwrap();
+    for modes in [4, 12] {
+        let opts = TuneOptions {
+            modes,
+            ..TuneOptions::default()
+        };
+        let plants = design_plants(&model, &opts).unwrap();
+        let sensors = opts.sensors_for(&model);
+        let scaling = Scaling::new(&model, &sensors, opts.order, opts.force_limit_n);
+        let x: Vec<f64> = (0..scaling.len()).map(|i| 0.01 * i as f64).collect();
+        g.bench_function(format!("abscissa_17x11_modes{modes}"), |b| {
+            b.iter(|| black_box(worst_abscissa(&plants, &scaling, &x)))
+        });
+        // At a stable point of the sigma >= 0.3 plants (the H2 norm needs one).
+        let stable: Vec<_> = plants.iter().filter(|p| p.sigma >= 0.45).cloned().collect();
+        g.bench_function(format!("h2_{}plants_modes{modes}", stable.len()), |b| {
+            b.iter(|| black_box(mean_h2(&stable, &scaling, &x, opts.rho(), f64::INFINITY)))
+        });
+    }
+    g.finish();
+}
+
 criterion_group!(
     benches,
     design,
     riccati,
     active_simulation,
-    observer_simulation
+    observer_simulation,
+    tune_objectives
 );
 criterion_main!(benches);

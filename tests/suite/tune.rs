@@ -129,6 +129,23 @@ fn the_lyapunov_solution_has_a_small_residual() {
     );
     let asym = (&x - x.transpose()).norm_l2();
     assert!(asym <= 1e-12 * x.norm_l2(), "X not symmetric: {asym}");
+    // The H2 terms (their Lyapunov solves by eigenvectors) against the sign
+    // function's P: J_z = tr(C_z P C_z^T).
+    let g = scaling.gains(&point(scaling.len(), 0.05));
+    let (jz, _, _) = rwiv::tune::h2_and_gradient(&plant, &g, 2e-6, f64::INFINITY).unwrap();
+    let nw = plant.b_w.ncols();
+    let np = plant.a.nrows();
+    let bw = Mat::<f64>::from_fn(n, nw, |i, j| if i < np { plant.b_w[(i, j)] } else { 0.0 });
+    let pm = lyapunov(&a, &(&bw * bw.transpose())).unwrap();
+    let cz = Mat::<f64>::from_fn(plant.c_z.nrows(), n, |i, j| {
+        if j < np { plant.c_z[(i, j)] } else { 0.0 }
+    });
+    let czp = &cz * &pm * cz.transpose();
+    let want: f64 = (0..czp.nrows()).map(|i| czp[(i, i)]).sum();
+    assert!(
+        (jz - want).abs() <= 1e-9 * want,
+        "J_z {jz} vs the sign function's {want}"
+    );
     // An unstable A has no solution of this kind: refused, not a wrong X.
     let unstable = Mat::<f64>::from_fn(2, 2, |i, j| [[0.1, 1.0], [-1.0, 0.1]][i][j]);
     assert!(lyapunov(&unstable, &Mat::identity(2, 2)).is_none());

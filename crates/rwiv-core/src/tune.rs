@@ -696,13 +696,50 @@ pub fn lyapunov(a: &Mat<f64>, w: &Mat<f64>) -> Option<Mat<f64>> {
     None
 }
 
+/// `A X + X A^T + W = 0` from the eigen-decomposition `A = V diag(lam) V^-1`:
+/// `X = V Xt V^T`, `Xt_ij = -(V^-1 W V^-T)_ij / (lam_i + lam_j)` (the
+/// eigenvector form of Bartels-Stewart; `v` and `vinv` may be swapped and
+/// transposed for `A^T`). `None` when the residual is above `1e-9` of the
+/// terms (ill-conditioned eigenvectors): the caller then takes
+/// [`lyapunov`].
+fn lyapunov_modal(
+    a: &Mat<f64>,
+    v: &Mat<Complex64>,
+    vinv: &Mat<Complex64>,
+    lam: &[Complex64],
+    w: &Mat<f64>,
+) -> Option<Mat<f64>> {
+    let n = a.nrows();
+    let wc = Mat::<Complex64>::from_fn(n, n, |i, j| Complex64::new(w[(i, j)], 0.0));
+    let wt = vinv * &wc * vinv.transpose();
+    let xt = Mat::<Complex64>::from_fn(n, n, |i, j| -wt[(i, j)] / (lam[i] + lam[j]));
+    let xc = v * &xt * v.transpose();
+    let x = Mat::<f64>::from_fn(n, n, |i, j| 0.5 * (xc[(i, j)].re + xc[(j, i)].re));
+    let r = a * &x + &x * a.transpose() + w;
+    let scale = a.norm_l2() * x.norm_l2() + w.norm_l2();
+    (r.norm_l2() <= 1e-9 * scale && scale.is_finite()).then_some(x)
+}
+
 /// One closed loop's H2 terms: `J_z` (displacement), `J_f` (force, without
 /// `rho^2`) and the gradient of `J_z + rho^2 J_f` in `K`; `None` when the
-/// loop is not stable.
-pub fn h2_and_gradient(plant: &DesignPlant, g: &Gains, rho: f64) -> Option<(f64, f64, Mat<f64>)> {
+/// loop's spectral abscissa is above `barrier` (or not below 0).
+pub fn h2_and_gradient(
+    plant: &DesignPlant,
+    g: &Gains,
+    rho: f64,
+    barrier: f64,
+) -> Option<(f64, f64, Mat<f64>)> {
     let (n, nk, p) = (plant.dim(), g.order, g.sensors);
     let a = closed_loop(plant, g);
     let dim = n + nk;
+    let evd = Eigen::new_from_real(a.as_ref()).ok()?;
+    let lam: Vec<Complex64> = (0..dim).map(|j| evd.S().column_vector()[j]).collect();
+    let alpha = lam.iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max);
+    if !(alpha < 0.0 && alpha <= barrier) {
+        return None;
+    }
+    let v = evd.U().to_owned();
+    let vinv = v.partial_piv_lu().inverse();
     let nw = plant.b_w.ncols();
     let bw = Mat::<f64>::from_fn(dim, nw, |i, j| if i < n { plant.b_w[(i, j)] } else { 0.0 });
     let nz = plant.c_z.nrows();
@@ -717,8 +754,13 @@ pub fn h2_and_gradient(plant: &DesignPlant, g: &Gains, rho: f64) -> Option<(f64,
             rho * k[(0, p + j - n)]
         }
     });
-    let pm = lyapunov(&a, &(&bw * bw.transpose()))?;
-    let qm = lyapunov(&a.transpose().to_owned(), &(ccl.transpose() * &ccl))?;
+    let wp = &bw * bw.transpose();
+    let wq = ccl.transpose() * &ccl;
+    let at = a.transpose().to_owned();
+    // A^T = V^-T diag(lam) V^T.
+    let (vt, vinvt) = (vinv.transpose().to_owned(), v.transpose().to_owned());
+    let pm = lyapunov_modal(&a, &v, &vinv, &lam, &wp).or_else(|| lyapunov(&a, &wp))?;
+    let qm = lyapunov_modal(&at, &vt, &vinvt, &lam, &wq).or_else(|| lyapunov(&at, &wq))?;
     let cpc = &ccl * &pm * ccl.transpose();
     let jz: f64 = (0..nz).map(|i| cpc[(i, i)]).sum();
     let jf = cpc[(nz, nz)] / (rho * rho);
@@ -734,29 +776,29 @@ pub fn h2_and_gradient(plant: &DesignPlant, g: &Gains, rho: f64) -> Option<(f64,
 }
 
 /// The worst-case spectral abscissa over `plants`, its gradient in the
-/// parameters, and the worst plant's index.
+/// parameters, and the worst plant's index: the eigenvalues of every
+/// closed loop, then the eigenvectors of the worst one only (the gradient of
+/// a maximum is its active piece's).
 pub fn worst_abscissa(
     plants: &[DesignPlant],
     scaling: &Scaling,
     x: &[f64],
 ) -> (f64, Vec<f64>, usize) {
     let g = scaling.gains(x);
-    let each: Vec<Option<(f64, Mat<f64>)>> = plants
-        .par_iter()
-        .map(|p| abscissa_and_gradient(p, &g))
-        .collect();
-    let mut worst = (f64::NEG_INFINITY, None, 0);
-    for (i, e) in each.into_iter().enumerate() {
-        match e {
-            None => return (f64::INFINITY, vec![0.0; x.len()], i),
-            Some((a, gr)) if a > worst.0 => worst = (a, Some(gr), i),
-            Some(_) => {}
-        }
+    let each: Vec<f64> = plants.par_iter().map(|p| abscissa(p, &g)).collect();
+    let (worst, value) = each
+        .iter()
+        .copied()
+        .enumerate()
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .unwrap_or((0, f64::INFINITY));
+    if !value.is_finite() {
+        return (f64::INFINITY, vec![0.0; x.len()], worst);
     }
-    let grad = worst
-        .1
-        .map_or_else(|| vec![0.0; x.len()], |gk| scaling.chain(&gk));
-    (worst.0, grad, worst.2)
+    match abscissa_and_gradient(&plants[worst], &g) {
+        Some((a, gk)) => (a, scaling.chain(&gk), worst),
+        None => (f64::INFINITY, vec![0.0; x.len()], worst),
+    }
 }
 
 /// The H2 objective over `plants` (the mean of `J_z + rho^2 J_f`), its
@@ -772,12 +814,7 @@ pub fn mean_h2(
     let g = scaling.gains(x);
     let each: Vec<Option<(f64, f64, Mat<f64>)>> = plants
         .par_iter()
-        .map(|p| {
-            if abscissa(p, &g) > barrier {
-                return None;
-            }
-            h2_and_gradient(p, &g, rho)
-        })
+        .map(|p| h2_and_gradient(p, &g, rho, barrier))
         .collect();
     let (r, c) = (g.k.nrows(), g.k.ncols());
     let mut sum = 0.0;
@@ -1155,7 +1192,7 @@ pub fn tune(
             let g = &gains;
             let terms: Vec<(f64, f64)> = plants
                 .par_iter()
-                .filter_map(|pl| h2_and_gradient(pl, g, rho).map(|(a, b, _)| (a, b)))
+                .filter_map(|pl| h2_and_gradient(pl, g, rho, f64::INFINITY).map(|(a, b, _)| (a, b)))
                 .collect();
             let np = terms.len().max(1) as f64;
             (
