@@ -619,6 +619,36 @@ pub fn stability_svg(d: &rwiv_core::stability::StabilityDiagram) -> PlotResult {
 /// The largest real part over wind speed x yaw as a heat map (red unstable,
 /// blue stable, white at zero).
 pub fn yaw_map_svg(speeds: &[f64], yaws: &[f64], max_re: &[f64], case: ControlCase) -> PlotResult {
+    real_part_map_svg(speeds, yaws, max_re, &case.to_string(), "yaw beta [deg]")
+}
+
+/// The tuned controller's closed loop on the full plants over (wind speed,
+/// sigma): `grid.max_real_part_per_s` as a map.
+pub fn tune_map_svg(grid: &rwiv_core::tune::GridCheck) -> PlotResult {
+    let (u, s) = (&grid.wind_speeds_mps, &grid.sigmas_rad_s);
+    // Row-major over sigma, then wind (the map's layout).
+    let flat: Vec<f64> = (0..s.len())
+        .flat_map(|j| (0..u.len()).map(move |i| (i, j)))
+        .map(|(i, j)| grid.max_real_part_per_s[i][j])
+        .collect();
+    real_part_map_svg(
+        u,
+        s,
+        &flat,
+        "tuned controller, full plants",
+        "rivulet velocity std sigma [rad/s]",
+    )
+}
+
+/// A map of the largest real part over wind speed (x) and `ys` (y),
+/// `max_re` row-major over `ys`.
+fn real_part_map_svg(
+    speeds: &[f64],
+    yaws: &[f64],
+    max_re: &[f64],
+    case: &str,
+    y_desc: &str,
+) -> PlotResult {
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (900, 600)).into_drawing_area();
@@ -653,7 +683,7 @@ pub fn yaw_map_svg(speeds: &[f64], yaws: &[f64], max_re: &[f64], case: ControlCa
         chart
             .configure_mesh()
             .x_desc("mean wind speed U0 [m/s]")
-            .y_desc("yaw beta [deg]")
+            .y_desc(y_desc)
             .draw()
             .map_err(err)?;
         let cells = yaws

@@ -57,6 +57,10 @@ pub struct TuneArgs {
     /// The controller as JSON (`-` for stdout).
     #[arg(long, default_value = "ctrl.json")]
     out: PathBuf,
+    /// Also draw the closed loop's largest real part on the full plants of
+    /// the finer grid, over (wind speed, sigma), as SVG.
+    #[arg(long, value_name = "FILE")]
+    plot: Option<PathBuf>,
     /// Worker threads (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
@@ -77,7 +81,13 @@ pub fn read_controller(path: &Path) -> Result<TunedController, String> {
 
 pub fn run(a: &TuneArgs) -> Result<(), Failure> {
     let (params, data, inputs) = resolve(&a.common, &Run::default(), &Control::default())?;
-    crate::check_outputs(&[("--out", Some(a.out.as_path()))], &inputs)?;
+    crate::check_outputs(
+        &[
+            ("--out", Some(a.out.as_path())),
+            ("--plot", a.plot.as_deref()),
+        ],
+        &inputs,
+    )?;
     let sensors = a
         .sensor
         .iter()
@@ -128,6 +138,12 @@ pub fn run(a: &TuneArgs) -> Result<(), Failure> {
     let text = serde_json::to_string_pretty(&result).map_err(|e| Failure::failed(e.to_string()))?;
     output::write_atomic(&a.out, |w| w.write_all(format!("{text}\n").as_bytes()))
         .map_err(crate::write_failure)?;
+    if let Some(path) = &a.plot {
+        let svg =
+            crate::plot::tune_map_svg(&result.achieved.finer_grid).map_err(Failure::failed)?;
+        output::write_atomic(path, |w| w.write_all(svg.as_bytes()))
+            .map_err(crate::write_failure)?;
+    }
     let interrupted = interrupt::requested();
     report_out(
         &summary(&result, &a.out, wall, interrupted),
