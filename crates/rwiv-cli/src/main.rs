@@ -1552,11 +1552,6 @@ fn run_wind(a: &WindArgs) -> Result<(), Failure> {
 
 fn run_poles(a: &PolesArgs) -> Result<(), Failure> {
     let (params, data, inputs) = resolve(&a.common, &Run::default(), &a.active)?;
-    if params.tuned.is_some() {
-        return tuned_poles(a, &params, &data);
-    }
-    warn_inert(&params, &[ControlCase::Active]);
-    warn_linear(&params);
     check_outputs(
         &[
             ("--plot", a.plot.as_deref()),
@@ -1565,6 +1560,11 @@ fn run_poles(a: &PolesArgs) -> Result<(), Failure> {
         ],
         &inputs,
     )?;
+    if params.tuned.is_some() {
+        return tuned_poles(a, &params, &data);
+    }
+    warn_inert(&params, &[ControlCase::Active]);
+    warn_linear(&params);
     let winds = a
         .wind_range
         .as_deref()
@@ -1609,14 +1609,10 @@ fn run_poles(a: &PolesArgs) -> Result<(), Failure> {
 
 /// `poles --controller FILE`: the tuned controller's closed loop on the full
 /// plant at `--wind` (or each speed of `--wind-range`) and each sigma of
-/// `--sigma-grid`.
+/// `--sigma-grid`; `--plot` draws it as a (wind, sigma) map.
 fn tuned_poles(a: &PolesArgs, params: &Params, data: &AeroData) -> Result<(), Failure> {
     warn_linear(params);
-    for (flag, given) in [
-        ("--plot", a.plot.is_some()),
-        ("--save-gain", a.save_gain.is_some()),
-        ("--all", a.all),
-    ] {
+    for (flag, given) in [("--save-gain", a.save_gain.is_some()), ("--all", a.all)] {
         if given {
             return Err(Failure::input(format!(
                 "{flag} is for a designed controller's poles; with --controller, poles tabulates the tuned controller's closed loop (largest real part per wind speed and sigma)"
@@ -1638,6 +1634,10 @@ fn tuned_poles(a: &PolesArgs, params: &Params, data: &AeroData) -> Result<(), Fa
     let model = CableRivuletModel::assemble(params, data, a.wind)?;
     let description = rwiv_core::control::FixedOrderController::on(&model, tuned)?;
     let grid = rwiv_core::tune::grid_check(&model, tuned, &winds, &sigmas, 0.0)?;
+    if let Some(path) = &a.plot {
+        let svg = plot::tune_map_svg(&grid).map_err(Failure::failed)?;
+        output::write_atomic(path, |w| w.write_all(svg.as_bytes())).map_err(write_failure)?;
+    }
     if a.json {
         let text = serde_json::to_string_pretty(&serde_json::json!({
             "controller": rwiv_core::Device::describe(&description),

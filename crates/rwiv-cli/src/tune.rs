@@ -121,8 +121,13 @@ pub fn run(a: &TuneArgs) -> Result<(), Failure> {
             2 => "stage 2 (H2)",
             _ => "checking the full plants",
         };
+        let worst = if p.worst.0.is_finite() {
+            format!(", worst plant {} m/s, sigma {} rad/s", p.worst.0, p.worst.1)
+        } else {
+            String::new()
+        };
         bar.set_message(format!(
-            "start {}/{}, {stage}, iteration {}: objective {:.5e}, margin {:.4e} 1/s",
+            "start {}/{}, {stage}, iteration {}: objective {:.5e}, abscissa {:+.4e} 1/s{worst}",
             p.start + 1,
             p.starts,
             p.iteration,

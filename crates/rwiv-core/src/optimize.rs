@@ -70,13 +70,15 @@ pub enum Stop {
 
 /// One iteration, for a progress report.
 #[derive(Debug, Clone, Copy)]
-pub struct Iteration {
+pub struct Iteration<'a> {
     /// The iteration (from 1).
     pub iteration: usize,
     /// The objective there.
     pub f: f64,
     /// The gradient's norm there.
     pub gradient_norm: f64,
+    /// The point.
+    pub x: &'a [f64],
 }
 
 /// The outcome of [`minimize`].
@@ -191,6 +193,7 @@ pub fn minimize(
             iteration: iterations,
             f,
             gradient_norm: norm(&g),
+            x: &x,
         }) {
             stop = Stop::Interrupted;
             break;
@@ -349,6 +352,7 @@ fn gradient_sampling(
             iteration: iterations,
             f,
             gradient_norm: dn,
+            x: &x,
         }) {
             stop = Stop::Interrupted;
             break;

@@ -844,8 +844,10 @@ pub struct TuneProgress {
     /// squared relative to the stage's start).
     pub objective: f64,
     /// The worst plant's wind speed \[m/s\] and sigma \[rad/s\].
+    /// NaN when this iteration did not evaluate it (stage 2 does every 10th).
     pub worst: (f64, f64),
-    /// The worst-case abscissa on the design model \[1/s\].
+    /// The worst-case abscissa on the design model \[1/s\] (stage 2, on the
+    /// iterations without a worst plant: the barrier it keeps below).
     pub margin: f64,
 }
 
@@ -1079,10 +1081,12 @@ pub fn tune(
         if stopped {
             break;
         }
-        let mut worst_at = 0usize;
+        // The worst plant of the last evaluation, for the progress report.
+        let worst_at = std::cell::Cell::new(0usize);
+        let at = |i: usize| (plants[i].wind_speed, plants[i].sigma);
         let mut obj1 = |x: &[f64]| {
             let (a, g, w) = worst_abscissa(&plants, &scaling, x);
-            worst_at = w;
+            worst_at.set(w);
             (a, g)
         };
         let o1 = MinimizeOptions {
@@ -1097,7 +1101,7 @@ pub fn tune(
                 stage: 1,
                 iteration: it.iteration,
                 objective: it.f,
-                worst: (0.0, 0.0),
+                worst: at(worst_at.get()),
                 margin: it.f,
             });
             stopped |= !ok;
@@ -1128,6 +1132,8 @@ pub fn tune(
                     let (f, g) = mean_h2(&plants, &scaling, x, rho, barrier);
                     (f / f0, g.into_iter().map(|v| v / f0).collect())
                 };
+                // The stage-2 report names the plant nearest its barrier.
+                let near = |x: &[f64]| worst_abscissa(&plants, &scaling, x);
                 let o2 = MinimizeOptions {
                     max_iterations: opts.max_iterations,
                     relative_decrease: 1e-7,
@@ -1135,14 +1141,21 @@ pub fn tune(
                     ..MinimizeOptions::default()
                 };
                 let mut on2 = |it: &crate::optimize::Iteration| {
+                    // Every 10th iteration: the abscissa costs an evaluation.
+                    let (margin, w) = if it.iteration % 10 == 1 {
+                        let (a, _, w) = near(it.x);
+                        (a, at(w))
+                    } else {
+                        (barrier, (f64::NAN, f64::NAN))
+                    };
                     let ok = progress(&TuneProgress {
                         start: si,
                         starts: nstarts,
                         stage: 2,
                         iteration: it.iteration,
                         objective: it.f,
-                        worst: (0.0, 0.0),
-                        margin: barrier,
+                        worst: w,
+                        margin,
                     });
                     stopped |= !ok;
                     ok
@@ -1157,7 +1170,6 @@ pub fn tune(
             }
             report.final_abscissa_per_s = worst_abscissa(&plants, &scaling, &x).0;
         }
-        let _ = worst_at;
         results.push((x, report.final_abscissa_per_s, h2));
         reports.push(report);
     }
