@@ -196,46 +196,86 @@ fn the_closed_loop_is_feedbacks_on_the_full_plant() {
 #[test]
 fn a_collocated_velocity_feedback_runs_as_the_viscous_damper() {
     // f = -c v at the actuator (the damper's point) is the damper, in the
-    // nonlinear run too.
-    let mut p = Params::default();
-    p.cable.elements = 12;
-    p.simulation.duration_s = 20.0;
-    // One integrator for both (auto takes ROS34PW2 for the damper only).
-    p.solver.method = rwiv::SolverMethod::Dopri5;
-    let base = CableRivuletModel::assemble(&p, &AeroData::default(), 10.0).unwrap();
-    let damper = simulate(&base, ControlCase::Passive, Record::Midspan).unwrap();
-    let c = rwiv::control::PassiveDamper::design(&base)
-        .unwrap()
-        .dashpot
-        .coefficient;
-    let mut q = p.clone();
-    q.tuned = Some(rwiv::FixedOrderParams {
-        a: vec![],
-        b: vec![],
-        c: vec![vec![]],
-        d: vec![vec![-c]],
-        sensors: vec![SensorParams {
-            quantity: Quantity::Velocity,
-            position_m: p.damper.position_m,
-            noise_std: None,
-        }],
-        actuator_position_m: p.damper.position_m,
-        force_limit_n: None,
-        time_constant_s: None,
-    });
-    let tuned_model = CableRivuletModel::assemble(&q, &AeroData::default(), 10.0).unwrap();
-    let tuned = simulate(&tuned_model, ControlCase::Tuned, Record::Midspan).unwrap();
-    let (a, b) = (damper.summary(), tuned.summary());
-    for (what, x, y) in [
-        ("peak", a.peak_midspan_m, b.peak_midspan_m),
-        ("steady", a.steady_midspan_m, b.steady_midspan_m),
-        ("peak force", a.peak_force_n, b.peak_force_n),
-    ] {
-        assert!(
-            (x - y).abs() <= 1e-7 * x.abs(),
-            "{what}: damper {x} vs tuned {y}"
-        );
+    // nonlinear run too: with DOPRI5, and with ROS34PW2 (the damper a
+    // dashpot in C, the controller a feedback row of the W-method).
+    for method in [rwiv::SolverMethod::Dopri5, rwiv::SolverMethod::Ros34pw2] {
+        let mut p = Params::default();
+        p.cable.elements = 12;
+        p.simulation.duration_s = 20.0;
+        p.solver.method = method;
+        let base = CableRivuletModel::assemble(&p, &AeroData::default(), 10.0).unwrap();
+        let damper = simulate(&base, ControlCase::Passive, Record::Midspan).unwrap();
+        let c = rwiv::control::PassiveDamper::design(&base)
+            .unwrap()
+            .dashpot
+            .coefficient;
+        let mut q = p.clone();
+        q.tuned = Some(rwiv::FixedOrderParams {
+            a: vec![],
+            b: vec![],
+            c: vec![vec![]],
+            d: vec![vec![-c]],
+            sensors: vec![SensorParams {
+                quantity: Quantity::Velocity,
+                position_m: p.damper.position_m,
+                noise_std: None,
+            }],
+            actuator_position_m: p.damper.position_m,
+            force_limit_n: None,
+            time_constant_s: None,
+        });
+        let tuned_model = CableRivuletModel::assemble(&q, &AeroData::default(), 10.0).unwrap();
+        let tuned = simulate(&tuned_model, ControlCase::Tuned, Record::Midspan).unwrap();
+        let (a, b) = (damper.summary(), tuned.summary());
+        for (what, x, y) in [
+            ("peak", a.peak_midspan_m, b.peak_midspan_m),
+            ("steady", a.steady_midspan_m, b.steady_midspan_m),
+            ("peak force", a.peak_force_n, b.peak_force_n),
+        ] {
+            assert!(
+                (x - y).abs() <= 1e-7 * x.abs(),
+                "{method:?} {what}: damper {x} vs tuned {y}"
+            );
+        }
     }
+}
+
+#[test]
+fn at_sigma_zero_the_fixed_neutral_modes_are_the_open_loops() {
+    // The undamped rivulet patterns no force moves: the same count of fixed
+    // neutral eigenvalues with no controller (D_k = 0) and with one, and
+    // the movable abscissa of the zero controller is the open loop's
+    // largest real part off the imaginary axis.
+    let m = model(12, 9.0);
+    let sensors = sensors(&m);
+    let pos = m.params().actuator_position_m();
+    let zero = Gains {
+        k: Mat::zeros(1, 2),
+        order: 0,
+        sensors: 2,
+    }
+    .to_params(sensors.clone(), pos, None, None);
+    let scaling = Scaling::new(&m, &sensors, 1, 1e4);
+    let some =
+        scaling
+            .gains(&point(scaling.len(), 0.3))
+            .to_params(sensors.clone(), pos, None, None);
+    let a = rwiv::tune::grid_check(&m, &zero, &[9.0], &[0.0], 0.01).unwrap();
+    let b = rwiv::tune::grid_check(&m, &some, &[9.0], &[0.0], 0.01).unwrap();
+    assert!(a.neutral_fixed_modes > 0, "{a:?}");
+    assert_eq!(a.neutral_fixed_modes, b.neutral_fixed_modes);
+    let open = linearize_at_sigma(&m, &[], 0.0).unwrap();
+    let ev: Vec<Complex64> = open.a.eigenvalues().unwrap();
+    let want = ev
+        .iter()
+        .filter(|z| z.re.abs() > rwiv::tune::NEUTRAL_TOLERANCE)
+        .map(|z| z.re)
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert!(
+        (a.worst_per_s - want).abs() <= 1e-9 * want.abs(),
+        "{} vs {want}",
+        a.worst_per_s
+    );
 }
 
 #[test]
@@ -302,10 +342,13 @@ fn bad_tuning_options_are_named() {
 
 #[test]
 fn tuning_a_small_set_checks_its_controller_on_the_full_plants() {
-    // Two wind speeds x two sigmas at N = 12, static output feedback: the
+    // Two wind speeds x two sigmas at N = 20, static output feedback: the
     // tuned loop beats the damper it starts from, and the design model's
-    // abscissa is the full plants' (every unstable mode is in the model).
-    let m = model(12, 10.0);
+    // abscissa is the full plants' to 1 % (the nine cable modes left out
+    // move it by 0.13 %: they are stable and the controller hardly excites
+    // them).
+    // N = 20 with 10 modes: the design model leaves 9 cable modes out.
+    let m = model(20, 10.0);
     let opts = TuneOptions {
         wind_speeds: vec![10.0, 12.0],
         sigmas: vec![0.3, 0.5],
@@ -340,13 +383,18 @@ fn tuning_a_small_set_checks_its_controller_on_the_full_plants() {
     );
     assert!(
         (a.full_plants.worst_per_s - a.design_abscissa_per_s).abs()
-            <= 1e-6 * a.design_abscissa_per_s.abs().max(1e-3),
+            <= 0.01 * a.design_abscissa_per_s.abs().max(1e-3),
         "design {} vs full {}",
         a.design_abscissa_per_s,
         a.full_plants.worst_per_s
     );
     assert_eq!(a.finer_grid.wind_speeds_mps, vec![10.0, 11.0, 12.0]);
     assert_eq!(a.finer_grid.sigmas_rad_s, vec![0.3, 0.4, 0.5]);
-    // The finer grid holds the tuning grid's plants.
-    assert!(a.finer_grid.worst_per_s >= a.full_plants.worst_per_s);
+    // The finer grid's cells at the tuning grid's points are its cells.
+    let fine = &a.finer_grid.max_real_part_per_s;
+    for (i, row) in a.full_plants.max_real_part_per_s.iter().enumerate() {
+        for (j, v) in row.iter().enumerate() {
+            assert_eq!(fine[2 * i][2 * j], *v);
+        }
+    }
 }

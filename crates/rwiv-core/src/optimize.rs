@@ -189,17 +189,8 @@ pub fn minimize(
             bfgs_update(&mut h, &s, &y, sy, n);
         }
         first = false;
-        if !on_iteration(&Iteration {
-            iteration: iterations,
-            f,
-            gradient_norm: norm(&g),
-            x: &x,
-        }) {
-            stop = Stop::Interrupted;
-            break;
-        }
-        if f <= opts.target {
-            stop = Stop::Target;
+        if let Some(s) = report(on_iteration, iterations, f, norm(&g), &x, opts.target) {
+            stop = s;
             break;
         }
         if decrease <= opts.relative_decrease * f.abs().max(1e-300) {
@@ -221,6 +212,27 @@ pub fn minimize(
         evaluations,
         stop,
     }
+}
+
+/// Reports an iteration; the stop it calls for (the caller's, or the target
+/// reached), if any.
+fn report(
+    on_iteration: &mut dyn FnMut(&Iteration) -> bool,
+    iteration: usize,
+    f: f64,
+    gradient_norm: f64,
+    x: &[f64],
+    target: f64,
+) -> Option<Stop> {
+    if !on_iteration(&Iteration {
+        iteration,
+        f,
+        gradient_norm,
+        x,
+    }) {
+        return Some(Stop::Interrupted);
+    }
+    (f <= target).then_some(Stop::Target)
 }
 
 fn reset(h: &mut [f64], n: usize) {
@@ -265,7 +277,9 @@ fn weak_wolfe(
             .zip(x.iter().zip(d))
             .for_each(|(xt, (xi, di))| *xt = xi + t * di);
         let (ft, gt) = objective(&trial);
-        if !(ft.is_finite() && ft < f0 + opts.c1 * t * slope) {
+        // A non-finite gradient is no point to stand on: a failed decrease.
+        let finite = ft.is_finite() && gt.iter().all(|v| v.is_finite());
+        if !(finite && ft < f0 + opts.c1 * t * slope) {
             hi = t;
         } else if dot(&gt, d) < opts.c2 * slope {
             lo = t;
@@ -348,17 +362,8 @@ fn gradient_sampling(
                 break;
             }
         }
-        if !on_iteration(&Iteration {
-            iteration: iterations,
-            f,
-            gradient_norm: dn,
-            x: &x,
-        }) {
-            stop = Stop::Interrupted;
-            break;
-        }
-        if f <= opts.target {
-            stop = Stop::Target;
+        if let Some(s) = report(on_iteration, iterations, f, dn, &x, opts.target) {
+            stop = s;
             break;
         }
     }

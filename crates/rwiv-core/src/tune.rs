@@ -13,8 +13,11 @@
 //! near a support needs), `M0`-orthonormal; `Psi` an orthonormal basis of
 //! `Mr_bar Phi`, the rivulet patterns the cable's motion drives. The
 //! rivulet's equations are diagonal in space (`theta'' - Mr_bar u'' +
-//! c_eq theta' + omega_r^2 theta = 0`), so the projection is exact for a
-//! cable motion in `span Phi`; what it leaves out are the higher cable
+//! c_eq theta' + omega_r^2 theta = 0`), so on the uniform mesh (whose FE
+//! modes are the sampled sines, shared by `M0`, `K0` and the aerodynamic
+//! damping) the projection is exact for a cable motion in `span Phi`; on a
+//! conforming mesh (a port off the uniform nodes) it is a Ritz
+//! approximation; what it leaves out are the higher cable
 //! modes and the rivulet patterns the cable cannot drive (the alternating
 //! pairs, whose eigenvalues no force on the cable moves: at `sigma = 0`
 //! they are undamped, `Re = 0` to round-off, in every closed loop).
@@ -250,6 +253,13 @@ impl TuneOptions {
                 "1 to 100000",
             ));
         }
+        if let Some(t) = p.control.actuator.time_constant_s {
+            return Err(ParamError::number(
+                "control.actuator_time_constant_s",
+                t,
+                "the tuning's design model has no actuator lag: tune without one (a lag given to simulate applies to the tuned controller as to any)",
+            ));
+        }
         // The controller these options would make must be a valid one.
         FixedOrderParams {
             a: vec![vec![0.0; self.order]; self.order],
@@ -259,7 +269,7 @@ impl TuneOptions {
             sensors,
             actuator_position_m: p.actuator_position_m(),
             force_limit_n: Some(self.force_limit_n),
-            time_constant_s: p.control.actuator.time_constant_s,
+            time_constant_s: None,
         }
         .validate(p.cable.length)
     }
@@ -1196,7 +1206,7 @@ pub fn tune(
         sensors,
         p.actuator_position_m(),
         Some(opts.force_limit_n),
-        p.control.actuator.time_constant_s,
+        None,
     );
     let (design_abscissa, _, wi) = worst_abscissa(&plants, &scaling, &x);
     let (h2_displacement, h2_force) = match mean_h2(&plants, &scaling, &x, rho, f64::INFINITY) {
@@ -1273,10 +1283,18 @@ fn starting_points(
     let (nk, p) = (opts.order, sensors.len());
     let w1 = model.cable().circular_frequency(1);
     let base = || {
-        // Stable, slow controller states: A_k = -w1 I.
+        // Stable, slow controller states (A_k = -w1 I), weakly coupled to
+        // the loop: with B_k = C_k = 0 the closed loop is block-diagonal and
+        // every gradient in A_k, B_k, C_k is zero (the states would never be
+        // used). The coupling is 1 % of the scales.
         let mut k = Mat::<f64>::zeros(1 + nk, p + nk);
         for i in 0..nk {
             k[(1 + i, p + i)] = -w1;
+            let sign = if i % 2 == 0 { 1.0 } else { -1.0 };
+            k[(0, p + i)] = 0.01 * sign * scaling.su[0];
+            for j in 0..p {
+                k[(1 + i, j)] = 0.01 * sign * scaling.sy[j];
+            }
         }
         k
     };

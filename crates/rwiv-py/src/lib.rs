@@ -1782,9 +1782,11 @@ fn with_tuned(mut params: Params, tuned: Option<&str>) -> PyResult<Params> {
     let c: rwiv_core::FixedOrderParams =
         match serde_json::from_str::<rwiv_core::tune::TunedController>(text) {
             Ok(t) => t.controller,
-            Err(_) => serde_json::from_str(text).map_err(|e| {
+            // A bare controller object; if that fails too, the whole
+            // document's error is the one to report.
+            Err(whole) => serde_json::from_str(text).map_err(|_| {
                 PyValueError::new_err(format!(
-                    "controller: not a controller written by rwiv tune: {e}"
+                    "controller: not a controller written by rwiv tune: {whole}"
                 ))
             })?,
         };

@@ -127,14 +127,6 @@ impl FixedOrderController {
         f += self.c.iter().zip(own).map(|(c, x)| c * x).sum::<f64>();
         f
     }
-
-    #[inline]
-    fn limit(&self, f: f64) -> f64 {
-        match self.actuator.force_limit_n {
-            Some(m) => f.clamp(-m, m),
-            None => f,
-        }
-    }
 }
 
 /// The closed loop's block: `A_k, B_k, C_k, D_k` on the sensors, or with a
@@ -211,8 +203,8 @@ impl Device for FixedOrderController {
     #[inline]
     fn forces(&self, _t: f64, plant: &[f64], own: &[f64], out: &mut [f64]) {
         out[0] = match self.actuator.time_constant_s {
-            Some(_) => self.limit(own[self.order()]),
-            None => self.limit(self.demand(plant, own)),
+            Some(_) => self.actuator.limit(own[self.order()]),
+            None => self.actuator.limit(self.demand(plant, own)),
         };
     }
 
@@ -253,7 +245,7 @@ impl Device for FixedOrderController {
             *di = s;
         }
         if let Some(tau) = self.actuator.time_constant_s {
-            let cmd = self.limit(self.demand(plant, own));
+            let cmd = self.actuator.limit(self.demand(plant, own));
             d_own[nk] = (cmd - own[nk]) / tau;
         }
     }

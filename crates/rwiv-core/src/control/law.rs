@@ -76,8 +76,9 @@ pub struct Actuator {
 }
 
 impl Actuator {
+    /// `f` clamped to the force limit, if there is one.
     #[inline]
-    fn limit(&self, f: f64) -> f64 {
+    pub fn limit(&self, f: f64) -> f64 {
         match self.force_limit_n {
             Some(m) => f.clamp(-m, m),
             None => f,
