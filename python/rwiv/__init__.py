@@ -1588,16 +1588,10 @@ class TunedController:
 
 
 def _sensor_dict(s: Any) -> dict[str, Any]:
+    """A sensor given as ``"velocity@3"`` (the CLI's ``--sensor`` syntax,
+    parsed by rwiv-core) or as a dict."""
     if isinstance(s, str):
-        q, _, rest = s.partition("@")
-        pos, _, noise = rest.partition(":")
-        try:
-            d: dict[str, Any] = {"quantity": q.strip().lower(), "position_m": float(pos)}
-            if noise:
-                d["noise_std"] = float(noise)
-        except ValueError:
-            raise ValueError(f"sensors: `{s}` is not QUANTITY@POSITION[:NOISE_STD]") from None
-        return d
+        return {k: v for k, v in json.loads(_rwiv.parse_sensor(s)).items() if v is not None}
     if isinstance(s, dict):
         return dict(s)
     raise TypeError(f"sensors: each is 'quantity@position' or a dict, not {type(s).__name__}")

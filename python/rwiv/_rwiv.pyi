@@ -381,6 +381,7 @@ def stability(
     modes: int = 5,
     tuned: str | None = None,
 ) -> str: ...  # the JSON of `rwiv stability --json`
+def parse_sensor(text: str) -> str: ...  # the JSON of QUANTITY@POSITION[:NOISE_STD]
 def tune(
     params: Params, options: str, threads: int | None = None, progress: Any = None
 ) -> str: ...  # options: the JSON of core's TuneOptions; returns the JSON `rwiv tune` writes

@@ -122,5 +122,8 @@ def test_bad_tuning_options_are_value_errors():
         rwiv.tune(p, order=99, design_modes=4, progress=False)
     with pytest.raises(ValueError, match="tune.margin"):
         rwiv.tune(p, margin=-1.0, design_modes=4, progress=False)
-    with pytest.raises(ValueError, match="sensors"):
+    with pytest.raises(ValueError, match="sensor `velocity`: no `@`"):
         rwiv.tune(p, sensors=["velocity"], design_modes=4, progress=False)
+    # One case rule with the CLI's --sensor (core parses both).
+    with pytest.raises(ValueError, match="unknown sensor quantity `VELOCITY`"):
+        rwiv.tune(p, sensors=["VELOCITY@3"], design_modes=4, progress=False)

@@ -447,33 +447,7 @@ impl Lexer<'_> {
 
 /// A `--sensor` value: `QUANTITY@POSITION` or `QUANTITY@POSITION:NOISE_STD`.
 pub fn parse_sensor(text: &str) -> Result<rwiv_core::SensorParams, String> {
-    let err = |why: &str| {
-        format!(
-            "--sensor `{text}`: {why}; expected QUANTITY@POSITION[:NOISE_STD], e.g. velocity@3 or displacement@75:0.002"
-        )
-    };
-    let (q, rest) = text.split_once('@').ok_or_else(|| err("no `@`"))?;
-    let quantity: rwiv_core::Quantity = q.parse().map_err(|e: String| err(&e))?;
-    let (pos, noise) = match rest.split_once(':') {
-        Some((p, n)) => (p, Some(n)),
-        None => (rest, None),
-    };
-    let position_m: f64 = pos
-        .trim()
-        .parse()
-        .map_err(|_| err(&format!("position `{pos}` is not a number")))?;
-    let noise_std = noise
-        .map(|n| {
-            n.trim()
-                .parse::<f64>()
-                .map_err(|_| err(&format!("noise `{n}` is not a number")))
-        })
-        .transpose()?;
-    Ok(rwiv_core::SensorParams {
-        quantity,
-        position_m,
-        noise_std,
-    })
+    text.parse().map_err(|e| format!("--{e}"))
 }
 
 #[cfg(test)]

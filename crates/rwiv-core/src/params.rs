@@ -940,6 +940,42 @@ pub struct SensorParams {
     pub noise_std: Option<f64>,
 }
 
+impl std::str::FromStr for SensorParams {
+    type Err = String;
+    /// `QUANTITY@POSITION[:NOISE_STD]`, e.g. `velocity@3` or
+    /// `displacement@75:0.002`: the one sensor syntax of the CLI's
+    /// `--sensor` and Python's sensor strings.
+    fn from_str(text: &str) -> Result<Self, String> {
+        let err = |why: &str| {
+            format!(
+                "sensor `{text}`: {why}; expected QUANTITY@POSITION[:NOISE_STD], e.g. velocity@3 or displacement@75:0.002"
+            )
+        };
+        let (q, rest) = text.split_once('@').ok_or_else(|| err("no `@`"))?;
+        let quantity: Quantity = q.parse().map_err(|e: String| err(&e))?;
+        let (pos, noise) = match rest.split_once(':') {
+            Some((p, n)) => (p, Some(n)),
+            None => (rest, None),
+        };
+        let position_m: f64 = pos
+            .trim()
+            .parse()
+            .map_err(|_| err(&format!("position `{pos}` is not a number")))?;
+        let noise_std = noise
+            .map(|n| {
+                n.trim()
+                    .parse::<f64>()
+                    .map_err(|_| err(&format!("noise `{n}` is not a number")))
+            })
+            .transpose()?;
+        Ok(SensorParams {
+            quantity,
+            position_m,
+            noise_std,
+        })
+    }
+}
+
 impl SensorParams {
     /// The noise standard deviation, given or the quantity's default.
     pub fn noise(&self) -> f64 {

@@ -301,62 +301,43 @@ impl DesignPlant {
     }
 }
 
-/// `M0`-inner product.
-fn m_dot(m: &crate::cable::SymTridiag, x: &[f64], y: &[f64]) -> f64 {
-    let mut my = vec![0.0; y.len()];
-    m.mul(y, &mut my);
-    x.iter().zip(&my).map(|(a, b)| a * b).sum()
-}
-
-/// The Ritz basis of the cable: modes `1..=modes` and the static deflection
-/// under a unit force at `actuator`, `M0`-orthonormal (Gram-Schmidt twice).
-fn cable_basis(model: &CableRivuletModel, modes: usize, actuator: &CablePoint) -> Vec<Vec<f64>> {
-    let cable = model.cable();
-    let nu = cable.free_nodes();
-    let mut raw: Vec<Vec<f64>> = (1..=modes).map(|n| cable.mode_shape(n)).collect();
-    let mut stat = vec![0.0; nu];
-    actuator.spread(1.0, &mut stat);
-    cable.stiffness.factor().solve_in_place(&mut stat);
-    raw.push(stat);
-    let mut basis: Vec<Vec<f64>> = Vec::new();
-    for mut v in raw {
-        for _ in 0..2 {
-            for q in &basis {
-                let c = m_dot(&cable.mass, q, &v);
-                v.iter_mut().zip(q).for_each(|(vi, qi)| *vi -= c * qi);
-            }
-        }
-        let nrm = m_dot(&cable.mass, &v, &v).sqrt();
-        if nrm > 0.0 && nrm.is_finite() {
-            v.iter_mut().for_each(|x| *x /= nrm);
-            basis.push(v);
-        }
-    }
-    basis
-}
-
-/// An orthonormal basis of the columns `cols` (Gram-Schmidt twice), those
-/// below `1e-10` of the largest dropped.
-fn orthonormal(cols: Vec<Vec<f64>>) -> Vec<Vec<f64>> {
-    let scale = cols
-        .iter()
-        .map(|c| c.iter().map(|x| x * x).sum::<f64>().sqrt())
-        .fold(0.0, f64::max);
+/// An orthonormal basis of `cols` in the inner product `dot` (Gram-Schmidt
+/// twice); a column whose remainder is below `1e-10` of the largest
+/// column's norm is dropped.
+fn orthonormal(cols: Vec<Vec<f64>>, dot: impl Fn(&[f64], &[f64]) -> f64) -> Vec<Vec<f64>> {
+    let scale = cols.iter().map(|c| dot(c, c).sqrt()).fold(0.0, f64::max);
     let mut basis: Vec<Vec<f64>> = Vec::new();
     for mut v in cols {
         for _ in 0..2 {
             for q in &basis {
-                let c: f64 = q.iter().zip(&v).map(|(a, b)| a * b).sum();
+                let c = dot(q, &v);
                 v.iter_mut().zip(q).for_each(|(vi, qi)| *vi -= c * qi);
             }
         }
-        let nrm = v.iter().map(|x| x * x).sum::<f64>().sqrt();
-        if nrm > 1e-10 * scale && nrm > 0.0 {
+        let nrm = dot(&v, &v).sqrt();
+        if nrm.is_finite() && nrm > 1e-10 * scale && nrm > 0.0 {
             v.iter_mut().for_each(|x| *x /= nrm);
             basis.push(v);
         }
     }
     basis
+}
+
+/// The Ritz basis of the cable: modes `1..=modes` and the static deflection
+/// under a unit force at `actuator`, `M0`-orthonormal.
+fn cable_basis(model: &CableRivuletModel, modes: usize, actuator: &CablePoint) -> Vec<Vec<f64>> {
+    let cable = model.cable();
+    let mut raw: Vec<Vec<f64>> = (1..=modes).map(|n| cable.mode_shape(n)).collect();
+    let mut stat = vec![0.0; cable.free_nodes()];
+    actuator.spread(1.0, &mut stat);
+    cable.stiffness.factor().solve_in_place(&mut stat);
+    raw.push(stat);
+    let m_dot = |x: &[f64], y: &[f64]| {
+        let mut my = vec![0.0; y.len()];
+        cable.mass.mul(y, &mut my);
+        x.iter().zip(&my).map(|(a, b)| a * b).sum()
+    };
+    orthonormal(raw, m_dot)
 }
 
 /// The reduced design model of `model` at rivulet `sigma`, with
@@ -385,7 +366,7 @@ pub fn design_plant(
                 .collect()
         })
         .collect();
-    let psi = orthonormal(driven);
+    let psi = orthonormal(driven, |x, y| x.iter().zip(y).map(|(a, b)| a * b).sum());
     let mr = psi.len();
     let nq = mc + mr;
     // T: (nu + ne) x nq.
@@ -590,17 +571,30 @@ impl Scaling {
     }
 }
 
+/// The controller's force as a row over the closed loop's states:
+/// `f = [D_k C_y, C_k] [s; x_k]`.
+fn force_row(plant: &DesignPlant, g: &Gains) -> Vec<f64> {
+    let (n, nk, p) = (plant.dim(), g.order, g.sensors);
+    let k = &g.k;
+    (0..n + nk)
+        .map(|j| {
+            if j < n {
+                (0..p).map(|s| k[(0, s)] * plant.c_y[(s, j)]).sum()
+            } else {
+                k[(0, p + j - n)]
+            }
+        })
+        .collect()
+}
+
 /// The closed loop `A_bar + B_bar K C_bar` of `plant` with `g`.
 pub fn closed_loop(plant: &DesignPlant, g: &Gains) -> Mat<f64> {
     let (n, nk, p) = (plant.dim(), g.order, g.sensors);
     let k = &g.k;
-    // D_k C_y (a row) and B_k C_y.
-    let dc: Vec<f64> = (0..n)
-        .map(|j| (0..p).map(|s| k[(0, s)] * plant.c_y[(s, j)]).sum())
-        .collect();
+    let f = force_row(plant, g);
     Mat::from_fn(n + nk, n + nk, |i, j| match (i < n, j < n) {
-        (true, true) => plant.a[(i, j)] + plant.b[i] * dc[j],
-        (true, false) => plant.b[i] * k[(0, p + j - n)],
+        (true, true) => plant.a[(i, j)] + plant.b[i] * f[j],
+        (true, false) => plant.b[i] * f[j],
         (false, true) => (0..p).map(|s| k[(1 + i - n, s)] * plant.c_y[(s, j)]).sum(),
         (false, false) => k[(1 + i - n, p + j - n)],
     })
@@ -753,16 +747,12 @@ pub fn h2_and_gradient(
     let nw = plant.b_w.ncols();
     let bw = Mat::<f64>::from_fn(dim, nw, |i, j| if i < n { plant.b_w[(i, j)] } else { 0.0 });
     let nz = plant.c_z.nrows();
-    // C_cl: the displacement rows, then rho f (f = D_k C_y s + C_k x_k).
-    let k = &g.k;
-    let ccl = Mat::<f64>::from_fn(nz + 1, dim, |i, j| {
-        if i < nz {
-            if j < n { plant.c_z[(i, j)] } else { 0.0 }
-        } else if j < n {
-            rho * (0..p).map(|s| k[(0, s)] * plant.c_y[(s, j)]).sum::<f64>()
-        } else {
-            rho * k[(0, p + j - n)]
-        }
+    // C_cl: the displacement rows, then rho f.
+    let f = force_row(plant, g);
+    let ccl = Mat::<f64>::from_fn(nz + 1, dim, |i, j| match (i < nz, j < n) {
+        (true, true) => plant.c_z[(i, j)],
+        (true, false) => 0.0,
+        (false, _) => rho * f[j],
     });
     let wp = &bw * bw.transpose();
     let wq = ccl.transpose() * &ccl;

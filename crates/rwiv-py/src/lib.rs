@@ -1798,6 +1798,14 @@ fn with_tuned(mut params: Params, tuned: Option<&str>) -> PyResult<Params> {
     Ok(params)
 }
 
+/// A sensor string `QUANTITY@POSITION[:NOISE_STD]` (core's one syntax, the
+/// CLI's `--sensor`) as the JSON of its dict.
+#[pyfunction]
+fn parse_sensor(text: &str) -> PyResult<String> {
+    let s: rwiv_core::SensorParams = text.parse().map_err(PyValueError::new_err)?;
+    as_json(&s)
+}
+
 /// Tunes a fixed-order controller over a plant set (`rwiv tune`):
 /// `options` is the JSON of core's `TuneOptions`; returns the JSON `rwiv
 /// tune` writes. `progress(iterations, budget)` on the calling thread;
@@ -2165,6 +2173,7 @@ fn _rwiv(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(damper_curve, m)?)?;
     m.add_function(wrap_pyfunction!(stability, m)?)?;
     m.add_function(wrap_pyfunction!(tune, m)?)?;
+    m.add_function(wrap_pyfunction!(parse_sensor, m)?)?;
     m.add_function(wrap_pyfunction!(bridge, m)?)?;
     m.add_function(wrap_pyfunction!(bridge_defaults, m)?)?;
     m.add_function(wrap_pyfunction!(bridge_cables, m)?)?;
