@@ -8,8 +8,8 @@ use rwiv::control::{ControlCase, FixedOrderController, feedback};
 use rwiv::faer::Mat;
 use rwiv::modal::Complex64;
 use rwiv::tune::{
-    DesignPlant, Gains, Scaling, TuneOptions, closed_loop, design_plant, lyapunov, mean_h2,
-    worst_abscissa,
+    DesignPlant, Gains, Scaling, TuneOptions, abscissa, closed_loop, design_plant, lyapunov,
+    mean_h2, worst_abscissa,
 };
 use rwiv::{
     AeroData, CableRivuletModel, Params, Quantity, Record, SensorParams, linearize_at_sigma,
@@ -91,6 +91,33 @@ fn the_abscissa_gradient_matches_central_differences() {
 }
 
 #[test]
+fn the_banded_abscissa_is_faers_on_the_design_plants() {
+    // Every plant's abscissa comes from its Hessenberg form and the banded
+    // closed loop (worst_abscissa's pass over the set); at sigma = 0 the
+    // closed loop has the repeated neutral rivulet eigenvalues, at 0.3 not.
+    let m = model(20, 9.0);
+    let sensors = sensors(&m);
+    for sigma in [0.0, 0.3] {
+        let plant = design_plant(&m, sigma, 12, &sensors).unwrap();
+        for (nk, amplitude) in [(0, 0.4), (2, 0.4), (6, 1.0)] {
+            let scaling = Scaling::new(&m, &sensors, nk, 1e4);
+            let g: Gains = scaling.gains(&point(scaling.len(), amplitude));
+            let want = closed_loop(&plant, &g)
+                .eigenvalues()
+                .unwrap()
+                .iter()
+                .map(|z| z.re)
+                .fold(f64::NEG_INFINITY, f64::max);
+            let got = abscissa(&plant, &g);
+            assert!(
+                (got - want).abs() <= 1e-9 * (1.0 + want.abs()),
+                "sigma {sigma}, order {nk}: abscissa {got} against faer's {want}"
+            );
+        }
+    }
+}
+
+#[test]
 fn the_h2_gradient_matches_central_differences() {
     // 6 m/s at sigma 0.5: a stable plant, so a small controller keeps it stable.
     let m = model(12, 6.0);
@@ -164,15 +191,15 @@ fn the_closed_loop_is_feedbacks_on_the_full_plant() {
         .collect();
     let (c_y, _) = full.outputs(&pts);
     let n = full.a.nrows();
-    let plant = DesignPlant {
-        wind_speed: 9.0,
-        sigma: 0.1,
-        a: full.a.clone(),
-        b: full.b.clone(),
+    let plant = DesignPlant::new(
+        9.0,
+        0.1,
+        full.a.clone(),
+        full.b.clone(),
         c_y,
-        b_w: Mat::zeros(n, 1),
-        c_z: Mat::zeros(1, n),
-    };
+        Mat::zeros(n, 1),
+        Mat::zeros(1, n),
+    );
     for nk in [0, 3] {
         let scaling = Scaling::new(&m, &sensors, nk, 1e4);
         let g: Gains = scaling.gains(&point(scaling.len(), 0.3));
@@ -189,6 +216,19 @@ fn the_closed_loop_is_feedbacks_on_the_full_plant() {
         assert!(
             diff <= 1e-12 * theirs.norm_l2(),
             "order {nk}: |difference| = {diff}"
+        );
+        // The abscissa from the plant's Hessenberg form and the banded
+        // closed loop is faer's of the closed loop, to round-off.
+        let want = theirs
+            .eigenvalues()
+            .unwrap()
+            .iter()
+            .map(|z| z.re)
+            .fold(f64::NEG_INFINITY, f64::max);
+        let got = abscissa(&plant, &g);
+        assert!(
+            (got - want).abs() <= 1e-9 * (1.0 + want.abs()),
+            "order {nk}: abscissa {got} against faer's {want}"
         );
     }
 }

@@ -29,6 +29,7 @@
 //! | [`simulation`] | one nonlinear run with any controller: [`simulate_with`], [`Simulation`]; the integrator `auto` picks |
 //! | [`linearize`](mod@linearize) | the equivalent linear system and `A` (Eqs. 8-11) |
 //! | [`modal`] | the complex eigen-decomposition (faer), left/right vectors, mode classification |
+//! | [`hessenberg`] | eigenvalues only of a real matrix that is Hessenberg but for a band: the Householder reduction that skips exact zeros, the Francis double-shift QR (EISPACK `hqr`) |
 //! | [`control`] | controllers built from the model and its linearisation: passive damper (Krenk), modal pole placement (Eq. 12), the closed-loop check |
 //! | [`damper_curve`] | the damping a viscous damper adds to a cable mode against its coefficient: FE (mode tracked by MAC), exact taut string, Krenk |
 //! | [`stability`] | the linear model over wind speed: tracked cable modes, unstable bands (edges bisected), yaw maps |
@@ -91,6 +92,7 @@ pub mod device;
 pub mod error;
 pub mod exact;
 pub mod fastmath;
+pub mod hessenberg;
 pub mod implicit;
 pub mod integrate;
 pub mod layout;

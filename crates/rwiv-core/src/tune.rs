@@ -62,6 +62,7 @@ use serde::{Deserialize, Serialize};
 use crate::cable::CablePoint;
 use crate::control::{FixedOrderController, feedback};
 use crate::error::{ParamError, RwivError};
+use crate::hessenberg;
 use crate::linearize::linearize_at_sigma;
 use crate::optimize::{MinimizeOptions, Stop, minimize};
 use crate::params::{FixedOrderParams, MAX_CONTROLLER_ORDER, MAX_SENSORS, Quantity, SensorParams};
@@ -293,9 +294,77 @@ pub struct DesignPlant {
     pub b_w: Mat<f64>,
     /// `C_z`, the RMS displacement along the cable.
     pub c_z: Mat<f64>,
+    /// The same plant in the coordinates of `reduced` (made once, by `new`).
+    reduced: ReducedPlant,
+}
+
+/// A plant in the orthogonal coordinates `Q` that make `Q^T A Q = H` upper
+/// Hessenberg and `Q^T b = beta e1`: there the closed loop's plant block is
+/// `H + beta e1 f^T`, still Hessenberg ([`crate::hessenberg`]).
+#[derive(Debug, Clone)]
+struct ReducedPlant {
+    /// `H` (`n x n`, row by row).
+    h: Vec<f64>,
+    /// `beta`.
+    beta: f64,
+    /// `C_y Q` (`p x n`, row by row).
+    c: Vec<f64>,
+}
+
+impl ReducedPlant {
+    /// [`hessenberg::reduce`] of `[[0, 0], [b, A]]`, with `[0, C_y]` carried.
+    fn new(a: &Mat<f64>, b: &[f64], c_y: &Mat<f64>) -> Self {
+        let (n, p) = (a.nrows(), c_y.nrows());
+        let m = n + 1;
+        let mut aug = vec![0.0; m * m];
+        let mut c = vec![0.0; p * m];
+        for i in 0..n {
+            aug[(i + 1) * m] = b[i];
+            for j in 0..n {
+                aug[(i + 1) * m + j + 1] = a[(i, j)];
+            }
+        }
+        for s in 0..p {
+            for j in 0..n {
+                c[s * m + j + 1] = c_y[(s, j)];
+            }
+        }
+        hessenberg::reduce(&mut aug, m, &mut c, p);
+        Self {
+            h: (0..n * n)
+                .map(|ij| aug[(ij / n + 1) * m + ij % n + 1])
+                .collect(),
+            beta: aug[m],
+            c: (0..p * n).map(|sj| c[(sj / n) * m + sj % n + 1]).collect(),
+        }
+    }
 }
 
 impl DesignPlant {
+    /// The plant `s' = A s + b f + B_w w`, `y = C_y s`, `z = C_z s` at
+    /// (`wind_speed`, `sigma`).
+    pub fn new(
+        wind_speed: f64,
+        sigma: f64,
+        a: Mat<f64>,
+        b: Vec<f64>,
+        c_y: Mat<f64>,
+        b_w: Mat<f64>,
+        c_z: Mat<f64>,
+    ) -> Self {
+        let reduced = ReducedPlant::new(&a, &b, &c_y);
+        Self {
+            wind_speed,
+            sigma,
+            a,
+            b,
+            c_y,
+            b_w,
+            c_z,
+            reduced,
+        }
+    }
+
     fn dim(&self) -> usize {
         self.a.nrows()
     }
@@ -425,15 +494,15 @@ pub fn design_plant(
             c_y[(r, off + j)] = point.interpolate(&phi[j]);
         }
     }
-    Ok(DesignPlant {
-        wind_speed: model.wind_speed(),
+    Ok(DesignPlant::new(
+        model.wind_speed(),
         sigma,
         a,
         b,
         c_y,
         b_w,
         c_z,
-    })
+    ))
 }
 
 /// The reduced plants of the grid, wind speeds outer, sigmas inner (in
@@ -662,13 +731,48 @@ pub fn abscissa_and_gradient(plant: &DesignPlant, g: &Gains) -> Option<(f64, Mat
     lam.re.is_finite().then_some((lam.re, grad))
 }
 
-/// The spectral abscissa of one closed loop (eigenvalues only).
+/// The spectral abscissa of one closed loop (eigenvalues only; `+inf` when
+/// they fail).
+///
+/// The closed loop is built in the plant's reduced coordinates, the
+/// controller's states first: `[[A_k, B_k C~], [beta e1 C_k, H + beta e1 D
+/// C~]]` is Hessenberg but for a band `n_k` wide, which
+/// [`hessenberg::reduce`] chases out in `O(n_k n^2)` before the QR
+/// iteration. Where that iteration does not converge, faer's eigenvalues
+/// of [`closed_loop`] decide.
 pub fn abscissa(plant: &DesignPlant, g: &Gains) -> f64 {
-    closed_loop(plant, g)
-        .eigenvalues()
-        .map_or(f64::INFINITY, |ev: Vec<Complex64>| {
-            ev.iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max)
-        })
+    let r = &plant.reduced;
+    let (n, nk, p) = (plant.dim(), g.order, g.sensors);
+    let k = &g.k;
+    let dim = n + nk;
+    let kc = |row: usize, j: usize| -> f64 { (0..p).map(|s| k[(row, s)] * r.c[s * n + j]).sum() };
+    let mut a = vec![0.0; dim * dim];
+    for i in 0..nk {
+        for c in 0..nk {
+            a[i * dim + c] = k[(1 + i, p + c)];
+        }
+        for j in 0..n {
+            a[i * dim + nk + j] = kc(1 + i, j);
+        }
+    }
+    for c in 0..nk {
+        a[nk * dim + c] = r.beta * k[(0, p + c)];
+    }
+    for i in 0..n {
+        let row = &mut a[(nk + i) * dim + nk..(nk + i + 1) * dim];
+        row.copy_from_slice(&r.h[i * n..(i + 1) * n]);
+    }
+    for j in 0..n {
+        a[nk * dim + nk + j] += r.beta * kc(0, j);
+    }
+    hessenberg::reduce(&mut a, dim, &mut [], 0);
+    let largest = |ev: &[Complex64]| ev.iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max);
+    match hessenberg::eigenvalues(&mut a, dim) {
+        Some(ev) => largest(&ev),
+        None => closed_loop(plant, g)
+            .eigenvalues()
+            .map_or(f64::INFINITY, |ev: Vec<Complex64>| largest(&ev)),
+    }
 }
 
 /// `A X + X A^T + W = 0` for a stable `A`, by the matrix sign function

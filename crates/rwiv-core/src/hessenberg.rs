@@ -1,0 +1,420 @@
+//! Eigenvalues only of a real square matrix that is upper Hessenberg but for a
+//! few entries: a Householder reduction that skips exact zeros, and the
+//! Francis double-shift QR iteration.
+//!
+//! [`tune`](crate::tune)'s worst-case spectral abscissa takes the eigenvalues
+//! of `A + B K C` for every plant of its set at every evaluation. A general
+//! eigenvalue routine reduces each of those matrices to Hessenberg form first
+//! (about `10/3 n^3` flops). Here the plant is reduced once, with its input
+//! `b` on the first coordinate ([`reduce`] of `[[0, 0], [b, A]]`), so that
+//! the closed loop `H + beta e1 f^T`, bordered by the controller's states, is
+//! Hessenberg but for a band as wide as the controller's order. [`reduce`]
+//! chases that band out in `O(n_k n^2)`, and [`eigenvalues`] runs the QR
+//! iteration on the active window only (no Schur vectors, no full Schur form).
+//!
+//! The QR iteration is EISPACK's `hqr` (Martin, Peters and Wilkinson, *The QR
+//! algorithm for real Hessenberg matrices*, Numer. Math. 14 (1970) 219-231;
+//! Wilkinson and Reinsch, *Handbook for Automatic Computation II*, II/14), in
+//! the form of Press et al., *Numerical Recipes*, 2nd ed., section 11.6: the
+//! double implicit shift from the trailing 2 x 2 block, the exceptional
+//! shifts of EISPACK after 10 and 20 iterations, 30 iterations at most per
+//! eigenvalue, and the small-subdiagonal test `|h(l, l-1)| <= eps (|h(l-1,
+//! l-1)| + |h(l, l)|)`.
+//!
+//! Matrices are dense, stored row by row (`a[i * n + j]`).
+
+use num_complex::Complex64;
+
+/// Householder similarity of `a` (`n x n`, row by row) to upper Hessenberg
+/// form, `Q^T a Q`; `right` (`rows x n`, row by row) is multiplied by `Q`.
+///
+/// Each column's reflector spans its rows from the subdiagonal to the last
+/// nonzero entry (exact zeros are structural and stay exact), so a matrix
+/// that is Hessenberg but for a band of width `w` costs `O(w n^2)`; a dense
+/// one costs the usual `10/3 n^3`. Below the subdiagonal the result is
+/// exactly zero.
+pub fn reduce(a: &mut [f64], n: usize, right: &mut [f64], rows: usize) {
+    assert_eq!(a.len(), n * n, "reduce: a is not n x n");
+    assert_eq!(right.len(), rows * n, "reduce: right is not rows x n");
+    let mut v = vec![0.0; n];
+    for j in 0..n.saturating_sub(2) {
+        let Some(last) = (j + 2..n).rev().find(|&i| a[i * n + j] != 0.0) else {
+            continue;
+        };
+        let len = last - j;
+        let x = |k: usize| a[(j + 1 + k) * n + j];
+        let scale: f64 = (0..len).map(|k| x(k).abs()).fold(0.0, f64::max);
+        if !scale.is_finite() {
+            // A non-finite entry: leave it for the QR iteration to refuse.
+            continue;
+        }
+        let norm = (0..len).map(|k| (x(k) / scale).powi(2)).sum::<f64>().sqrt() * scale;
+        let alpha = if x(0) > 0.0 { -norm } else { norm };
+        for (k, vk) in v.iter_mut().enumerate().take(len) {
+            *vk = x(k);
+        }
+        v[0] -= alpha;
+        let vv: f64 = v[..len].iter().map(|t| t * t).sum();
+        if vv == 0.0 {
+            continue;
+        }
+        let tau = 2.0 / vv;
+        // From the left, rows j+1..=last, columns j+1..n (column j is set).
+        for c in j + 1..n {
+            let s: f64 = (0..len).map(|k| v[k] * a[(j + 1 + k) * n + c]).sum();
+            let ts = tau * s;
+            for k in 0..len {
+                a[(j + 1 + k) * n + c] -= ts * v[k];
+            }
+        }
+        a[(j + 1) * n + j] = alpha;
+        for k in 1..len {
+            a[(j + 1 + k) * n + j] = 0.0;
+        }
+        // From the right, columns j+1..=last, every row.
+        let apply = |m: &mut [f64], r: usize| {
+            let row = &mut m[r * n + j + 1..r * n + j + 1 + len];
+            let s: f64 = row.iter().zip(&v[..len]).map(|(x, y)| x * y).sum();
+            let ts = tau * s;
+            for (x, y) in row.iter_mut().zip(&v[..len]) {
+                *x -= ts * y;
+            }
+        };
+        for r in 0..n {
+            apply(a, r);
+        }
+        for r in 0..rows {
+            apply(right, r);
+        }
+    }
+}
+
+/// The eigenvalues of the upper Hessenberg matrix `h` (`n x n`, row by
+/// row; destroyed), by the Francis double-shift QR iteration (module docs).
+/// Complex eigenvalues come in conjugate pairs, the one with the positive
+/// imaginary part first. `None` when an eigenvalue does not converge in 30
+/// iterations or an entry is not finite.
+pub fn eigenvalues(h: &mut [f64], n: usize) -> Option<Vec<Complex64>> {
+    assert_eq!(h.len(), n * n, "eigenvalues: h is not n x n");
+    if h.iter().any(|x| !x.is_finite()) {
+        return None;
+    }
+    let mut w = vec![Complex64::new(0.0, 0.0); n];
+    if n == 0 {
+        return Some(w);
+    }
+    // 1-based indices, as in the sources.
+    let ix = |i: usize, j: usize| (i - 1) * n + (j - 1);
+    let eps = f64::EPSILON;
+    let mut anorm = 0.0;
+    for i in 1..=n {
+        for j in i.saturating_sub(1).max(1)..=n {
+            anorm += h[ix(i, j)].abs();
+        }
+    }
+    let mut nn = n;
+    let mut t = 0.0;
+    while nn >= 1 {
+        let mut its = 0;
+        loop {
+            // The small subdiagonal that splits the active window off.
+            let mut l = nn;
+            while l >= 2 {
+                let mut s = h[ix(l - 1, l - 1)].abs() + h[ix(l, l)].abs();
+                if s == 0.0 {
+                    s = anorm;
+                }
+                if h[ix(l, l - 1)].abs() <= eps * s {
+                    h[ix(l, l - 1)] = 0.0;
+                    break;
+                }
+                l -= 1;
+            }
+            let mut x = h[ix(nn, nn)];
+            if l == nn {
+                // One real root.
+                w[nn - 1] = Complex64::new(x + t, 0.0);
+                nn -= 1;
+                break;
+            }
+            let mut y = h[ix(nn - 1, nn - 1)];
+            let mut ww = h[ix(nn, nn - 1)] * h[ix(nn - 1, nn)];
+            if l == nn - 1 {
+                // Two roots, from the trailing 2 x 2 block.
+                let p = 0.5 * (y - x);
+                let q = p * p + ww;
+                let z = q.abs().sqrt();
+                x += t;
+                if q >= 0.0 {
+                    let z = p + z.copysign(p);
+                    let first = x + z;
+                    let second = if z == 0.0 { first } else { x - ww / z };
+                    w[nn - 2] = Complex64::new(first, 0.0);
+                    w[nn - 1] = Complex64::new(second, 0.0);
+                } else {
+                    w[nn - 2] = Complex64::new(x + p, z);
+                    w[nn - 1] = Complex64::new(x + p, -z);
+                }
+                nn -= 2;
+                break;
+            }
+            if its == 30 {
+                return None;
+            }
+            if its == 10 || its == 20 {
+                // EISPACK's exceptional shift.
+                t += x;
+                for i in 1..=nn {
+                    h[ix(i, i)] -= x;
+                }
+                let s = h[ix(nn, nn - 1)].abs() + h[ix(nn - 1, nn - 2)].abs();
+                x = 0.75 * s;
+                y = x;
+                ww = -0.4375 * s * s;
+            }
+            its += 1;
+            // Two consecutive small subdiagonals: where the bulge starts.
+            let (mut p, mut q, mut r): (f64, f64, f64);
+            let mut m = nn - 2;
+            loop {
+                let z = h[ix(m, m)];
+                let rr = x - z;
+                let s = y - z;
+                p = (rr * s - ww) / h[ix(m + 1, m)] + h[ix(m, m + 1)];
+                q = h[ix(m + 1, m + 1)] - z - rr - s;
+                r = h[ix(m + 2, m + 1)];
+                let s = p.abs() + q.abs() + r.abs();
+                p /= s;
+                q /= s;
+                r /= s;
+                if m == l {
+                    break;
+                }
+                let u = h[ix(m, m - 1)].abs() * (q.abs() + r.abs());
+                let v = p.abs() * (h[ix(m - 1, m - 1)].abs() + z.abs() + h[ix(m + 1, m + 1)].abs());
+                if u <= eps * v {
+                    break;
+                }
+                m -= 1;
+            }
+            for i in m + 2..=nn {
+                h[ix(i, i - 2)] = 0.0;
+                if i != m + 2 {
+                    h[ix(i, i - 3)] = 0.0;
+                }
+            }
+            // The double QR step on rows and columns l..=nn, chasing the bulge.
+            for k in m..nn {
+                let mut xs = 0.0;
+                if k != m {
+                    p = h[ix(k, k - 1)];
+                    q = h[ix(k + 1, k - 1)];
+                    r = if k == nn - 1 {
+                        0.0
+                    } else {
+                        h[ix(k + 2, k - 1)]
+                    };
+                    xs = p.abs() + q.abs() + r.abs();
+                    if xs != 0.0 {
+                        p /= xs;
+                        q /= xs;
+                        r /= xs;
+                    }
+                }
+                let s = (p * p + q * q + r * r).sqrt().copysign(p);
+                if s == 0.0 {
+                    continue;
+                }
+                if k == m {
+                    if l != m {
+                        h[ix(k, k - 1)] = -h[ix(k, k - 1)];
+                    }
+                } else {
+                    h[ix(k, k - 1)] = -s * xs;
+                }
+                p += s;
+                let (xk, yk, zk) = (p / s, q / s, r / s);
+                let (qk, rk) = (q / p, r / p);
+                for j in k..=nn {
+                    let mut pp = h[ix(k, j)] + qk * h[ix(k + 1, j)];
+                    if k != nn - 1 {
+                        pp += rk * h[ix(k + 2, j)];
+                        h[ix(k + 2, j)] -= pp * zk;
+                    }
+                    h[ix(k + 1, j)] -= pp * yk;
+                    h[ix(k, j)] -= pp * xk;
+                }
+                let mmin = nn.min(k + 3);
+                for i in l..=mmin {
+                    let mut pp = xk * h[ix(i, k)] + yk * h[ix(i, k + 1)];
+                    if k != nn - 1 {
+                        pp += zk * h[ix(i, k + 2)];
+                        h[ix(i, k + 2)] -= pp * rk;
+                    }
+                    h[ix(i, k + 1)] -= pp * qk;
+                    h[ix(i, k)] -= pp;
+                }
+            }
+        }
+    }
+    Some(w)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use faer::Mat;
+
+    /// A deterministic pseudo-random stream in [-1, 1).
+    fn stream(seed: u64) -> impl FnMut() -> f64 {
+        let mut s = seed;
+        move || {
+            s = s.wrapping_add(0x9E37_79B9_7F4A_7C15);
+            let mut z = s;
+            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+            z ^= z >> 31;
+            (z >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        }
+    }
+
+    /// faer's eigenvalues of `a` (row by row).
+    fn reference(a: &[f64], n: usize) -> Vec<Complex64> {
+        Mat::<f64>::from_fn(n, n, |i, j| a[i * n + j])
+            .eigenvalues()
+            .unwrap()
+    }
+
+    /// Every eigenvalue of `got` within `tol` of a distinct one of `want`.
+    fn assert_same(got: &[Complex64], want: &[Complex64], tol: f64) {
+        assert_eq!(got.len(), want.len());
+        let mut used = vec![false; want.len()];
+        for g in got {
+            let (k, d) = want
+                .iter()
+                .enumerate()
+                .filter(|(k, _)| !used[*k])
+                .map(|(k, w)| (k, (g - w).norm()))
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .unwrap();
+            assert!(
+                d <= tol,
+                "eigenvalue {g} is {d:.3e} from the nearest reference one"
+            );
+            used[k] = true;
+        }
+    }
+
+    #[test]
+    fn dense_matrices_match_faer() {
+        let mut rand = stream(7);
+        for n in [1, 2, 3, 4, 5, 8, 13, 30, 54, 80] {
+            let a: Vec<f64> = (0..n * n).map(|_| rand()).collect();
+            let want = reference(&a, n);
+            let mut h = a.clone();
+            reduce(&mut h, n, &mut [], 0);
+            for i in 0..n {
+                for j in 0..i.saturating_sub(1) {
+                    assert_eq!(h[i * n + j], 0.0, "({i}, {j}) below the subdiagonal");
+                }
+            }
+            let got = eigenvalues(&mut h, n).unwrap();
+            // |A| ~ sqrt(n / 3): round-off of a backward-stable method.
+            assert_same(&got, &want, 1e-11 * (n as f64).max(1.0));
+        }
+    }
+
+    #[test]
+    fn reduction_carries_the_right_factor() {
+        // [[0, 0], [b, A]] reduced: b goes to beta e1, and C to C Q, so that
+        // the closed loop A + b k C has the same eigenvalues as H + beta e1 k C Q.
+        let mut rand = stream(11);
+        let (n, p) = (20, 3);
+        let a: Vec<f64> = (0..n * n).map(|_| rand()).collect();
+        let b: Vec<f64> = (0..n).map(|_| rand()).collect();
+        let c: Vec<f64> = (0..p * n).map(|_| rand()).collect();
+        let k: Vec<f64> = (0..p).map(|_| rand()).collect();
+        let m = n + 1;
+        let mut aug = vec![0.0; m * m];
+        for i in 0..n {
+            aug[(i + 1) * m] = b[i];
+            for j in 0..n {
+                aug[(i + 1) * m + j + 1] = a[i * n + j];
+            }
+        }
+        let mut cr = vec![0.0; p * m];
+        for s in 0..p {
+            for j in 0..n {
+                cr[s * m + j + 1] = c[s * n + j];
+            }
+        }
+        reduce(&mut aug, m, &mut cr, p);
+        assert!((2..m).all(|i| aug[i * m] == 0.0));
+        let beta = aug[m];
+        let bnorm = b.iter().map(|x| x * x).sum::<f64>().sqrt();
+        assert!((beta.abs() - bnorm).abs() <= 1e-14 * bnorm);
+        let kc = |j: usize| (0..p).map(|s| k[s] * cr[s * m + j + 1]).sum::<f64>();
+        let mut closed: Vec<f64> = (0..n * n)
+            .map(|ij| {
+                aug[(ij / n + 1) * m + ij % n + 1]
+                    + if ij / n == 0 { beta * kc(ij % n) } else { 0.0 }
+            })
+            .collect();
+        let direct: Vec<f64> = (0..n * n)
+            .map(|ij| {
+                let (i, j) = (ij / n, ij % n);
+                a[ij] + b[i] * (0..p).map(|s| k[s] * c[s * n + j]).sum::<f64>()
+            })
+            .collect();
+        let want = reference(&direct, n);
+        let got = eigenvalues(&mut closed, n).unwrap();
+        assert_same(&got, &want, 1e-10);
+    }
+
+    #[test]
+    fn banded_matrices_and_known_spectra() {
+        // Hessenberg with a dense leading 4 x 4 block: the band is chased out.
+        let mut rand = stream(3);
+        let n = 40;
+        let mut a = vec![0.0; n * n];
+        for i in 0..n {
+            for j in 0..n {
+                if i <= j + 1 || (i < 4 && j < 4) {
+                    a[i * n + j] = rand();
+                }
+            }
+        }
+        let want = reference(&a, n);
+        let mut h = a.clone();
+        reduce(&mut h, n, &mut [], 0);
+        assert_same(&eigenvalues(&mut h, n).unwrap(), &want, 1e-10);
+        // Block diagonal: +-1 i, 2, -3 and 0.5 +- 4 i, exactly split.
+        let blocks = [
+            [0.0, 1.0, -1.0, 0.0],
+            [2.0, 0.0, 0.0, -3.0],
+            [0.5, 4.0, -4.0, 0.5],
+        ];
+        let n = 6;
+        let mut h = vec![0.0; n * n];
+        for (b, blk) in blocks.iter().enumerate() {
+            let o = 2 * b;
+            h[o * n + o] = blk[0];
+            h[o * n + o + 1] = blk[1];
+            h[(o + 1) * n + o] = blk[2];
+            h[(o + 1) * n + o + 1] = blk[3];
+        }
+        let want = [
+            Complex64::new(0.0, 1.0),
+            Complex64::new(0.0, -1.0),
+            Complex64::new(2.0, 0.0),
+            Complex64::new(-3.0, 0.0),
+            Complex64::new(0.5, 4.0),
+            Complex64::new(0.5, -4.0),
+        ];
+        assert_same(&eigenvalues(&mut h, n).unwrap(), &want, 1e-14);
+        // Not finite: refused, not looped on.
+        let mut bad = vec![1.0, f64::NAN, 0.5, 2.0];
+        assert!(eigenvalues(&mut bad, 2).is_none());
+        assert_eq!(eigenvalues(&mut [], 0).unwrap().len(), 0);
+    }
+}
