@@ -8,8 +8,8 @@ use rwiv::control::{ControlCase, FixedOrderController, feedback};
 use rwiv::faer::Mat;
 use rwiv::modal::Complex64;
 use rwiv::tune::{
-    DesignPlant, Gains, Scaling, TuneOptions, abscissa, closed_loop, design_plant, lyapunov,
-    mean_h2, worst_abscissa,
+    DesignPlant, Gains, Scaling, TuneOptions, abscissa, closed_loop, closed_loop_eigenvalues,
+    design_plant, lyapunov, mean_h2, worst_abscissa,
 };
 use rwiv::{
     AeroData, CableRivuletModel, Params, Quantity, Record, SensorParams, linearize_at_sigma,
@@ -40,7 +40,7 @@ fn the_design_model_has_the_full_plants_rightmost_eigenvalues() {
         let m = model(50, wind);
         let full = linearize_at_sigma(&m, &[], sigma).unwrap();
         let red = design_plant(&m, sigma, 4, &sensors(&m)).unwrap();
-        let (f, r) = (rightmost(&full.a, 3), rightmost(&red.a, 3));
+        let (f, r) = (rightmost(&full.a, 3), rightmost(red.a(), 3));
         for (x, y) in f.iter().zip(&r) {
             assert!(
                 (x - y).norm() <= 1e-8 * x.norm(),
@@ -113,6 +113,25 @@ fn the_banded_abscissa_is_faers_on_the_design_plants() {
                 (got - want).abs() <= 1e-9 * (1.0 + want.abs()),
                 "sigma {sigma}, order {nk}: abscissa {got} against faer's {want}"
             );
+            // The whole spectrum, each eigenvalue matched to a distinct one.
+            let theirs = closed_loop(&plant, &g).eigenvalues().unwrap();
+            let ours = closed_loop_eigenvalues(&plant, &g).unwrap();
+            assert_eq!(ours.len(), theirs.len());
+            let mut used = vec![false; theirs.len()];
+            for z in &ours {
+                let (k, d) = theirs
+                    .iter()
+                    .enumerate()
+                    .filter(|(k, _)| !used[*k])
+                    .map(|(k, w)| (k, (z - w).norm()))
+                    .min_by(|a, b| a.1.total_cmp(&b.1))
+                    .unwrap();
+                assert!(
+                    d <= 1e-8 * (1.0 + z.norm()),
+                    "sigma {sigma}, order {nk}: eigenvalue {z} is {d:.2e} from faer's nearest"
+                );
+                used[k] = true;
+            }
         }
     }
 }
@@ -160,12 +179,12 @@ fn the_lyapunov_solution_has_a_small_residual() {
     // function's P: J_z = tr(C_z P C_z^T).
     let g = scaling.gains(&point(scaling.len(), 0.05));
     let (jz, _, _) = rwiv::tune::h2_and_gradient(&plant, &g, 2e-6, f64::INFINITY).unwrap();
-    let nw = plant.b_w.ncols();
-    let np = plant.a.nrows();
-    let bw = Mat::<f64>::from_fn(n, nw, |i, j| if i < np { plant.b_w[(i, j)] } else { 0.0 });
+    let nw = plant.b_w().ncols();
+    let np = plant.a().nrows();
+    let bw = Mat::<f64>::from_fn(n, nw, |i, j| if i < np { plant.b_w()[(i, j)] } else { 0.0 });
     let pm = lyapunov(&a, &(&bw * bw.transpose())).unwrap();
-    let cz = Mat::<f64>::from_fn(plant.c_z.nrows(), n, |i, j| {
-        if j < np { plant.c_z[(i, j)] } else { 0.0 }
+    let cz = Mat::<f64>::from_fn(plant.c_z().nrows(), n, |i, j| {
+        if j < np { plant.c_z()[(i, j)] } else { 0.0 }
     });
     let czp = &cz * &pm * cz.transpose();
     let want: f64 = (0..czp.nrows()).map(|i| czp[(i, i)]).sum();

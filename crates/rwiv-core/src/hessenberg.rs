@@ -43,22 +43,21 @@ pub fn reduce(a: &mut [f64], n: usize, right: &mut [f64], rows: usize) {
         };
         let len = last - j;
         let x = |k: usize| a[(j + 1 + k) * n + j];
-        let scale: f64 = (0..len).map(|k| x(k).abs()).fold(0.0, f64::max);
-        if !scale.is_finite() {
-            // A non-finite entry: leave it for the QR iteration to refuse.
+        if (0..len).any(|k| !x(k).is_finite()) {
+            // A non-finite entry: left for the QR iteration to refuse.
             continue;
         }
-        let norm = (0..len).map(|k| (x(k) / scale).powi(2)).sum::<f64>().sqrt() * scale;
-        let alpha = if x(0) > 0.0 { -norm } else { norm };
+        // The reflector from x / max|x|: no underflow in v^T v.
+        let scale: f64 = (0..len).map(|k| x(k).abs()).fold(0.0, f64::max);
         for (k, vk) in v.iter_mut().enumerate().take(len) {
-            *vk = x(k);
+            *vk = x(k) / scale;
         }
+        let norm = v[..len].iter().map(|t| t * t).sum::<f64>().sqrt();
+        let alpha = if v[0] > 0.0 { -norm } else { norm };
         v[0] -= alpha;
         let vv: f64 = v[..len].iter().map(|t| t * t).sum();
-        if vv == 0.0 {
-            continue;
-        }
         let tau = 2.0 / vv;
+        let alpha = alpha * scale;
         // From the left, rows j+1..=last, columns j+1..n (column j is set).
         for c in j + 1..n {
             let s: f64 = (0..len).map(|k| v[k] * a[(j + 1 + k) * n + c]).sum();
@@ -93,7 +92,7 @@ pub fn reduce(a: &mut [f64], n: usize, right: &mut [f64], rows: usize) {
 /// row; destroyed), by the Francis double-shift QR iteration (module docs).
 /// Complex eigenvalues come in conjugate pairs, the one with the positive
 /// imaginary part first. `None` when an eigenvalue does not converge in 30
-/// iterations or an entry is not finite.
+/// iterations, or an entry or an eigenvalue is not finite.
 pub fn eigenvalues(h: &mut [f64], n: usize) -> Option<Vec<Complex64>> {
     assert_eq!(h.len(), n * n, "eigenvalues: h is not n x n");
     if h.iter().any(|x| !x.is_finite()) {
@@ -257,7 +256,9 @@ pub fn eigenvalues(h: &mut [f64], n: usize) -> Option<Vec<Complex64>> {
             }
         }
     }
-    Some(w)
+    w.iter()
+        .all(|z| z.re.is_finite() && z.im.is_finite())
+        .then_some(w)
 }
 
 #[cfg(test)]
@@ -412,6 +413,27 @@ mod tests {
             Complex64::new(0.5, -4.0),
         ];
         assert_same(&eigenvalues(&mut h, n).unwrap(), &want, 1e-14);
+        // Two real roots from one 2 x 2 block: (5 +- sqrt(33)) / 2.
+        let r = 33f64.sqrt();
+        let want = [
+            Complex64::new((5.0 + r) / 2.0, 0.0),
+            Complex64::new((5.0 - r) / 2.0, 0.0),
+        ];
+        assert_same(
+            &eigenvalues(&mut [1.0, 2.0, 3.0, 4.0], 2).unwrap(),
+            &want,
+            1e-14,
+        );
+        // The cyclic shift of 3: the cube roots of unity, on which the plain
+        // Francis shift stalls (the exceptional shifts end it).
+        let mut cyc = vec![0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0];
+        let s3 = 3f64.sqrt() / 2.0;
+        let want = [
+            Complex64::new(1.0, 0.0),
+            Complex64::new(-0.5, s3),
+            Complex64::new(-0.5, -s3),
+        ];
+        assert_same(&eigenvalues(&mut cyc, 3).unwrap(), &want, 1e-13);
         // Not finite: refused, not looped on.
         let mut bad = vec![1.0, f64::NAN, 0.5, 2.0];
         assert!(eigenvalues(&mut bad, 2).is_none());

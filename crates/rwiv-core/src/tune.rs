@@ -277,24 +277,21 @@ impl TuneOptions {
 }
 
 /// One plant of the set, reduced: `s' = A s + b f + B_w w`, `y = C_y s`,
-/// `z = C_z s`.
+/// `z = C_z s`. Made by [`DesignPlant::new`], which also puts it in the
+/// Hessenberg coordinates of [`abscissa`]; its matrices are read-only so
+/// that the two cannot disagree.
 #[derive(Debug, Clone)]
 pub struct DesignPlant {
     /// Its mean wind speed \[m/s\].
     pub wind_speed: f64,
     /// Its rivulet velocity std \[rad/s\].
     pub sigma: f64,
-    /// `A` of the reduced model.
-    pub a: Mat<f64>,
-    /// `b`, the actuator's input (a column).
-    pub b: Vec<f64>,
-    /// `C_y`, the sensors.
-    pub c_y: Mat<f64>,
-    /// `B_w`, the modal wind forces.
-    pub b_w: Mat<f64>,
-    /// `C_z`, the RMS displacement along the cable.
-    pub c_z: Mat<f64>,
-    /// The same plant in the coordinates of `reduced` (made once, by `new`).
+    a: Mat<f64>,
+    b: Vec<f64>,
+    c_y: Mat<f64>,
+    b_w: Mat<f64>,
+    c_z: Mat<f64>,
+    /// The same plant in the Hessenberg coordinates `Q` (made once, by `new`).
     reduced: ReducedPlant,
 }
 
@@ -363,6 +360,31 @@ impl DesignPlant {
             c_z,
             reduced,
         }
+    }
+
+    /// `A` of the reduced model.
+    pub fn a(&self) -> &Mat<f64> {
+        &self.a
+    }
+
+    /// `b`, the actuator's input (a column).
+    pub fn b(&self) -> &[f64] {
+        &self.b
+    }
+
+    /// `C_y`, the sensors.
+    pub fn c_y(&self) -> &Mat<f64> {
+        &self.c_y
+    }
+
+    /// `B_w`, the modal wind forces.
+    pub fn b_w(&self) -> &Mat<f64> {
+        &self.b_w
+    }
+
+    /// `C_z`, the RMS displacement along the cable.
+    pub fn c_z(&self) -> &Mat<f64> {
+        &self.c_z
     }
 
     fn dim(&self) -> usize {
@@ -731,16 +753,15 @@ pub fn abscissa_and_gradient(plant: &DesignPlant, g: &Gains) -> Option<(f64, Mat
     lam.re.is_finite().then_some((lam.re, grad))
 }
 
-/// The spectral abscissa of one closed loop (eigenvalues only; `+inf` when
-/// they fail).
+/// The eigenvalues of one closed loop, from the plant's Hessenberg form
+/// (`None` when they fail).
 ///
-/// The closed loop is built in the plant's reduced coordinates, the
+/// The closed loop is built in the plant's Hessenberg coordinates, the
 /// controller's states first: `[[A_k, B_k C~], [beta e1 C_k, H + beta e1 D
 /// C~]]` is Hessenberg but for a band `n_k` wide, which
 /// [`hessenberg::reduce`] chases out in `O(n_k n^2)` before the QR
-/// iteration. Where that iteration does not converge, faer's eigenvalues
-/// of [`closed_loop`] decide.
-pub fn abscissa(plant: &DesignPlant, g: &Gains) -> f64 {
+/// iteration. The same spectrum as faer's of [`closed_loop`], to round-off.
+pub fn closed_loop_eigenvalues(plant: &DesignPlant, g: &Gains) -> Option<Vec<Complex64>> {
     let r = &plant.reduced;
     let (n, nk, p) = (plant.dim(), g.order, g.sensors);
     let k = &g.k;
@@ -766,12 +787,21 @@ pub fn abscissa(plant: &DesignPlant, g: &Gains) -> f64 {
         a[nk * dim + nk + j] += r.beta * kc(0, j);
     }
     hessenberg::reduce(&mut a, dim, &mut [], 0);
+    hessenberg::eigenvalues(&mut a, dim)
+}
+
+/// The spectral abscissa of one closed loop (eigenvalues only, by
+/// [`closed_loop_eigenvalues`]; where its QR iteration does not converge,
+/// faer's eigenvalues of [`closed_loop`] decide; `+inf` when they fail too).
+pub fn abscissa(plant: &DesignPlant, g: &Gains) -> f64 {
     let largest = |ev: &[Complex64]| ev.iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max);
-    match hessenberg::eigenvalues(&mut a, dim) {
+    match closed_loop_eigenvalues(plant, g) {
         Some(ev) => largest(&ev),
         None => closed_loop(plant, g)
             .eigenvalues()
-            .map_or(f64::INFINITY, |ev: Vec<Complex64>| largest(&ev)),
+            .ok()
+            .filter(|ev: &Vec<Complex64>| ev.iter().all(|z| z.re.is_finite()))
+            .map_or(f64::INFINITY, |ev| largest(&ev)),
     }
 }
 
