@@ -3,6 +3,7 @@
 
 use rwiv::faer::Mat;
 use rwiv::integrate::LinearlyImplicit;
+use rwiv::modal::Complex64;
 use rwiv::{CablePoint, CableRivuletModel, Device};
 
 /// A constant unit force at one point: `b = d(z')/d(f)` from the RHS.
@@ -48,5 +49,23 @@ pub fn check_inverse(model: &CableRivuletModel, device: Option<&dyn Device>, a: 
             back[i],
             r[i]
         );
+    }
+}
+
+/// Every eigenvalue of `a` has a distinct partner in `b` within `tol`,
+/// relative to `max(|z|, 1)` (the nearest unused one, greedily).
+pub fn same_spectrum(a: &[Complex64], b: &[Complex64], tol: f64) {
+    assert_eq!(a.len(), b.len(), "spectra of different sizes");
+    let mut used = vec![false; b.len()];
+    for z in a {
+        let (k, d) = b
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| !used[*k])
+            .map(|(k, w)| (k, (z - w).norm() / z.norm().max(1.0)))
+            .min_by(|x, y| x.1.total_cmp(&y.1))
+            .unwrap();
+        assert!(d < tol, "eigenvalue {z}: nearest partner {} at {d:e}", b[k]);
+        used[k] = true;
     }
 }

@@ -2,9 +2,11 @@
 //! and the fixed-gain schedule: exact answers, independent recomputation and
 //! named errors.
 
+use crate::common::same_spectrum;
 use rwiv::control::{SIGMA_GRID, design_controller, sigma_robustness, solve_care, wind_robustness};
 use rwiv::faer::Mat;
 use rwiv::integrate::{OdeSystem, SolverOptions, dopri5};
+use rwiv::modal::Complex64;
 use rwiv::{
     AeroData, CableRivuletModel, ControlError, DesignMethod, Feedback, LinearDynamics, LinearModel,
     Params, Quantity, Record, RwivError, SensorParams, linearize, linearize_cable_only,
@@ -151,32 +153,6 @@ fn lqr_on_the_cable_is_a_stabilizing_riccati_solution() {
     }
 }
 
-/// Every eigenvalue of `a` has a distinct partner in `b` within `tol` (relative).
-fn same_spectrum(a: &[[f64; 2]], b: &[[f64; 2]], tol: f64) {
-    assert_eq!(a.len(), b.len());
-    let mut used = vec![false; b.len()];
-    for z in a {
-        let (k, d) = b
-            .iter()
-            .enumerate()
-            .filter(|(k, _)| !used[*k])
-            .map(|(k, w)| {
-                (
-                    k,
-                    (z[0] - w[0]).hypot(z[1] - w[1]) / z[0].hypot(z[1]).max(1.0),
-                )
-            })
-            .min_by(|x, y| x.1.total_cmp(&y.1))
-            .unwrap();
-        assert!(
-            d < tol,
-            "eigenvalue {z:?}: nearest partner {:?} at {d:e}",
-            b[k]
-        );
-        used[k] = true;
-    }
-}
-
 #[test]
 fn separation_principle_to_1e_8() {
     for p in [lqg_params(10), {
@@ -189,8 +165,13 @@ fn separation_principle_to_1e_8() {
         let d = design_controller(&model(&p, 9.0)).unwrap();
         let cl = d.closed_loop().unwrap();
         let (reg, obs) = d.separated_poles().unwrap();
-        let union: Vec<[f64; 2]> = reg.iter().chain(&obs).map(|z| [z.re, z.im]).collect();
-        same_spectrum(&cl.eigenvalues, &union, 1e-8);
+        let union: Vec<Complex64> = reg.iter().chain(&obs).copied().collect();
+        let ours: Vec<Complex64> = cl
+            .eigenvalues
+            .iter()
+            .map(|z| Complex64::new(z[0], z[1]))
+            .collect();
+        same_spectrum(&ours, &union, 1e-8);
         let k = d.kalman.as_ref().unwrap();
         assert!(k.riccati.relative_residual < 1e-8);
         assert!(k.riccati.closed_loop_max_real_part < 0.0);

@@ -4,6 +4,7 @@
 //! of the H2 objective against central differences, the Lyapunov solve by
 //! its residual.
 
+use crate::common::same_spectrum;
 use rwiv::control::{ControlCase, FixedOrderController, feedback};
 use rwiv::faer::Mat;
 use rwiv::modal::Complex64;
@@ -116,22 +117,7 @@ fn the_banded_abscissa_is_faers_on_the_design_plants() {
             // The whole spectrum, each eigenvalue matched to a distinct one.
             let theirs = closed_loop(&plant, &g).eigenvalues().unwrap();
             let ours = closed_loop_eigenvalues(&plant, &g).unwrap();
-            assert_eq!(ours.len(), theirs.len());
-            let mut used = vec![false; theirs.len()];
-            for z in &ours {
-                let (k, d) = theirs
-                    .iter()
-                    .enumerate()
-                    .filter(|(k, _)| !used[*k])
-                    .map(|(k, w)| (k, (z - w).norm()))
-                    .min_by(|a, b| a.1.total_cmp(&b.1))
-                    .unwrap();
-                assert!(
-                    d <= 1e-8 * (1.0 + z.norm()),
-                    "sigma {sigma}, order {nk}: eigenvalue {z} is {d:.2e} from faer's nearest"
-                );
-                used[k] = true;
-            }
+            same_spectrum(&ours, &theirs, 1e-8);
         }
     }
 }
