@@ -91,6 +91,23 @@ fn the_abscissa_gradient_matches_central_differences() {
     }
 }
 
+/// `abscissa` (from the plant's Hessenberg form and the banded closed loop)
+/// against faer's eigenvalues of `cl`, the same closed loop built dense, to
+/// round-off.
+fn check_abscissa(plant: &DesignPlant, g: &Gains, cl: &Mat<f64>, what: &str) {
+    let want = cl
+        .eigenvalues()
+        .unwrap()
+        .iter()
+        .map(|z| z.re)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let got = abscissa(plant, g);
+    assert!(
+        (got - want).abs() <= 1e-9 * (1.0 + want.abs()),
+        "{what}: abscissa {got} against faer's {want}"
+    );
+}
+
 #[test]
 fn the_banded_abscissa_is_faers_on_the_design_plants() {
     // Every plant's abscissa comes from its Hessenberg form and the banded
@@ -103,19 +120,10 @@ fn the_banded_abscissa_is_faers_on_the_design_plants() {
         for (nk, amplitude) in [(0, 0.4), (2, 0.4), (6, 1.0)] {
             let scaling = Scaling::new(&m, &sensors, nk, 1e4);
             let g: Gains = scaling.gains(&point(scaling.len(), amplitude));
-            let want = closed_loop(&plant, &g)
-                .eigenvalues()
-                .unwrap()
-                .iter()
-                .map(|z| z.re)
-                .fold(f64::NEG_INFINITY, f64::max);
-            let got = abscissa(&plant, &g);
-            assert!(
-                (got - want).abs() <= 1e-9 * (1.0 + want.abs()),
-                "sigma {sigma}, order {nk}: abscissa {got} against faer's {want}"
-            );
+            let cl = closed_loop(&plant, &g);
+            check_abscissa(&plant, &g, &cl, &format!("sigma {sigma}, order {nk}"));
             // The whole spectrum, each eigenvalue matched to a distinct one.
-            let theirs = closed_loop(&plant, &g).eigenvalues().unwrap();
+            let theirs = cl.eigenvalues().unwrap();
             let ours = closed_loop_eigenvalues(&plant, &g).unwrap();
             same_spectrum(&ours, &theirs, 1e-8);
         }
@@ -222,19 +230,7 @@ fn the_closed_loop_is_feedbacks_on_the_full_plant() {
             diff <= 1e-12 * theirs.norm_l2(),
             "order {nk}: |difference| = {diff}"
         );
-        // The abscissa from the plant's Hessenberg form and the banded
-        // closed loop is faer's of the closed loop, to round-off.
-        let want = theirs
-            .eigenvalues()
-            .unwrap()
-            .iter()
-            .map(|z| z.re)
-            .fold(f64::NEG_INFINITY, f64::max);
-        let got = abscissa(&plant, &g);
-        assert!(
-            (got - want).abs() <= 1e-9 * (1.0 + want.abs()),
-            "order {nk}: abscissa {got} against faer's {want}"
-        );
+        check_abscissa(&plant, &g, &theirs, &format!("full plant, order {nk}"));
     }
 }
 
