@@ -5,6 +5,7 @@
 //! its residual.
 
 use crate::common::same_spectrum;
+use proptest::prelude::*;
 use rwiv::control::{ControlCase, FixedOrderController, feedback};
 use rwiv::faer::Mat;
 use rwiv::modal::Complex64;
@@ -12,6 +13,7 @@ use rwiv::tune::{
     DesignPlant, Gains, Scaling, TuneOptions, abscissa, closed_loop, closed_loop_eigenvalues,
     design_plant, lyapunov, mean_h2, worst_abscissa,
 };
+use rwiv::turbulence::SplitMix64;
 use rwiv::{
     AeroData, CableRivuletModel, Params, Quantity, Record, SensorParams, linearize_at_sigma,
     simulate,
@@ -77,17 +79,54 @@ fn point(len: usize, amplitude: f64) -> Vec<f64> {
         .collect()
 }
 
-#[test]
-fn the_abscissa_gradient_matches_central_differences() {
-    let m = model(12, 9.0);
-    let sensors = sensors(&m);
-    let plant = design_plant(&m, 0.3, 4, &sensors).unwrap();
-    for nk in [0, 2] {
+/// A random point of `len` scaled parameters, each in `[-amplitude, amplitude]`.
+fn random_point(len: usize, amplitude: f64, seed: u64) -> Vec<f64> {
+    let mut r = SplitMix64::stream(seed, 0);
+    (0..len)
+        .map(|_| amplitude * (2.0 * r.uniform() - 1.0))
+        .collect()
+}
+
+proptest! {
+    // Each case builds small plants (N = 12, 4 modes): a handful of random
+    // controllers, of order 0 and 2, is enough to catch a wrong term.
+    #![proptest_config(ProptestConfig::with_cases(12))]
+
+    #[test]
+    fn the_abscissa_gradient_matches_central_differences(
+        seed in any::<u64>(),
+        nk in prop_oneof![Just(0usize), Just(2usize)],
+    ) {
+        let m = model(12, 9.0);
+        let sensors = sensors(&m);
+        let plants = [design_plant(&m, 0.3, 4, &sensors).unwrap()];
         let scaling = Scaling::new(&m, &sensors, nk, 1e4);
-        let x = point(scaling.len(), 0.4);
-        let plants = [plant.clone()];
+        let x = random_point(scaling.len(), 0.4, seed);
         let (_, grad, _) = worst_abscissa(&plants, &scaling, &x);
         check_gradient(&|x| worst_abscissa(&plants, &scaling, x).0, &x, &grad, 1e-5);
+    }
+
+    #[test]
+    fn the_h2_gradient_matches_central_differences(
+        seed in any::<u64>(),
+        nk in prop_oneof![Just(0usize), Just(2usize)],
+    ) {
+        // 6 m/s at sigma 0.5: a stable plant, so a small controller keeps it
+        // stable (an unstable draw is skipped, not counted).
+        let m = model(12, 6.0);
+        let sensors = sensors(&m);
+        let plants = [design_plant(&m, 0.5, 4, &sensors).unwrap()];
+        let scaling = Scaling::new(&m, &sensors, nk, 1e4);
+        let x = random_point(scaling.len(), 0.05, seed);
+        let (f0, grad) = mean_h2(&plants, &scaling, &x, 2e-6, f64::INFINITY);
+        prop_assume!(f0.is_finite());
+        prop_assert!(f0 > 0.0, "J = {}", f0);
+        check_gradient(
+            &|x| mean_h2(&plants, &scaling, x, 2e-6, f64::INFINITY).0,
+            &x,
+            &grad,
+            1e-5,
+        );
     }
 }
 
@@ -127,27 +166,6 @@ fn the_banded_abscissa_is_faers_on_the_design_plants() {
             let ours = closed_loop_eigenvalues(&plant, &g).unwrap();
             same_spectrum(&ours, &theirs, 1e-8);
         }
-    }
-}
-
-#[test]
-fn the_h2_gradient_matches_central_differences() {
-    // 6 m/s at sigma 0.5: a stable plant, so a small controller keeps it stable.
-    let m = model(12, 6.0);
-    let sensors = sensors(&m);
-    let plant = design_plant(&m, 0.5, 4, &sensors).unwrap();
-    for nk in [0, 2] {
-        let scaling = Scaling::new(&m, &sensors, nk, 1e4);
-        let x = point(scaling.len(), 0.05);
-        let plants = [plant.clone()];
-        let (f0, grad) = mean_h2(&plants, &scaling, &x, 2e-6, f64::INFINITY);
-        assert!(f0.is_finite() && f0 > 0.0, "J = {f0}");
-        check_gradient(
-            &|x| mean_h2(&plants, &scaling, x, 2e-6, f64::INFINITY).0,
-            &x,
-            &grad,
-            1e-5,
-        );
     }
 }
 
