@@ -103,7 +103,9 @@ proptest! {
         let scaling = Scaling::new(&m, &sensors, nk, 1e4);
         let x = random_point(scaling.len(), 0.4, seed);
         let (_, grad, _) = worst_abscissa(&plants, &scaling, &x);
-        check_gradient(&|x| worst_abscissa(&plants, &scaling, x).0, &x, &grad, 1e-5);
+        // 1e-4: central differences' own error at random points reaches 1e-5
+        // of the largest entry (300 draws); a wrong term is off by O(1).
+        check_gradient(&|x| worst_abscissa(&plants, &scaling, x).0, &x, &grad, 1e-4);
     }
 
     #[test]
@@ -112,20 +114,23 @@ proptest! {
         nk in prop_oneof![Just(0usize), Just(2usize)],
     ) {
         // 6 m/s at sigma 0.5: a stable plant, so a small controller keeps it
-        // stable (an unstable draw is skipped, not counted).
+        // stable. A draw without the margin is skipped: near the edge the H2
+        // norm's curvature defeats the differences (at -9e-5 1/s, h = 1e-6
+        // gives 169 against the analytic 134.57; h = 1e-8 gives 134.58), and
+        // the search only evaluates H2 beyond the margin (its barrier).
         let m = model(12, 6.0);
         let sensors = sensors(&m);
         let plants = [design_plant(&m, 0.5, 4, &sensors).unwrap()];
         let scaling = Scaling::new(&m, &sensors, nk, 1e4);
         let x = random_point(scaling.len(), 0.05, seed);
+        prop_assume!(abscissa(&plants[0], &scaling.gains(&x)) <= -0.01);
         let (f0, grad) = mean_h2(&plants, &scaling, &x, 2e-6, f64::INFINITY);
-        prop_assume!(f0.is_finite());
         prop_assert!(f0 > 0.0, "J = {}", f0);
         check_gradient(
             &|x| mean_h2(&plants, &scaling, x, 2e-6, f64::INFINITY).0,
             &x,
             &grad,
-            1e-5,
+            1e-4,
         );
     }
 }
@@ -250,6 +255,58 @@ fn the_closed_loop_is_feedbacks_on_the_full_plant() {
         );
         check_abscissa(&plant, &g, &theirs, &format!("full plant, order {nk}"));
     }
+}
+
+#[test]
+fn the_lqg_start_at_full_order_is_the_lqg_controller() {
+    // On a 4-element cable the LQG controller has few enough states to be a
+    // fixed-order controller whole: the start, run as the `tuned` device
+    // and fed back on the full plant, has the separation principle's poles
+    // (the regulator's and the observer's).
+    use rwiv::control::design_controller;
+    use rwiv::params::{DesignMethod, Feedback, LinearModel};
+    let (wind, sigma) = (9.0, 0.1);
+    let m = model(4, wind);
+    let sensors = sensors(&m);
+    let mut p = m.params().clone();
+    p.control.design = DesignMethod::Lqr;
+    p.control.feedback = Feedback::Observer;
+    p.control.model = LinearModel::Full;
+    p.control.sensors = sensors.clone();
+    p.control.rivulet_velocity_std = sigma;
+    let at = m.with_params(&p).unwrap();
+    let design = design_controller(&at).unwrap();
+    let n = design.state_space.a.nrows();
+    assert!(n <= 20, "{n} states");
+    let g = rwiv::tune::lqg_start(
+        &m,
+        &sensors,
+        &Scaling::new(&m, &sensors, n, 1e4),
+        wind,
+        sigma,
+    )
+    .unwrap();
+    let params = g.to_params(
+        sensors.clone(),
+        m.params().actuator_position_m(),
+        None,
+        None,
+    );
+    let device = FixedOrderController::on(&m, &params).unwrap();
+    let full = linearize_at_sigma(&m, &[], sigma).unwrap();
+    let closed = feedback(&full, std::slice::from_ref(device.block())).unwrap();
+    let (regulator, observer) = design.separated_poles().unwrap();
+    let want: Vec<Complex64> = regulator.into_iter().chain(observer).collect();
+    same_spectrum(&closed.eigenvalues().unwrap(), &want, 1e-7);
+    // Truncated, it is still a controller of the asked order.
+    let three = Scaling::new(&m, &sensors, 3, 1e4);
+    let small = rwiv::tune::lqg_start(&m, &sensors, &three, wind, sigma).unwrap();
+    assert_eq!(
+        (small.order, small.k.nrows(), small.k.ncols()),
+        (3, 4, 3 + sensors.len())
+    );
+    let none = Scaling::new(&m, &sensors, 0, 1e4);
+    assert!(rwiv::tune::lqg_start(&m, &sensors, &none, wind, sigma).is_none());
 }
 
 #[test]

@@ -1398,6 +1398,139 @@ pub fn tune(
 
 /// The starts: the optimal viscous damper as feedback of a velocity sensor
 /// at the actuator (when there is one), zero, then random ones (seeded).
+/// The project's LQG design (LQR and a Kalman observer on the full model,
+/// the tuning sensors, the default weights), at `wind_speed` and `sigma`,
+/// truncated to the order of `scaling`: a start of the search.
+///
+/// The observer-based controller is `e' = A_c e + L y`, `f = -k e` with
+/// `A_c = A - b k - L C + L D k` (order `4N - 2`). It keeps the modes of
+/// `A_c` that carry the most of its transfer function, `|c_i b_i| / |Re
+/// lambda_i|` with `c_i = -k v_i` and `b_i = u_i^H L` (a conjugate pair
+/// counts as two states and stays together), in real block form; states
+/// left over (an odd order after pairs) are the `zero` start's. At an order
+/// of `4N - 2` it is the LQG controller itself. `None` for order 0, and when
+/// the design or the decomposition fails (the start is then left out).
+pub fn lqg_start(
+    model: &CableRivuletModel,
+    sensors: &[SensorParams],
+    scaling: &Scaling,
+    wind_speed: f64,
+    sigma: f64,
+) -> Option<Gains> {
+    use crate::params::{DesignMethod, Feedback, LinearModel};
+    let order = scaling.su.len() - 1;
+    if order == 0 || scaling.sy.len() != sensors.len() + order {
+        return None;
+    }
+    let mut params = model.params().clone();
+    let cp = &mut params.control;
+    cp.design = DesignMethod::Lqr;
+    cp.feedback = Feedback::Observer;
+    cp.model = LinearModel::Full;
+    cp.sensors = sensors.to_vec();
+    cp.rivulet_velocity_std = sigma;
+    cp.schedule.design_wind_speed_mps = None;
+    let at = model
+        .with_params(&params)
+        .ok()?
+        .at_wind_speed(wind_speed)
+        .ok()?;
+    let design = crate::control::design_controller(&at).ok()?;
+    let kalman = design.kalman.as_ref()?;
+    let (a, b, k) = (&design.state_space.a, &design.state_space.b, &design.gain);
+    let (l, c, d) = (&kalman.gain, &kalman.output.c, &kalman.output.d);
+    let (n, p) = (a.nrows(), sensors.len());
+    // A_c = A - b k - L (C - D k).
+    let ac = Mat::<f64>::from_fn(n, n, |i, j| {
+        let lc: f64 = (0..p).map(|s| l[(i, s)] * (c[(s, j)] - d[s] * k[j])).sum();
+        a[(i, j)] - b[i] * k[j] - lc
+    });
+    let evd = Eigen::new_from_real(ac.as_ref()).ok()?;
+    let v = evd.U();
+    let lam = evd.S().column_vector();
+    let vinv = v.to_owned().partial_piv_lu().inverse();
+    let ci = |m: usize| -> Complex64 { -(0..n).map(|j| v[(j, m)] * k[j]).sum::<Complex64>() };
+    let bi = |m: usize, s: usize| -> Complex64 { (0..n).map(|j| vinv[(m, j)] * l[(j, s)]).sum() };
+    // One entry per real mode or conjugate pair (the one with Im > 0).
+    let pair = |m: usize| lam[m].im.abs() > 1e-9 * lam[m].norm().max(1.0);
+    let mut modes: Vec<(f64, usize, bool)> = (0..n)
+        .filter(|&m| !pair(m) || lam[m].im > 0.0)
+        .map(|m| {
+            let gain = ci(m).norm() * (0..p).map(|s| bi(m, s).norm_sqr()).sum::<f64>().sqrt();
+            (gain / lam[m].re.abs().max(1e-12), m, pair(m))
+        })
+        .filter(|t| t.0.is_finite())
+        .collect();
+    modes.sort_by(|x, y| y.0.total_cmp(&x.0));
+    let mut g = Mat::<f64>::zeros(1 + order, p + order);
+    let mut used = 0;
+    for &(_, m, pair) in &modes {
+        let size = if pair { 2 } else { 1 };
+        if used + size > order {
+            continue;
+        }
+        let lr = lam[m];
+        // A real mode's residue c b is real: as |c| times b c / |c|.
+        let (cm, bm): (Complex64, Vec<Complex64>) = if pair {
+            (ci(m), (0..p).map(|s| bi(m, s)).collect())
+        } else {
+            let c = ci(m);
+            let cn = c.norm().max(f64::MIN_POSITIVE);
+            let b = (0..p).map(|s| Complex64::new((c * bi(m, s)).re / cn, 0.0));
+            (Complex64::new(cn, 0.0), b.collect())
+        };
+        // The states scaled so that B_k's and C_k's entries are of one size
+        // in the search's units (a modal realisation is badly scaled
+        // otherwise, and so is the closed loop's eigenvalue problem).
+        let bnorm = (0..p)
+            .map(|s| (bm[s] * scaling.sy[s]).norm_sqr())
+            .sum::<f64>()
+            .sqrt();
+        let alpha = if cm.norm() > 0.0 && bnorm > 0.0 {
+            (scaling.su[0] * bnorm / cm.norm()).sqrt()
+        } else {
+            1.0
+        };
+        let cm = cm * alpha;
+        let bm: Vec<Complex64> = bm.iter().map(|b| b / alpha).collect();
+        let o = used;
+        if pair {
+            // z = xi_1 + i xi_2, z' = lambda z + b y, f = 2 Re(c z).
+            g[(1 + o, p + o)] = lr.re;
+            g[(1 + o, p + o + 1)] = -lr.im;
+            g[(2 + o, p + o)] = lr.im;
+            g[(2 + o, p + o + 1)] = lr.re;
+            for s in 0..p {
+                g[(1 + o, s)] = bm[s].re;
+                g[(2 + o, s)] = bm[s].im;
+            }
+            g[(0, p + o)] = 2.0 * cm.re;
+            g[(0, p + o + 1)] = -2.0 * cm.im;
+        } else {
+            g[(1 + o, p + o)] = lr.re;
+            for s in 0..p {
+                g[(1 + o, s)] = bm[s].re;
+            }
+            g[(0, p + o)] = cm.re;
+        }
+        used += size;
+        if used == order {
+            break;
+        }
+    }
+    // A state left over: slow and decoupled, as the zero start's.
+    let w1 = model.cable().circular_frequency(1);
+    for i in used..order {
+        g[(1 + i, p + i)] = -w1;
+    }
+    let finite = (0..g.nrows()).all(|i| (0..g.ncols()).all(|j| g[(i, j)].is_finite()));
+    finite.then_some(Gains {
+        k: g,
+        order,
+        sensors: p,
+    })
+}
+
 fn starting_points(
     model: &CableRivuletModel,
     opts: &TuneOptions,
@@ -1449,6 +1582,16 @@ fn starting_points(
             sensors: p,
         }),
     ));
+    let centre = |v: &[f64]| v[v.len() / 2];
+    if let Some(g) = lqg_start(
+        model,
+        sensors,
+        scaling,
+        centre(&opts.wind_speeds),
+        centre(&opts.sigmas),
+    ) {
+        out.push(("lqg".to_owned(), scaling.params(&g)));
+    }
     for r in 0..opts.random_starts {
         let mut rng = crate::turbulence::SplitMix64::stream(opts.seed, r as u64);
         let mut x = scaling.params(&Gains {
