@@ -1130,12 +1130,18 @@ pub fn grid_check(
     })
 }
 
-/// A grid twice as fine: each interval halved.
+/// A grid twice as fine: each interval halved. A midpoint is rounded to 13
+/// significant digits, so that 0.05 and 0.1 give 0.075, not
+/// 0.07500000000000001, in what the check reports.
 pub fn refine(grid: &[f64]) -> Vec<f64> {
+    let mid = |a: f64, b: f64| -> f64 {
+        let m = 0.5 * (a + b);
+        format!("{m:.12e}").parse().unwrap_or(m)
+    };
     let mut out = Vec::with_capacity(2 * grid.len());
     for w in grid.windows(2) {
         out.push(w[0]);
-        out.push(0.5 * (w[0] + w[1]));
+        out.push(mid(w[0], w[1]));
     }
     out.extend(grid.last());
     out
