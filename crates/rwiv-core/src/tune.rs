@@ -1524,10 +1524,15 @@ pub fn lqg_start(
             break;
         }
     }
-    // A state left over: slow and decoupled, as the zero start's.
+    // A state left over: slow and weakly coupled, as the zero start's.
     let w1 = model.cable().circular_frequency(1);
     for i in used..order {
+        let sign = if i % 2 == 0 { 1.0 } else { -1.0 };
         g[(1 + i, p + i)] = -w1;
+        g[(0, p + i)] = 0.01 * sign * scaling.su[0];
+        for j in 0..p {
+            g[(1 + i, j)] = 0.01 * sign * scaling.sy[j];
+        }
     }
     let finite = (0..g.nrows()).all(|i| (0..g.ncols()).all(|j| g[(i, j)].is_finite()));
     finite.then_some(Gains {
