@@ -87,6 +87,23 @@ fn random_point(len: usize, amplitude: f64, seed: u64) -> Vec<f64> {
         .collect()
 }
 
+/// The one design plant at (`wind`, `sigma`) of a 12-element cable (4
+/// modes), the scaling of order `nk`, and a random controller of it.
+fn random_controller(
+    wind: f64,
+    sigma: f64,
+    nk: usize,
+    amplitude: f64,
+    seed: u64,
+) -> ([DesignPlant; 1], Scaling, Vec<f64>) {
+    let m = model(12, wind);
+    let sensors = sensors(&m);
+    let plants = [design_plant(&m, sigma, 4, &sensors).unwrap()];
+    let scaling = Scaling::new(&m, &sensors, nk, 1e4);
+    let x = random_point(scaling.len(), amplitude, seed);
+    (plants, scaling, x)
+}
+
 proptest! {
     // Each case builds small plants (N = 12, 4 modes): a handful of random
     // controllers, of order 0 and 2, is enough to catch a wrong term.
@@ -97,11 +114,7 @@ proptest! {
         seed in any::<u64>(),
         nk in prop_oneof![Just(0usize), Just(2usize)],
     ) {
-        let m = model(12, 9.0);
-        let sensors = sensors(&m);
-        let plants = [design_plant(&m, 0.3, 4, &sensors).unwrap()];
-        let scaling = Scaling::new(&m, &sensors, nk, 1e4);
-        let x = random_point(scaling.len(), 0.4, seed);
+        let (plants, scaling, x) = random_controller(9.0, 0.3, nk, 0.4, seed);
         let (_, grad, _) = worst_abscissa(&plants, &scaling, &x);
         // 1e-4: central differences' own error at random points reaches 1e-5
         // of the largest entry (300 draws); a wrong term is off by O(1).
@@ -118,11 +131,7 @@ proptest! {
         // norm's curvature defeats the differences (at -9e-5 1/s, h = 1e-6
         // gives 169 against the analytic 134.57; h = 1e-8 gives 134.58), and
         // the search only evaluates H2 beyond the margin (its barrier).
-        let m = model(12, 6.0);
-        let sensors = sensors(&m);
-        let plants = [design_plant(&m, 0.5, 4, &sensors).unwrap()];
-        let scaling = Scaling::new(&m, &sensors, nk, 1e4);
-        let x = random_point(scaling.len(), 0.05, seed);
+        let (plants, scaling, x) = random_controller(6.0, 0.5, nk, 0.05, seed);
         prop_assume!(abscissa(&plants[0], &scaling.gains(&x)) <= -0.01);
         let (f0, grad) = mean_h2(&plants, &scaling, &x, 2e-6, f64::INFINITY);
         prop_assert!(f0 > 0.0, "J = {}", f0);
