@@ -223,6 +223,24 @@ fn the_lyapunov_solution_has_a_small_residual() {
     assert!(lyapunov(&unstable, &Mat::identity(2, 2)).is_none());
 }
 
+/// The controller `g` as the running `tuned` device, fed back on the full
+/// plant `full` by `feedback` (what stability and poles see).
+fn run_on(
+    m: &CableRivuletModel,
+    sensors: &[SensorParams],
+    g: &Gains,
+    full: &rwiv::StateSpace,
+) -> Mat<f64> {
+    let params = g.to_params(
+        sensors.to_vec(),
+        m.params().actuator_position_m(),
+        None,
+        None,
+    );
+    let device = FixedOrderController::on(m, &params).unwrap();
+    feedback(full, std::slice::from_ref(device.block())).unwrap()
+}
+
 #[test]
 fn the_closed_loop_is_feedbacks_on_the_full_plant() {
     // tune's closed loop, on the full plant as a design model, against the
@@ -249,14 +267,7 @@ fn the_closed_loop_is_feedbacks_on_the_full_plant() {
         let scaling = Scaling::new(&m, &sensors, nk, 1e4);
         let g: Gains = scaling.gains(&point(scaling.len(), 0.3));
         let ours = closed_loop(&plant, &g);
-        let params = g.to_params(
-            sensors.clone(),
-            m.params().actuator_position_m(),
-            None,
-            None,
-        );
-        let device = FixedOrderController::on(&m, &params).unwrap();
-        let theirs = feedback(&full, std::slice::from_ref(device.block())).unwrap();
+        let theirs = run_on(&m, &sensors, &g, &full);
         let diff = (&ours - &theirs).norm_l2();
         assert!(
             diff <= 1e-12 * theirs.norm_l2(),
@@ -295,15 +306,8 @@ fn the_lqg_start_at_full_order_is_the_lqg_controller() {
         sigma,
     )
     .unwrap();
-    let params = g.to_params(
-        sensors.clone(),
-        m.params().actuator_position_m(),
-        None,
-        None,
-    );
-    let device = FixedOrderController::on(&m, &params).unwrap();
     let full = linearize_at_sigma(&m, &[], sigma).unwrap();
-    let closed = feedback(&full, std::slice::from_ref(device.block())).unwrap();
+    let closed = run_on(&m, &sensors, &g, &full);
     let (regulator, observer) = design.separated_poles().unwrap();
     let want: Vec<Complex64> = regulator.into_iter().chain(observer).collect();
     same_spectrum(&closed.eigenvalues().unwrap(), &want, 1e-7);
