@@ -1451,12 +1451,11 @@ pub fn lqg_start(
         let lc: f64 = (0..p).map(|s| l[(i, s)] * (c[(s, j)] - d[s] * k[j])).sum();
         a[(i, j)] - b[i] * k[j] - lc
     });
-    let evd = Eigen::new_from_real(ac.as_ref()).ok()?;
-    let v = evd.U();
-    let lam = evd.S().column_vector();
-    let vinv = v.to_owned().partial_piv_lu().inverse();
+    // Right and left eigenvectors, Psi^T Phi = I (the modal module's).
+    let dec = crate::modal::decompose(ac.as_ref()).ok()?;
+    let (v, u, lam) = (&dec.right, &dec.left, &dec.eigenvalues);
     let ci = |m: usize| -> Complex64 { -(0..n).map(|j| v[(j, m)] * k[j]).sum::<Complex64>() };
-    let bi = |m: usize, s: usize| -> Complex64 { (0..n).map(|j| vinv[(m, j)] * l[(j, s)]).sum() };
+    let bi = |m: usize, s: usize| -> Complex64 { (0..n).map(|j| u[(j, m)] * l[(j, s)]).sum() };
     // One entry per real mode or conjugate pair (the one with Im > 0).
     let pair = |m: usize| lam[m].im.abs() > 1e-9 * lam[m].norm().max(1.0);
     let mut modes: Vec<(f64, usize, bool)> = (0..n)
@@ -1525,21 +1524,30 @@ pub fn lqg_start(
         }
     }
     // A state left over: slow and weakly coupled, as the zero start's.
-    let w1 = model.cable().circular_frequency(1);
-    for i in used..order {
-        let sign = if i % 2 == 0 { 1.0 } else { -1.0 };
-        g[(1 + i, p + i)] = -w1;
-        g[(0, p + i)] = 0.01 * sign * scaling.su[0];
-        for j in 0..p {
-            g[(1 + i, j)] = 0.01 * sign * scaling.sy[j];
-        }
-    }
+    weak_states(&mut g, used, model.cable().circular_frequency(1), scaling);
     let finite = (0..g.nrows()).all(|i| (0..g.ncols()).all(|j| g[(i, j)].is_finite()));
     finite.then_some(Gains {
         k: g,
         order,
         sensors: p,
     })
+}
+
+/// Controller states `from..` of `k` stable and slow (`A_k = -w1`), weakly
+/// coupled to the loop: with `B_k = C_k = 0` the closed loop is
+/// block-diagonal and every gradient in those states' `A_k`, `B_k`, `C_k` is
+/// zero (they would never be used). The coupling is 1 % of the scales.
+fn weak_states(k: &mut Mat<f64>, from: usize, w1: f64, scaling: &Scaling) {
+    let order = k.nrows() - 1;
+    let p = k.ncols() - order;
+    for i in from..order {
+        let sign = if i % 2 == 0 { 1.0 } else { -1.0 };
+        k[(1 + i, p + i)] = -w1;
+        k[(0, p + i)] = 0.01 * sign * scaling.su[0];
+        for j in 0..p {
+            k[(1 + i, j)] = 0.01 * sign * scaling.sy[j];
+        }
+    }
 }
 
 fn starting_points(
@@ -1551,19 +1559,8 @@ fn starting_points(
     let (nk, p) = (opts.order, sensors.len());
     let w1 = model.cable().circular_frequency(1);
     let base = || {
-        // Stable, slow controller states (A_k = -w1 I), weakly coupled to
-        // the loop: with B_k = C_k = 0 the closed loop is block-diagonal and
-        // every gradient in A_k, B_k, C_k is zero (the states would never be
-        // used). The coupling is 1 % of the scales.
         let mut k = Mat::<f64>::zeros(1 + nk, p + nk);
-        for i in 0..nk {
-            k[(1 + i, p + i)] = -w1;
-            let sign = if i % 2 == 0 { 1.0 } else { -1.0 };
-            k[(0, p + i)] = 0.01 * sign * scaling.su[0];
-            for j in 0..p {
-                k[(1 + i, j)] = 0.01 * sign * scaling.sy[j];
-            }
-        }
+        weak_states(&mut k, 0, w1, scaling);
         k
     };
     let mut out = Vec::new();
