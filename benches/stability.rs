@@ -1,6 +1,7 @@
 //! Criterion benches of the linear-model analyses: a 201-speed stability
 //! diagram and a 41 x 25 yaw map at N = 50 (all cores), one damper curve, and
-//! `rwiv bridge` on the shipped inventory.
+//! `rwiv bridge` on the shipped inventory, and one largest real part of the
+//! cable with its damper at 9 m/s, dense against mode by mode.
 //! See benches/README.md.
 
 use std::hint::black_box;
@@ -8,7 +9,7 @@ use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use rwiv::damper_curve::{damper_curve, log_spaced};
-use rwiv::stability::{stability_diagram, yaw_map};
+use rwiv::stability::{max_real_part, scan_max_real_part, stability_diagram, yaw_map};
 use rwiv::{AeroData, CableRivuletModel, ControlCase, Params, wind_speed_grid};
 
 fn stability(c: &mut Criterion) {
@@ -57,5 +58,25 @@ fn bridge(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, stability, bridge);
+/// The largest real part of the default cable with its optimal damper at
+/// 9 m/s (assembly included): faer's eigenvalues of the 198 x 198 state
+/// matrix against the mode-by-mode roots of `rwiv_core::spectrum`.
+fn one_speed(c: &mut Criterion) {
+    let (p, data) = (Params::default(), AeroData::default());
+    let mut g = c.benchmark_group("max_real_part_N50");
+    for (name, case) in [
+        ("bare", ControlCase::None),
+        ("damper", ControlCase::Passive),
+    ] {
+        g.bench_function(format!("dense_{name}"), |b| {
+            b.iter(|| max_real_part(black_box(&p), &data, 9.0, case).unwrap())
+        });
+        g.bench_function(format!("mode_by_mode_{name}"), |b| {
+            b.iter(|| scan_max_real_part(black_box(&p), &data, 9.0, case).unwrap())
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, stability, bridge, one_speed);
 criterion_main!(benches);

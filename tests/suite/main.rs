@@ -20,6 +20,7 @@ mod modal_control;
 mod module_order;
 mod physics;
 mod semiactive;
+mod spectrum;
 mod stability;
 mod sweep_accuracy;
 mod tune;

@@ -248,6 +248,13 @@ pub fn cable_state_matrix_with_springs(
     a
 }
 
+/// `M`, `C`, `K` of Eq. 10 at the configured rivulet sigma, without the
+/// state matrix: what [`crate::spectrum::ModalBlocks::of`] takes.
+pub fn second_order(model: &CableRivuletModel) -> (Mat<f64>, Mat<f64>, Mat<f64>) {
+    let loads = linear_loads(model, model.params().control.rivulet_velocity_std);
+    second_order_blocks(model, &loads, &[])
+}
+
 /// `M`, `C`, `K` of Eq. 10 for `w = [u, theta]`.
 fn second_order_blocks(
     model: &CableRivuletModel,

@@ -12,9 +12,10 @@ use crate::aero::AeroData;
 use crate::control::{ControlCase, closed_loop};
 use crate::device::Device;
 use crate::error::{ModalError, ParamError, RwivError};
-use crate::linearize::linearize;
+use crate::linearize::{linearize, second_order};
 use crate::modal::{ModeInfo, classify, decompose, find_cable_mode, mac};
 use crate::params::Params;
+use crate::spectrum::ModalBlocks;
 use crate::system::CableRivuletModel;
 
 /// The state matrix whose eigenvalues decide the stability of `case`.
@@ -117,6 +118,46 @@ pub fn device_max_real_part(
         .eigenvalues()
         .map_err(|_| ModalError::NoConvergence { n: a.nrows() })?;
     Ok(largest_real_part(&ev))
+}
+
+/// [`max_real_part`] mode by mode where the linear model decouples (a
+/// uniform mesh, the bare cable or one dashpot: [`crate::spectrum`]), the
+/// dense eigenvalues otherwise, or where the mode-by-mode roots fail their
+/// checks. The two agree to round-off (`tests/suite/spectrum.rs`); the bridge's
+/// band scans take this one.
+pub fn scan_max_real_part(
+    params: &Params,
+    data: &AeroData,
+    wind_speed: f64,
+    case: ControlCase,
+) -> Result<f64, RwivError> {
+    let model = CableRivuletModel::assemble(params, data, wind_speed)?;
+    let device = crate::control::build(&model, case)?;
+    match modewise_max_real_part(&model, device.as_deref()) {
+        Some(re) => Ok(re),
+        None => device_max_real_part(&model, device.as_deref()),
+    }
+}
+
+/// The largest real part of `model` with `device` by [`crate::spectrum`],
+/// `None` where that does not apply or its checks fail.
+fn modewise_max_real_part(model: &CableRivuletModel, device: Option<&dyn Device>) -> Option<f64> {
+    let dashpot = match device {
+        None => None,
+        Some(d) => {
+            let lin = d.linearization()?;
+            if !lin.blocks.is_empty() || lin.dashpots.len() > 1 {
+                return None;
+            }
+            lin.dashpots.first().copied()
+        }
+    };
+    if !model.cable().mesh.is_uniform() {
+        return None;
+    }
+    let (m, c, k) = second_order(model);
+    let ev = ModalBlocks::of(&m, &c, &k)?.eigenvalues(dashpot.as_ref())?;
+    Some(largest_real_part(&ev))
 }
 
 /// `max_j Re(lambda_j)`.
@@ -243,18 +284,19 @@ fn track(all: &[Candidates], k: usize) -> Option<Vec<usize>> {
     Some(path)
 }
 
+/// `U0 -> max Re` at one wind speed (dense or mode by mode).
+type MaxRealPart<'a> = dyn Fn(f64) -> Result<f64, RwivError> + 'a;
+
 /// Bisection on the sign of `max Re` between `lo` (sign `s_lo`) and `hi`.
 fn edge(
-    params: &Params,
-    data: &AeroData,
-    case: ControlCase,
+    max_re: &MaxRealPart<'_>,
     (mut lo, mut hi): (f64, f64),
     unstable_at_lo: bool,
     tol: f64,
 ) -> Result<f64, RwivError> {
     while hi - lo > tol {
         let mid = 0.5 * (lo + hi);
-        let unstable = max_real_part(params, data, mid, case)? > 0.0;
+        let unstable = max_re(mid)? > 0.0;
         if unstable == unstable_at_lo {
             lo = mid;
         } else {
@@ -266,9 +308,7 @@ fn edge(
 
 /// The bands where `max Re > 0`, edges bisected to `tol` \[m/s\].
 fn bands(
-    params: &Params,
-    data: &AeroData,
-    case: ControlCase,
+    max_re_at: &MaxRealPart<'_>,
     speeds: &[f64],
     max_re: &[f64],
     tol: f64,
@@ -289,14 +329,7 @@ fn bands(
             (speeds[0], false)
         } else {
             (
-                edge(
-                    params,
-                    data,
-                    case,
-                    (speeds[start - 1], speeds[start]),
-                    false,
-                    tol,
-                )?,
+                edge(max_re_at, (speeds[start - 1], speeds[start]), false, tol)?,
                 true,
             )
         };
@@ -304,7 +337,7 @@ fn bands(
             (speeds[k], false)
         } else {
             (
-                edge(params, data, case, (speeds[k], speeds[k + 1]), true, tol)?,
+                edge(max_re_at, (speeds[k], speeds[k + 1]), true, tol)?,
                 true,
             )
         };
@@ -347,7 +380,8 @@ pub struct BandScan {
 
 /// The largest real part of `case` at each of `wind_speeds` (increasing, in
 /// parallel) and the bands where it is positive, edges bisected to `tol`
-/// \[m/s\]: the cheap half of [`stability_diagram`].
+/// \[m/s\]: the cheap half of [`stability_diagram`], its eigenvalues by
+/// [`scan_max_real_part`] (mode by mode where the model decouples).
 ///
 /// # Errors
 /// Bad parameters or tables, a wind speed outside the tables, or a failed
@@ -361,11 +395,12 @@ pub fn band_scan(
 ) -> Result<BandScan, RwivError> {
     params.validate()?;
     check_speeds(wind_speeds)?;
+    let at = |u: f64| scan_max_real_part(params, data, u, case);
     let max_re: Vec<f64> = wind_speeds
         .par_iter()
-        .map(|&u| max_real_part(params, data, u, case))
+        .map(|&u| at(u))
         .collect::<Result<_, RwivError>>()?;
-    let bands = bands(params, data, case, wind_speeds, &max_re, tol)?;
+    let bands = bands(&at, wind_speeds, &max_re, tol)?;
     Ok(BandScan {
         wind_speeds: wind_speeds.to_vec(),
         max_real_part: max_re,
@@ -427,7 +462,8 @@ pub fn stability_diagram(
         })
         .collect();
     let tol = 1e-5;
-    let bands = bands(params, data, case, wind_speeds, &max_re, tol)?;
+    let at = |u: f64| max_real_part(params, data, u, case);
+    let bands = bands(&at, wind_speeds, &max_re, tol)?;
     Ok(StabilityDiagram {
         case,
         wind_speeds: wind_speeds.to_vec(),
