@@ -7,14 +7,17 @@
 //! Tolerances: each eigenvalue to 1e-9 relative (`same_spectrum`), the
 //! largest real part to 1e-9 \[1/s\] on the default cable and 1e-8 relative
 //! (of at least 1 1/s) through the scan: the dense route's eigenvalues carry
-//! errors of order `eps ||A||`, with `||A||` about `omega_max^2 ~ 1e6` at N = 50.
+//! errors of order `eps ||A||`, with `||A||` about `12 T / (rho h^2) ~ 3e4`
+//! for the bare cable at N = 50 and up to about 1e6 with a dashpot of
+//! 1000 times the optimum.
 
 use crate::common::same_spectrum;
 use proptest::prelude::*;
-use rwiv::linearize::second_order;
 use rwiv::modal::Complex64;
-use rwiv::spectrum::ModalBlocks;
-use rwiv::stability::{band_scan, max_real_part, scan_max_real_part, stability_diagram};
+use rwiv::spectrum::{Declined, ModalBlocks};
+use rwiv::stability::{
+    band_scan, max_real_part, mode_by_mode_max_real_part, scan_max_real_part, stability_diagram,
+};
 use rwiv::{
     AeroData, CablePoint, CableRivuletModel, ControlCase, Dashpot, Params, linearize,
     wind_speed_grid,
@@ -60,9 +63,8 @@ fn dense(m: &CableRivuletModel, d: Option<&Dashpot>) -> Vec<Complex64> {
 }
 
 fn fast(m: &CableRivuletModel, d: Option<&Dashpot>) -> Vec<Complex64> {
-    let (mm, c, k) = second_order(m);
-    let blocks = ModalBlocks::of(&mm, &c, &k).expect("a uniform mesh decouples");
-    blocks.eigenvalues(d).expect("the iteration converges")
+    let blocks = ModalBlocks::of(m).expect("a uniform mesh decouples");
+    blocks.eigenvalues(d).expect("the roots are certified")
 }
 
 fn largest(z: &[Complex64]) -> f64 {
@@ -121,15 +123,14 @@ fn a_graded_mesh_is_declined() {
     p.damper.position_m = 4.1;
     let m = CableRivuletModel::assemble(&p, &AeroData::default(), 9.0).unwrap();
     assert!(!m.cable().mesh.is_uniform());
-    let (mm, c, k) = second_order(&m);
-    assert!(ModalBlocks::of(&mm, &c, &k).is_none());
+    assert_eq!(ModalBlocks::of(&m).err(), Some(Declined::GradedMesh));
 }
 
 proptest! {
     #![proptest_config(ProptestConfig { cases: 16, ..ProptestConfig::default() })]
 
     /// Any wind speed of the tables, any point, any coefficient from 1e-3 to
-    /// 1e3 times the optimum, N from 2 to 30.
+    /// 1e3 times the optimum, N from 2 to 29.
     #[test]
     fn any_dashpot_mode_by_mode_equals_the_dense_eigenvalues(
         n in 2usize..30,
@@ -158,6 +159,25 @@ fn the_scan_takes_the_mode_by_mode_route_and_agrees_with_the_dense_one() {
             for case in [ControlCase::None, ControlCase::Passive, ControlCase::Active] {
                 let scan = scan_max_real_part(&p, &data, u, case).unwrap();
                 let dense = max_real_part(&p, &data, u, case).unwrap();
+                // The route: mode by mode for the bare cable and the damper
+                // on the uniform mesh; dense (bit for bit) otherwise.
+                let m = CableRivuletModel::assemble(&p, &data, u).unwrap();
+                let device = rwiv::control::build(&m, case).unwrap();
+                let route = mode_by_mode_max_real_part(&m, device.as_deref());
+                match (n, case) {
+                    (50, ControlCase::None | ControlCase::Passive) => {
+                        assert_eq!(route.ok(), Some(scan), "N = {n}, U = {u}, {case:?}");
+                    }
+                    (50, _) => assert_eq!(route, Err(Declined::NotOneDashpot)),
+                    (_, ControlCase::Active) => {
+                        assert_eq!(route, Err(Declined::NotOneDashpot));
+                        assert_eq!(scan, dense, "N = {n}, U = {u}, {case:?}");
+                    }
+                    _ => {
+                        assert_eq!(route, Err(Declined::GradedMesh));
+                        assert_eq!(scan, dense, "N = {n}, U = {u}, {case:?}");
+                    }
+                }
                 assert!(
                     (scan - dense).abs() <= 1e-8 * dense.abs().max(1.0),
                     "N = {n}, U = {u}, {case:?}: {scan} against {dense}"

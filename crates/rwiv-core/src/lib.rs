@@ -30,7 +30,7 @@
 //! | [`linearize`](mod@linearize) | the equivalent linear system and `A` (Eqs. 8-11) |
 //! | [`modal`] | the complex eigen-decomposition (faer), left/right vectors, mode classification |
 //! | [`hessenberg`] | eigenvalues only of a real matrix that is Hessenberg but for a band: the Householder reduction that skips exact zeros, the Francis double-shift QR (EISPACK `hqr`) |
-//! | [`spectrum`] | eigenvalues of a uniform cable's linear model mode by mode: the discrete-sine blocks, one dashpot by the secular equation (Aberth-Ehrlich), checked |
+//! | [`spectrum`] | eigenvalues of a uniform cable's linear model mode by mode: the discrete-sine blocks, one dashpot by the secular equation (Aberth-Ehrlich), its roots certified by inclusion discs |
 //! | [`control`] | controllers built from the model and its linearisation: passive damper (Krenk), modal pole placement (Eq. 12), the closed-loop check |
 //! | [`damper_curve`] | the damping a viscous damper adds to a cable mode against its coefficient: FE (mode tracked by MAC), exact taut string, Krenk |
 //! | [`stability`] | the linear model over wind speed: tracked cable modes, unstable bands (edges bisected), yaw maps |

@@ -22,25 +22,68 @@
 //! methods for finding all zeros of a polynomial simultaneously*, Math.
 //! Comp. 27 (1973) 339-344; L. W. Ehrlich, Comm. ACM 10 (1967) 107-108), in
 //! its Gauss-Seidel form, from the bare roots, with `det'/det` evaluated
-//! block by block. It costs `O(N^2)` a sweep against the `O(N^3)` of a dense
-//! eigenvalue routine; the result is checked by two identities of the
-//! roots (their sum against the trace, and `sum 1 / z_i` against
-//! `-det'(0) / det(0)`), and a root that does not converge, or a check that
-//! fails, returns `None`: the caller then takes the dense route.
+//! block by block: `O(N^2)` a sweep. (The projection onto the sines is six
+//! dense products, `O(N^3)` but a small part of a dense eigenvalue routine's
+//! cost: 0.6 ms against 8.5 ms at N = 50, `benches/README.md`.)
+//!
+//! The roots are certified, not only converged. `g` is a polynomial of
+//! degree `n = 4 m` in `lambda` (`m` the coupled blocks), and the disc of
+//! radius `n |g / g'|` about any point holds one of its roots (the Newton
+//! inclusion disc); when the `n` discs about the `n` iterates are pairwise
+//! disjoint, each holds exactly one root, so no root is missing or counted
+//! twice, and each iterate is within its radius of its root. Two identities
+//! of the roots are checked besides (their sum against the trace, and
+//! `sum 1 / z_i` against `-g'(0) / g(0)`). A root that does not converge,
+//! discs that overlap or a failed identity decline ([`Declined`]): the
+//! caller then takes the dense route.
 
 use faer::Mat;
 use num_complex::Complex64;
 
 use crate::cable::Dashpot;
 use crate::hessenberg;
+use crate::linearize::second_order;
+use crate::system::CableRivuletModel;
 
-/// The roots of one block closer than this (relative) to the dashpot's
-/// reach (`p_k` against the largest) are left uncoupled: a mode with a node
-/// at the dashpot.
+/// A block whose `|p_k|` is at most this fraction of the largest `|p_k|`
+/// is left uncoupled: a mode with a node at the dashpot.
 const UNCOUPLED: f64 = 1e-12;
 
 /// Relative size of an entry off the block pattern that still counts as zero.
 const OFF_PATTERN: f64 = 1e-11;
+
+/// The golden angle \[rad\]: the starts' offsets turn by it, root by root,
+/// so that no two starts coincide.
+const GOLDEN_ANGLE: f64 = 2.399_963_229_728_653;
+
+/// The starts' offset from the bare roots, relative to each root.
+const START_OFFSET: f64 = 1e-7;
+
+/// Largest number of Aberth-Ehrlich sweeps.
+const MAX_SWEEPS: usize = 200;
+
+/// A root has converged when its Newton and Aberth steps are both at most
+/// this, relative to the root.
+const STEP_TOLERANCE: f64 = 4.0 * f64::EPSILON;
+
+/// Tolerance of the two root identities, relative to their terms' sizes.
+const IDENTITY_TOLERANCE: f64 = 1e-9;
+
+/// Why the mode-by-mode route declined; the caller takes the dense one.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Declined {
+    /// The mesh is graded (a port inside an element), so the sines do not
+    /// decouple it.
+    GradedMesh,
+    /// An entry off the 2 x 2 pattern, or a singular or non-finite block.
+    NotBlockDiagonal,
+    /// A device other than one dashpot (feedback, springs, several ports).
+    NotOneDashpot,
+    /// A root of the coupled blocks did not converge.
+    NoConvergence,
+    /// The roots' inclusion discs overlap or an identity fails.
+    NotCertified,
+}
 
 /// One cable mode with its rivulet pattern: `M`, `C`, `K` (2 x 2, row by
 /// row: cable, rivulet).
@@ -122,29 +165,37 @@ pub struct ModalBlocks {
 }
 
 impl ModalBlocks {
-    /// The blocks of Eq. 10's `M`, `C`, `K` (the cable's `N - 1` nodal
-    /// degrees of freedom first, then the `N` rivulet angles), or `None`
-    /// where they do not decouple (a graded mesh, loads that differ from
-    /// element to element).
-    pub fn of(m: &Mat<f64>, c: &Mat<f64>, k: &Mat<f64>) -> Option<ModalBlocks> {
-        let nw = m.nrows();
-        if nw < 3
-            || nw % 2 == 0
-            || m.ncols() != nw
-            || c.shape() != m.shape()
-            || k.shape() != m.shape()
-        {
-            return None;
+    /// The blocks of `model`'s Eq. 10 `M`, `C`, `K` at its rivulet sigma
+    /// (the cable's `N - 1` nodal degrees of freedom first, then the `N`
+    /// rivulet angles).
+    ///
+    /// # Errors
+    /// [`Declined::GradedMesh`] or [`Declined::NotBlockDiagonal`] where they
+    /// do not decouple.
+    ///
+    /// # Example
+    /// ```
+    /// use rwiv::spectrum::ModalBlocks;
+    /// use rwiv::{AeroData, CableRivuletModel, Params};
+    /// let mut p = Params::default();
+    /// p.cable.elements = 10;
+    /// p.damper.position_m = p.cable.length / 10.0; // on a node: a uniform mesh
+    /// let model = CableRivuletModel::assemble(&p, &AeroData::default(), 9.0).unwrap();
+    /// let roots = ModalBlocks::of(&model).unwrap().eigenvalues(None).unwrap();
+    /// assert_eq!(roots.len(), 4 * 10 - 2);
+    /// ```
+    pub fn of(model: &CableRivuletModel) -> Result<ModalBlocks, Declined> {
+        if !model.cable().mesh.is_uniform() {
+            return Err(Declined::GradedMesh);
         }
-        let n = nw.div_ceil(2);
-        let nu = n - 1;
+        let (m, c, k) = second_order(model);
+        let n = model.cable().mesh.elements();
+        let (nu, nw) = (n - 1, 2 * n - 1);
+        if m.nrows() != nw {
+            return Err(Declined::NotBlockDiagonal);
+        }
+        let phi = sines(n);
         let pi = std::f64::consts::PI;
-        let phi: Vec<f64> = (0..nu * nu)
-            .map(|x| {
-                let (i, kk) = (x / nu, x % nu);
-                ((kk + 1) as f64 * pi * (i + 1) as f64 / n as f64).sin()
-            })
-            .collect();
         let r = Mat::<f64>::from_fn(nw, nw, |i, j| match (i < nu, j < nu) {
             (true, true) => phi[i * nu + j],
             (false, false) => {
@@ -154,32 +205,8 @@ impl ModalBlocks {
             _ => 0.0,
         });
         let rt = r.transpose();
-        let [mt, ct, kt] = [m, c, k].map(|x| rt * x * &r);
-        // The pattern: (i, i), (i, nu + i), (nu + i, i), (nu + i, nu + i).
-        let partner = |i: usize| {
-            if i < nu {
-                Some(nu + i)
-            } else if i < 2 * nu {
-                Some(i - nu)
-            } else {
-                None
-            }
-        };
-        for t in [&mt, &ct, &kt] {
-            if !t.as_ref().is_all_finite() {
-                return None;
-            }
-            for i in 0..nw {
-                let scale = (0..nw).map(|j| t[(i, j)].abs()).fold(0.0, f64::max);
-                let off = (0..nw)
-                    .filter(|&j| j != i && Some(j) != partner(i))
-                    .map(|j| t[(i, j)].abs())
-                    .fold(0.0, f64::max);
-                if off > OFF_PATTERN * scale {
-                    return None;
-                }
-            }
-        }
+        let [mt, ct, kt] = [&m, &c, &k].map(|x| rt * x * &r);
+        check_pattern(&[&mt, &ct, &kt], nu)?;
         let entry = |t: &Mat<f64>, i: usize| {
             [
                 t[(i, i)],
@@ -196,7 +223,7 @@ impl ModalBlocks {
             })
             .collect();
         let last = nw - 1;
-        Some(ModalBlocks {
+        Ok(ModalBlocks {
             blocks,
             alternating: [mt[(last, last)], ct[(last, last)], kt[(last, last)]],
             phi,
@@ -204,20 +231,23 @@ impl ModalBlocks {
     }
 
     /// Every eigenvalue of the model with `dashpot` (if any) in `C`: `4N - 2`
-    /// of them, in no particular order. `None` when a root does not
-    /// converge or the checks fail (module docs).
-    pub fn eigenvalues(&self, dashpot: Option<&Dashpot>) -> Option<Vec<Complex64>> {
+    /// of them, in no particular order.
+    ///
+    /// # Errors
+    /// A singular block ([`Declined::NotBlockDiagonal`]), a root that does
+    /// not converge or roots that are not certified (module docs).
+    pub fn eigenvalues(&self, dashpot: Option<&Dashpot>) -> Result<Vec<Complex64>, Declined> {
         let nu = self.blocks.len();
         let mut out = Vec::with_capacity(4 * nu + 2);
         let [m, c, k] = self.alternating;
-        out.extend(quadratic_roots(m, c, k)?);
+        out.extend(quadratic_roots(m, c, k).ok_or(Declined::NotBlockDiagonal)?);
         // p = Phi^T w; the blocks it reaches and their weights c p_k^2.
         let mut weight = vec![0.0; nu];
         if let Some(d) = dashpot.filter(|d| d.coefficient != 0.0) {
             for (node, w) in d.point.weights() {
                 let i = node.index();
                 if i >= nu {
-                    return None;
+                    return Err(Declined::NotOneDashpot);
                 }
                 for (kk, p) in weight.iter_mut().enumerate() {
                     *p += w * self.phi[i * nu + kk];
@@ -234,7 +264,7 @@ impl ModalBlocks {
         }
         let mut coupled = Vec::new();
         for (b, &s) in self.blocks.iter().zip(&weight) {
-            let roots = b.roots()?;
+            let roots = b.roots().ok_or(Declined::NotBlockDiagonal)?;
             if s == 0.0 {
                 out.extend(roots);
             } else {
@@ -244,20 +274,77 @@ impl ModalBlocks {
         if !coupled.is_empty() {
             out.extend(secular_roots(&coupled)?);
         }
-        out.iter()
-            .all(|z| z.re.is_finite() && z.im.is_finite())
-            .then_some(out)
+        if out.iter().all(|z| z.re.is_finite() && z.im.is_finite()) {
+            Ok(out)
+        } else {
+            Err(Declined::NoConvergence)
+        }
     }
 }
 
-/// The roots of `m l^2 + c l + k`.
+/// `Phi` of `N` elements, row by row: `sin(k pi i / N)` at row `i - 1`,
+/// column `k - 1`, the product `k i` reduced modulo `2N` first (so that the
+/// sines of a node of mode `k` are as small as the sine of a multiple of pi
+/// can be, whatever `N`).
+fn sines(n: usize) -> Vec<f64> {
+    let nu = n - 1;
+    let pi = std::f64::consts::PI;
+    (0..nu * nu)
+        .map(|x| {
+            let (i, kk) = (x / nu + 1, x % nu + 1);
+            ((kk * i) % (2 * n)) as f64 * pi / n as f64
+        })
+        .map(f64::sin)
+        .collect()
+}
+
+/// That the projected `M`, `C`, `K` (`2 nu + 1` square) are finite and
+/// zero off the pattern `(i, i)`, `(i, nu + i)`, `(nu + i, i)`,
+/// `(nu + i, nu + i)`, row by row relative to the row's largest entry.
+fn check_pattern(projected: &[&Mat<f64>], nu: usize) -> Result<(), Declined> {
+    let nw = 2 * nu + 1;
+    let partner = |i: usize| {
+        if i < nu {
+            Some(nu + i)
+        } else if i < 2 * nu {
+            Some(i - nu)
+        } else {
+            None
+        }
+    };
+    for t in projected {
+        if !t.as_ref().is_all_finite() {
+            return Err(Declined::NotBlockDiagonal);
+        }
+        for i in 0..nw {
+            let scale = (0..nw).map(|j| t[(i, j)].abs()).fold(0.0, f64::max);
+            let off = (0..nw)
+                .filter(|&j| j != i && Some(j) != partner(i))
+                .map(|j| t[(i, j)].abs())
+                .fold(0.0, f64::max);
+            if off > OFF_PATTERN * scale {
+                return Err(Declined::NotBlockDiagonal);
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The roots of `m l^2 + c l + k` (a real pair without cancellation:
+/// `q = -(b/2 + sign(b) sqrt(disc))`, then `q` and `(k/m) / q`).
 fn quadratic_roots(m: f64, c: f64, k: f64) -> Option<[Complex64; 2]> {
     if m == 0.0 || m.is_nan() {
         return None;
     }
-    let (b, cc) = (c / m, k / m);
-    let disc = Complex64::new(0.25 * b * b - cc, 0.0).sqrt();
-    Some([-0.5 * b + disc, -0.5 * b - disc])
+    let (half, cc) = (0.5 * c / m, k / m);
+    let disc = half * half - cc;
+    if disc < 0.0 {
+        let im = (-disc).sqrt();
+        return Some([Complex64::new(-half, im), Complex64::new(-half, -im)]);
+    }
+    let q = -(half + disc.sqrt().copysign(half));
+    let other = if q == 0.0 { 0.0 } else { cc / q };
+    Some([Complex64::new(q, 0.0), Complex64::new(other, 0.0)])
 }
 
 /// `g'/g` of `g = prod_k det Q_k * F` at `l`, for the coupled blocks
@@ -281,25 +368,24 @@ fn log_derivative(coupled: &[(&Block, f64, Vec<Complex64>)], l: Complex64) -> Co
 
 /// The roots of `prod_k det Q_k * F` by the Aberth-Ehrlich iteration from
 /// the bare roots, checked (module docs).
-fn secular_roots(coupled: &[(&Block, f64, Vec<Complex64>)]) -> Option<Vec<Complex64>> {
+fn secular_roots(coupled: &[(&Block, f64, Vec<Complex64>)]) -> Result<Vec<Complex64>, Declined> {
     let bare: Vec<Complex64> = coupled.iter().flat_map(|c| c.2.iter().copied()).collect();
     let n = bare.len();
     let scale = bare.iter().map(|z| z.norm()).fold(0.0, f64::max);
     if !(scale > 0.0 && scale.is_finite()) {
-        return None;
+        return Err(Declined::NotBlockDiagonal);
     }
     // Off the poles of F (the bare roots), each by its own small step.
     let mut z: Vec<Complex64> = bare
         .iter()
         .enumerate()
         .map(|(i, &b)| {
-            let angle = 2.399_963_229_728_653 * i as f64 + 0.3;
-            b + Complex64::from_polar(1e-7 * b.norm().max(1e-3 * scale), angle)
+            let angle = GOLDEN_ANGLE * i as f64 + 0.3;
+            b + Complex64::from_polar(START_OFFSET * b.norm().max(1e-3 * scale), angle)
         })
         .collect();
     let mut done = vec![false; n];
-    let tol = 4.0 * f64::EPSILON;
-    for _ in 0..200 {
+    for _ in 0..MAX_SWEEPS {
         let mut moving = false;
         for i in 0..n {
             if done[i] {
@@ -307,8 +393,8 @@ fn secular_roots(coupled: &[(&Block, f64, Vec<Complex64>)]) -> Option<Vec<Comple
             }
             let ld = log_derivative(coupled, z[i]);
             if !(ld.re.is_finite() && ld.im.is_finite()) {
-                // On a root to the last bit (F = 0 divides by zero); the
-                // checks below catch a pole of F, which the starts avoid.
+                // On a root to the last bit (g = 0 divides by zero) or on a
+                // pole of F; the inclusion discs below tell them apart.
                 done[i] = true;
                 continue;
             }
@@ -319,10 +405,11 @@ fn secular_roots(coupled: &[(&Block, f64, Vec<Complex64>)]) -> Option<Vec<Comple
                 .sum();
             let w = newton / (1.0 - newton * repulsion);
             if !(w.re.is_finite() && w.im.is_finite()) {
-                return None;
+                return Err(Declined::NoConvergence);
             }
             z[i] -= w;
-            if w.norm() <= tol * z[i].norm().max(1e-6 * scale) {
+            let size = STEP_TOLERANCE * z[i].norm().max(1e-6 * scale);
+            if w.norm() <= size && newton.norm() <= size {
                 done[i] = true;
             } else {
                 moving = true;
@@ -333,13 +420,54 @@ fn secular_roots(coupled: &[(&Block, f64, Vec<Complex64>)]) -> Option<Vec<Comple
         }
     }
     if done.iter().any(|d| !d) {
-        return None;
+        return Err(Declined::NoConvergence);
     }
-    check(coupled, &z).then_some(z)
+    if certified(coupled, &z, scale) && identities_hold(coupled, &z) {
+        Ok(z)
+    } else {
+        Err(Declined::NotCertified)
+    }
+}
+
+/// That the Newton inclusion discs of the roots `z` of `g` (degree
+/// `z.len()`) are pairwise disjoint (module docs): each then holds exactly
+/// one root. Where `g'/g` is not finite at an iterate, the disc is taken
+/// about a point a few ulps away and widened by that distance.
+fn certified(coupled: &[(&Block, f64, Vec<Complex64>)], z: &[Complex64], scale: f64) -> bool {
+    let degree = z.len() as f64;
+    let mut radius = Vec::with_capacity(z.len());
+    for &zi in z {
+        let mut shift = 0.0;
+        let mut ld = log_derivative(coupled, zi);
+        if !(ld.re.is_finite() && ld.im.is_finite()) {
+            shift = STEP_TOLERANCE * zi.norm().max(1e-6 * scale);
+            ld = log_derivative(coupled, zi + Complex64::new(shift, shift));
+            shift *= std::f64::consts::SQRT_2;
+        }
+        let r = shift + degree / ld.norm();
+        if !r.is_finite() {
+            return false;
+        }
+        radius.push(r);
+    }
+    // Sorted by real part, only neighbours within reach are compared.
+    let mut order: Vec<usize> = (0..z.len()).collect();
+    order.sort_by(|&a, &b| (z[a].re - radius[a]).total_cmp(&(z[b].re - radius[b])));
+    for (at, &i) in order.iter().enumerate() {
+        for &j in &order[at + 1..] {
+            if z[j].re - radius[j] > z[i].re + radius[i] {
+                break;
+            }
+            if (z[i] - z[j]).norm() <= radius[i] + radius[j] {
+                return false;
+            }
+        }
+    }
+    true
 }
 
 /// The two identities of the roots `z` of `g` (module docs).
-fn check(coupled: &[(&Block, f64, Vec<Complex64>)], z: &[Complex64]) -> bool {
+fn identities_hold(coupled: &[(&Block, f64, Vec<Complex64>)], z: &[Complex64]) -> bool {
     // The sum of the roots: sum_k (-E_k / D_k) - sum_k c p_k^2 M22_k / D_k.
     let expected: f64 = coupled
         .iter()
@@ -350,10 +478,11 @@ fn check(coupled: &[(&Block, f64, Vec<Complex64>)], z: &[Complex64]) -> bool {
         .sum();
     let sum: Complex64 = z.iter().sum();
     let size: f64 = z.iter().map(|x| x.norm()).sum();
-    let trace_ok = (sum - expected).norm() <= 1e-9 * size && sum.im.abs() <= 1e-9 * size;
+    let trace_ok = (sum - expected).norm() <= IDENTITY_TOLERANCE * size
+        && sum.im.abs() <= IDENTITY_TOLERANCE * size;
     // sum_i 1 / (0 - z_i) = g'(0) / g(0).
     let at_zero = log_derivative(coupled, Complex64::new(0.0, 0.0));
     let inv: Complex64 = z.iter().map(|x| -1.0 / x).sum();
     let inv_size: f64 = z.iter().map(|x| 1.0 / x.norm()).sum();
-    trace_ok && (inv - at_zero).norm() <= 1e-9 * inv_size
+    trace_ok && (inv - at_zero).norm() <= IDENTITY_TOLERANCE * inv_size
 }

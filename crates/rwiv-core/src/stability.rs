@@ -12,10 +12,10 @@ use crate::aero::AeroData;
 use crate::control::{ControlCase, closed_loop};
 use crate::device::Device;
 use crate::error::{ModalError, ParamError, RwivError};
-use crate::linearize::{linearize, second_order};
+use crate::linearize::linearize;
 use crate::modal::{ModeInfo, classify, decompose, find_cable_mode, mac};
 use crate::params::Params;
-use crate::spectrum::ModalBlocks;
+use crate::spectrum::{Declined, ModalBlocks};
 use crate::system::CableRivuletModel;
 
 /// The state matrix whose eigenvalues decide the stability of `case`.
@@ -122,9 +122,9 @@ pub fn device_max_real_part(
 
 /// [`max_real_part`] mode by mode where the linear model decouples (a
 /// uniform mesh, the bare cable or one dashpot: [`crate::spectrum`]), the
-/// dense eigenvalues otherwise, or where the mode-by-mode roots fail their
-/// checks. The two agree to round-off (`tests/suite/spectrum.rs`); the bridge's
-/// band scans take this one.
+/// dense eigenvalues otherwise, or where the mode-by-mode roots are not
+/// certified. The two agree to 1e-9 in the tests (`tests/suite/spectrum.rs`);
+/// the bridge's band scans take this one.
 pub fn scan_max_real_part(
     params: &Params,
     data: &AeroData,
@@ -133,31 +133,34 @@ pub fn scan_max_real_part(
 ) -> Result<f64, RwivError> {
     let model = CableRivuletModel::assemble(params, data, wind_speed)?;
     let device = crate::control::build(&model, case)?;
-    match modewise_max_real_part(&model, device.as_deref()) {
-        Some(re) => Ok(re),
-        None => device_max_real_part(&model, device.as_deref()),
+    match mode_by_mode_max_real_part(&model, device.as_deref()) {
+        Ok(re) => Ok(re),
+        Err(_) => device_max_real_part(&model, device.as_deref()),
     }
 }
 
-/// The largest real part of `model` with `device` by [`crate::spectrum`],
-/// `None` where that does not apply or its checks fail.
-fn modewise_max_real_part(model: &CableRivuletModel, device: Option<&dyn Device>) -> Option<f64> {
+/// The largest real part \[1/s\] of `model` with `device` by
+/// [`crate::spectrum`].
+///
+/// # Errors
+/// Why that route does not apply, or its roots are not certified: the
+/// dense route ([`device_max_real_part`]) is then the one to take.
+pub fn mode_by_mode_max_real_part(
+    model: &CableRivuletModel,
+    device: Option<&dyn Device>,
+) -> Result<f64, Declined> {
     let dashpot = match device {
         None => None,
         Some(d) => {
-            let lin = d.linearization()?;
+            let lin = d.linearization().ok_or(Declined::NotOneDashpot)?;
             if !lin.blocks.is_empty() || lin.dashpots.len() > 1 {
-                return None;
+                return Err(Declined::NotOneDashpot);
             }
             lin.dashpots.first().copied()
         }
     };
-    if !model.cable().mesh.is_uniform() {
-        return None;
-    }
-    let (m, c, k) = second_order(model);
-    let ev = ModalBlocks::of(&m, &c, &k)?.eigenvalues(dashpot.as_ref())?;
-    Some(largest_real_part(&ev))
+    let ev = ModalBlocks::of(model)?.eigenvalues(dashpot.as_ref())?;
+    Ok(largest_real_part(&ev))
 }
 
 /// `max_j Re(lambda_j)`.
