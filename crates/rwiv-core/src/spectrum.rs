@@ -24,7 +24,7 @@
 //! its Gauss-Seidel form, from the bare roots, with `det'/det` evaluated
 //! block by block: `O(N^2)` a sweep. (The projection onto the sines is six
 //! dense products, `O(N^3)` but a small part of a dense eigenvalue routine's
-//! cost: 0.6 ms against 8.5 ms at N = 50, `benches/README.md`.)
+//! cost: 0.7 ms against 8.4 ms at N = 50, `benches/README.md`.)
 //!
 //! The roots are certified, not only converged. `g` is a polynomial of
 //! degree `n = 4 m` in `lambda` (`m` the coupled blocks), and the disc of
