@@ -175,8 +175,8 @@ impl ModalBlocks {
     ///
     /// # Example
     /// ```
-    /// use rwiv::spectrum::ModalBlocks;
-    /// use rwiv::{AeroData, CableRivuletModel, Params};
+    /// use rwiv_core::spectrum::ModalBlocks;
+    /// use rwiv_core::{AeroData, CableRivuletModel, Params};
     /// let mut p = Params::default();
     /// p.cable.elements = 10;
     /// p.damper.position_m = p.cable.length / 10.0; // on a node: a uniform mesh
