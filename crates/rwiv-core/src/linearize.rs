@@ -249,7 +249,7 @@ pub fn cable_state_matrix_with_springs(
 }
 
 /// `M`, `C`, `K` of Eq. 10 at the configured rivulet sigma, without the
-/// state matrix: what [`crate::spectrum::ModalBlocks::of`] takes.
+/// state matrix: what [`crate::spectrum::ModalBlocks::of`] projects.
 pub fn second_order(model: &CableRivuletModel) -> (Mat<f64>, Mat<f64>, Mat<f64>) {
     let loads = linear_loads(model, model.params().control.rivulet_velocity_std);
     second_order_blocks(model, &loads, &[])

@@ -194,14 +194,13 @@ impl ModalBlocks {
         if m.nrows() != nw {
             return Err(Declined::NotBlockDiagonal);
         }
-        let phi = sines(n);
-        let pi = std::f64::consts::PI;
+        let phi: Vec<f64> = (0..nu * nu)
+            .map(|x| sine_of_pi((x % nu + 1) * (x / nu + 1), n))
+            .collect();
+        // psi_k(e) = sin(k pi (2e + 1) / 2N), e = 0..N-1.
         let r = Mat::<f64>::from_fn(nw, nw, |i, j| match (i < nu, j < nu) {
             (true, true) => phi[i * nu + j],
-            (false, false) => {
-                let (e, kk) = (i - nu, j - nu);
-                ((kk + 1) as f64 * pi * (e as f64 + 0.5) / n as f64).sin()
-            }
+            (false, false) => sine_of_pi((j - nu + 1) * (2 * (i - nu) + 1), 2 * n),
             _ => 0.0,
         });
         let rt = r.transpose();
@@ -282,20 +281,11 @@ impl ModalBlocks {
     }
 }
 
-/// `Phi` of `N` elements, row by row: `sin(k pi i / N)` at row `i - 1`,
-/// column `k - 1`, the product `k i` reduced modulo `2N` first (so that the
-/// sines of a node of mode `k` are as small as the sine of a multiple of pi
-/// can be, whatever `N`).
-fn sines(n: usize) -> Vec<f64> {
-    let nu = n - 1;
-    let pi = std::f64::consts::PI;
-    (0..nu * nu)
-        .map(|x| {
-            let (i, kk) = (x / nu + 1, x % nu + 1);
-            ((kk * i) % (2 * n)) as f64 * pi / n as f64
-        })
-        .map(f64::sin)
-        .collect()
+/// `sin(pi num / den)`, `num` reduced modulo `2 den` first (so that the
+/// sine at a node of a mode is as small as the sine of a multiple of pi can
+/// be, whatever `N`).
+fn sine_of_pi(num: usize, den: usize) -> f64 {
+    ((num % (2 * den)) as f64 * std::f64::consts::PI / den as f64).sin()
 }
 
 /// That the projected `M`, `C`, `K` (`2 nu + 1` square) are finite and

@@ -133,10 +133,8 @@ pub fn scan_max_real_part(
 ) -> Result<f64, RwivError> {
     let model = CableRivuletModel::assemble(params, data, wind_speed)?;
     let device = crate::control::build(&model, case)?;
-    match mode_by_mode_max_real_part(&model, device.as_deref()) {
-        Ok(re) => Ok(re),
-        Err(_) => device_max_real_part(&model, device.as_deref()),
-    }
+    mode_by_mode_max_real_part(&model, device.as_deref())
+        .or_else(|_| device_max_real_part(&model, device.as_deref()))
 }
 
 /// The largest real part \[1/s\] of `model` with `device` by
