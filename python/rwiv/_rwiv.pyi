@@ -131,7 +131,7 @@ class InitialParams:
 class SolverParams:
     fields: ClassVar[list[str]]
     method: Literal["auto", "dopri5", "ros34pw2"]
-    """ "auto" (ROS34PW2 for the bare cable and the damper, DOPRI5 for active control), "dopri5", "ros34pw2" """
+    """ "auto" (ROS34PW2 for the bare cable, the damper and the MR damper; DOPRI5 for active control, and for the bare cable in turbulent wind), "dopri5", "ros34pw2" """
     rtol: float
     """relative tolerance; [1e-13, 1) (5e-5: the sweep's amplitudes within 0.5 % of rtol 1e-9)"""
     atol: float

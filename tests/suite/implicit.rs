@@ -188,3 +188,60 @@ fn auto_picks_the_implicit_method_where_the_explicit_one_is_stability_bound() {
     let sim = simulate(&calm, ControlCase::Active, Record::Midspan).unwrap();
     assert_eq!(sim.method, SolverMethod::Ros34pw2);
 }
+
+/// In a turbulent wind the cable never rests: `auto` takes DOPRI5 for the
+/// bare cable and for a controller that applies no force (the order-3
+/// method's steps are set by accuracy there, DOPRI5's by its stability
+/// bound), and keeps ROS34PW2 where a dashpot or an MR damper's own states
+/// are stiff.
+#[test]
+fn auto_picks_dopri5_for_the_buffeted_cable_unless_a_device_is_stiff() {
+    let mut p = Params::default();
+    p.cable.elements = 10;
+    p.simulation.duration_s = 2.0;
+    p.turbulence.intensity_u = 0.1;
+    let m = |u0, c| {
+        let model = CableRivuletModel::assemble(&p, &AeroData::default(), u0)
+            .unwrap()
+            .with_turbulence(1)
+            .unwrap();
+        simulate(&model, c, Record::Midspan).unwrap().method
+    };
+    assert_eq!(m(9.0, ControlCase::None), SolverMethod::Dopri5);
+    assert_eq!(m(9.0, ControlCase::Active), SolverMethod::Dopri5);
+    // At 7 m/s the controller applies no force: the bare cable, buffeted.
+    assert_eq!(m(7.0, ControlCase::Active), SolverMethod::Dopri5);
+    assert_eq!(m(9.0, ControlCase::Passive), SolverMethod::Ros34pw2);
+    assert_eq!(m(9.0, ControlCase::Semiactive), SolverMethod::Ros34pw2);
+}
+
+/// The buffeted cable at the band's upper edge (11.5 m/s, I_u = 10 %), where
+/// the growth is slow and a run's peak is sensitive: `auto` (DOPRI5 at the
+/// default tolerances) gives the peak and the RMS of a run at 1e-4 times the
+/// tolerances within 1e-4 relative.
+#[test]
+fn the_buffeted_cable_on_auto_matches_a_tight_run() {
+    let mut p = Params::default();
+    p.cable.elements = 12;
+    p.simulation.duration_s = 120.0;
+    p.turbulence.intensity_u = 0.1;
+    let run = |p: &Params| {
+        let model = CableRivuletModel::assemble(p, &AeroData::default(), 11.5)
+            .unwrap()
+            .with_turbulence(3)
+            .unwrap();
+        simulate(&model, ControlCase::None, Record::Midspan).unwrap()
+    };
+    let auto = run(&p);
+    assert_eq!(auto.method, SolverMethod::Dopri5);
+    let mut tight = p.clone();
+    tight.solver.rtol *= 1e-4;
+    tight.solver.atol *= 1e-4;
+    let (a, b) = (auto.summary(), run(&tight).summary());
+    for (what, x, y) in [
+        ("peak", a.peak_midspan_m, b.peak_midspan_m),
+        ("rms", a.rms_midspan_m, b.rms_midspan_m),
+    ] {
+        assert!((x - y).abs() <= 1e-4 * y.abs(), "{what}: {x} vs {y}");
+    }
+}

@@ -118,8 +118,9 @@ struct Run {
     /// Absolute tolerance of the integrator.
     #[arg(long)]
     atol: Option<f64>,
-    /// The integrator: auto (ROS34PW2 for the bare cable and the damper,
-    /// DOPRI5 for active control), dopri5 or ros34pw2.
+    /// The integrator: auto (ROS34PW2 for the bare cable, the damper and the
+    /// MR damper, DOPRI5 for active control and for the bare cable in a
+    /// turbulent wind), dopri5 or ros34pw2.
     #[arg(long, value_name = "auto|dopri5|ros34pw2")]
     method: Option<rwiv_core::SolverMethod>,
     /// Along-wind turbulence intensity I_u of a turbulent wind along the

@@ -299,6 +299,7 @@ impl Device for Devices {
             all.dashpots.extend(part.dashpots);
             all.feedback.extend(part.feedback);
             all.explicit |= part.explicit;
+            all.bordered |= part.bordered;
         }
         all
     }

@@ -47,6 +47,10 @@ pub struct LinearPart {
     /// a nonlinear law's) nor in the device's [`LocalJacobian`]s (as an MR
     /// damper's is): it is then explicit.
     pub explicit: bool,
+    /// Whether the device gives [`LocalJacobian`]s: stiff states of its own
+    /// (an MR damper's hysteresis and command filter) that the implicit
+    /// solve borders.
+    pub bordered: bool,
 }
 
 impl LinearPart {
@@ -75,6 +79,12 @@ impl LinearPart {
             }],
             ..LinearPart::default()
         }
+    }
+
+    /// Whether nothing here is stiff for an explicit method: no dashpot and
+    /// no bordered states (feedback rows, or no force at all).
+    pub fn is_mild(&self) -> bool {
+        self.dashpots.is_empty() && !self.bordered
     }
 
     /// Whether the only force is linear feedback with some non-zero gain (an

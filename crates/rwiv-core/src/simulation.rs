@@ -495,13 +495,25 @@ impl Simulation {
 /// where DOPRI5 is within 0.01 %; benches/README.md). An MR damper is no
 /// active controller here: its local Jacobian borders the W-method's solve,
 /// which then steps over its hysteresis 4 to 13 times faster than DOPRI5.
-pub fn resolve_method(method: SolverMethod, device: Option<&dyn Device>) -> SolverMethod {
+///
+/// In a turbulent wind (`buffeted`) the bare cable never rests: ROS34PW2's
+/// order-3 steps are then set by accuracy (130k at 14 m/s, I_u = 10 %)
+/// while DOPRI5's stay at its stability bound (41k), so `auto` takes DOPRI5
+/// there unless a dashpot or a device's own stiff states (an MR damper's)
+/// are present (benches/README.md, issue 20).
+pub fn resolve_method(
+    method: SolverMethod,
+    device: Option<&dyn Device>,
+    buffeted: bool,
+) -> SolverMethod {
     match method {
         // Dashpots only, or a controller that applies no force (every
         // selected mode already damped beyond its target), leave a damped
         // cable: stiff, not active.
         SolverMethod::Auto => match device.map(|d| d.linear_part()) {
             Some(part) if part.drives_actively() => SolverMethod::Dopri5,
+            Some(part) if buffeted && part.is_mild() => SolverMethod::Dopri5,
+            None if buffeted => SolverMethod::Dopri5,
             _ => SolverMethod::Ros34pw2,
         },
         m => m,
@@ -581,7 +593,11 @@ pub fn simulate_with_stop(
         guard.check(t, zt)
     };
     let opts = model.solver_options();
-    let method = resolve_method(model.params().solver.method, device);
+    let method = resolve_method(
+        model.params().solver.method,
+        device,
+        model.wind_field().is_some(),
+    );
     let stats = match method {
         SolverMethod::Dopri5 => dopri5(
             &mut system,

@@ -654,7 +654,10 @@ impl Device for MrDamper {
     /// (ROS34PW2), whose step is then no longer bound by the hysteresis
     /// (benches/README.md, issue 19).
     fn linear_part(&self) -> LinearPart {
-        LinearPart::default()
+        LinearPart {
+            bordered: true,
+            ..LinearPart::default()
+        }
     }
 
     /// The force's and the states' derivatives in the stroke, its velocity,
