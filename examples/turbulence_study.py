@@ -14,7 +14,7 @@ active controller fixed at its 9 m/s design. Writes
 - docs/figures/turbulence_history.svg: the bare cable's midspan response at
   9 m/s in the steady wind and at I_u = 10 % (seed 1).
 
-Run: python examples/turbulence_study.py  (about 5 minutes on 2 cores)
+Run: python examples/turbulence_study.py  (about 2.5 minutes on 2 cores, a release build)
 """
 
 import pathlib
