@@ -7,8 +7,8 @@
 use std::f64::consts::PI;
 
 use rwiv::control::{
-    self, BoucWen, CommandFilter, MrModel, Stroke, equivalent_linearization, force_scale,
-    stroke_test,
+    self, BoucWen, CommandFilter, MrModel, SWITCH_OFFSET, Stroke, equivalent_linearization,
+    force_scale, smooth_step, stroke_test, switch_argument,
 };
 use rwiv::modal::Complex64;
 use rwiv::{
@@ -203,6 +203,40 @@ fn a_semiactive_damper_never_feeds_the_cable_and_never_exceeds_its_capacity() {
             }
         }
     }
+}
+
+/// The smoothed clip is Dyke et al.'s switch `H((f_c - f) f)` away from its
+/// surfaces (`f = f_c`, `f = 0`): on (>= 99.75 % of V_max) wherever the
+/// desired force asks for at least 10 % more than the applied one the same
+/// way, however much more (a desired force a hundred or a thousand times the
+/// damper's capacity included), and off (<= 0.25 %) wherever Dyke's switch
+/// is off. Forces from 1 N to 1 MN, both signs, the default band and floor.
+#[test]
+fn the_smoothed_clip_is_dykes_switch_away_from_its_surfaces() {
+    let (band, floor) = (0.01, 0.01 * 8500.0);
+    let v = |fc: f64, f: f64| smooth_step(switch_argument(fc, f, floor) / band - SWITCH_OFFSET);
+    let mags: Vec<f64> = (0..=60).map(|k| 10f64.powf(k as f64 / 10.0)).collect();
+    let mut checked = (0, 0);
+    for &a in &mags {
+        for &b in &mags {
+            for (sf, sc) in [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)] {
+                let (f, fc) = (sf * a, sc * b);
+                let dyke_on = (fc - f) * f > 0.0;
+                let got = v(fc, f);
+                if dyke_on && fc.abs() >= 1.1 * f.abs() && f.abs() >= floor {
+                    assert!(got >= 0.9975, "on: f_c = {fc} N, f = {f} N: {got}");
+                    checked.0 += 1;
+                } else if !dyke_on {
+                    assert!(got <= 0.0025, "off: f_c = {fc} N, f = {f} N: {got}");
+                    checked.1 += 1;
+                }
+            }
+        }
+    }
+    assert!(checked.0 > 1000 && checked.1 > 5000, "{checked:?}");
+    // The case a band relative to the larger force got wrong: a demand far
+    // beyond the capacity, the same way as the damper's force.
+    assert!(v(7.0e5, 2.0e3) >= 0.9975 && v(-7.0e5, -2.0e3) >= 0.9975);
 }
 
 /// Passive-off and passive-on hold their command; a clipped law switches.

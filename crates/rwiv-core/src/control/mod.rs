@@ -41,8 +41,9 @@ pub use passive::{PassiveDamper, krenk_optimal_coefficient, krenk_optimal_dampin
 pub use riccati::{CareSolution, solve_care};
 pub use semiactive::{
     Bingham, BoucWen, CommandFilter, DeviceTest, EquivalentDamper, MR_CHANNELS, MrDamper, MrModel,
-    MrRates, MrState, RunningLaw, Stroke, StrokeRun, StrokeSample, StrokeTestSpec, device_test,
-    equivalent_linearization, force_scale, mr_damper, smooth_step, stroke_test,
+    MrRates, MrState, RunningLaw, SWITCH_OFFSET, Stroke, StrokeRun, StrokeSample, StrokeTestSpec,
+    device_test, equivalent_linearization, force_scale, mr_damper, smooth_step, stroke_test,
+    switch_argument,
 };
 
 pub use crate::device::{Device, Devices};

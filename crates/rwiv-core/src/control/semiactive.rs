@@ -447,6 +447,19 @@ pub fn smooth_step(w: f64) -> f64 {
     0.5 * (1.0 + w.tanh())
 }
 
+/// The argument `w` of the clipping `H(w)`: Dyke's `(f_c - f) f` over
+/// `max(|f|, floor) max(|f_c|, |f|, floor)`, with `f` the applied force.
+/// Its sign is Dyke's; it is `f_c / f - 1` near the sliding surface
+/// `f = f_c` (a band relative to the forces, as sharp at 100 N as at 8 kN),
+/// near `+-1` wherever `f_c` asks for much more than `f` (on the same way,
+/// off the other), and `sign(f_c) f / floor` as `f` passes through zero.
+#[inline]
+pub fn switch_argument(fc: f64, applied: f64, floor: f64) -> f64 {
+    let a = applied.abs().max(floor);
+    let b = fc.abs().max(applied.abs()).max(floor);
+    (fc - applied) * applied / (a * b)
+}
+
 /// The names of an MR damper's extra records.
 /// (`capacity_n` is the largest force it could give at that instant's
 /// motion, at `V_max`: the applied force never exceeds it.)
@@ -574,11 +587,7 @@ impl MrDamper {
             RunningLaw::Constant(v) => *v,
             _ => {
                 let fc = self.desired(plant, own, s, applied);
-                // Relative to the larger of the two forces (1 % of the
-                // capacity at least): the same switch at 100 N as at 8 kN.
-                let floor = 0.01 * self.capacity_n;
-                let scale = fc.abs().max(applied.abs()).max(floor);
-                let w = (fc - applied) * applied / (scale * scale);
+                let w = switch_argument(fc, applied, 0.01 * self.capacity_n);
                 self.filter.v_max * smooth_step(w / self.switching_band - SWITCH_OFFSET)
             }
         }
@@ -601,21 +610,28 @@ impl MrDamper {
         let applied = -self.model.rates(s).force;
         let fc = self.desired(plant, own, s, applied);
         let floor = 0.01 * self.capacity_n;
-        let scale = fc.abs().max(applied.abs()).max(floor);
-        let w = (fc - applied) * applied / (scale * scale);
+        let a = applied.abs().max(floor);
+        let b = fc.abs().max(applied.abs()).max(floor);
+        let w = switch_argument(fc, applied, floor);
         let th = (w / self.switching_band - SWITCH_OFFSET).tanh();
         let slope = self.filter.v_max * 0.5 * (1.0 - th * th) / self.switching_band;
         std::array::from_fn(|q| {
             let da = -df[q];
-            let ds = if scale == floor {
+            // The scales' derivatives (zero where the floor holds them).
+            let d_a = if a == floor {
+                0.0
+            } else {
+                applied.signum() * da
+            };
+            let d_b = if b == floor {
                 0.0
             } else if fc.abs() >= applied.abs() {
                 fc.signum() * dfc[q]
             } else {
                 applied.signum() * da
             };
-            let dw = ((dfc[q] - da) * applied + (fc - applied) * da) / (scale * scale)
-                - 2.0 * w * ds / scale;
+            let dw =
+                ((dfc[q] - da) * applied + (fc - applied) * da) / (a * b) - w * (d_a / a + d_b / b);
             slope * dw
         })
     }
