@@ -131,7 +131,7 @@ class InitialParams:
 class SolverParams:
     fields: ClassVar[list[str]]
     method: Literal["auto", "dopri5", "ros34pw2"]
-    """ "auto" (ROS34PW2 for the bare cable, the damper and the MR damper; DOPRI5 for active control, and for the bare cable in turbulent wind), "dopri5", "ros34pw2" """
+    """ "auto" (ROS34PW2 for the bare cable, the damper and the MR damper; DOPRI5 for active control that applies force, and for the bare cable in turbulent wind), "dopri5", "ros34pw2" """
     rtol: float
     """relative tolerance; [1e-13, 1) (5e-5: the sweep's amplitudes within 0.5 % of rtol 1e-9)"""
     atol: float
@@ -181,7 +181,7 @@ class SemiactiveParams:
     bingham_smoothing_mps: float
     """[m/s], v_s of the Bingham friction f_c tanh(x'/v_s); [1e-6, 1]"""
     switching_band: float
-    """delta of the clipped laws' smoothed switch, relative to F_max^2; [1e-4, 1]"""
+    """delta of the clipped laws' smoothed switch, on w = (f_c - f) f / (max(|f|, f0) max(|f_c|, |f|, f0)), f0 = 0.01 F_max; [1e-4, 1]"""
     linearization_amplitude_m: float | None
     """[m], the stroke of the equivalent linear damper in the linear tools; None: the reference stroke"""
     def __init__(self, **fields: Any) -> None: ...

@@ -238,6 +238,13 @@ fn the_buffeted_cable_on_auto_matches_a_tight_run() {
     tight.solver.rtol *= 1e-4;
     tight.solver.atol *= 1e-4;
     let (a, b) = (auto.summary(), run(&tight).summary());
+    // The cable has galloped away from its start: the peak is not the
+    // initial perturbation's.
+    assert!(
+        b.peak_midspan_m > 4.0 * p.initial.perturbation_m,
+        "{}",
+        b.peak_midspan_m
+    );
     for (what, x, y) in [
         ("peak", a.peak_midspan_m, b.peak_midspan_m),
         ("rms", a.rms_midspan_m, b.rms_midspan_m),

@@ -213,9 +213,15 @@ fn a_semiactive_damper_never_feeds_the_cable_and_never_exceeds_its_capacity() {
 /// is off. Forces from 1 N to 1 MN, both signs, the default band and floor.
 #[test]
 fn the_smoothed_clip_is_dykes_switch_away_from_its_surfaces() {
-    let (band, floor) = (0.01, 0.01 * 8500.0);
+    let sp = Params::default().semiactive;
+    let (band, floor) = (sp.switching_band, 0.01 * sp.max_force_n);
     let v = |fc: f64, f: f64| smooth_step(switch_argument(fc, f, floor) / band - SWITCH_OFFSET);
-    let mags: Vec<f64> = (0..=60).map(|k| 10f64.powf(k as f64 / 10.0)).collect();
+    // Decades in tenths, and each of them times 1.1: the ratio 1.1 itself
+    // is on the grid.
+    let mags: Vec<f64> = (0..=60)
+        .map(|k| 10f64.powf(k as f64 / 10.0))
+        .flat_map(|m| [m, 1.1 * m])
+        .collect();
     let mut checked = (0, 0);
     for &a in &mags {
         for &b in &mags {

@@ -77,9 +77,19 @@ fn a_constant_field_is_the_steady_wind_to_the_bit() {
     assert!(e.contains("wind field") && e.contains("12-element"), "{e}");
     let mut q = p.clone();
     q.simulation.duration_s = 20.0;
-    let s1 = simulate_with(&model(&q, 9.0), None, Record::Midspan).unwrap();
+    // `auto` takes DOPRI5 for a cable in any wind field (a field is buffeting
+    // in general) and ROS34PW2 for the steady one: the comparison is of the
+    // load, so one method for both, each in turn.
+    for method in [rwiv::SolverMethod::Ros34pw2, rwiv::SolverMethod::Dopri5] {
+        q.solver.method = method;
+        constant_field_is_steady(&q);
+    }
+}
+
+fn constant_field_is_steady(q: &Params) {
+    let s1 = simulate_with(&model(q, 9.0), None, Record::Midspan).unwrap();
     let s2 = simulate_with(
-        &model(&q, 9.0).with_wind_field(Arc::new(Step {
+        &model(q, 9.0).with_wind_field(Arc::new(Step {
             before: 9.0,
             after: 9.0,
             at_s: 1e9,

@@ -152,7 +152,7 @@ from_static = true        # start from the static deflection under the mean wind
 rivulet_angle_rad = 0.0   # theta(0) [rad], relative to theta0; [-pi, pi]
 
 [solver]
-method = "auto"           # "auto" (ROS34PW2 for the bare cable, the damper and the MR damper; DOPRI5 for active control, and for the bare cable in turbulent wind), "dopri5", "ros34pw2"
+method = "auto"           # "auto" (ROS34PW2 for the bare cable, the damper and the MR damper; DOPRI5 for active control that applies force, and for the bare cable in turbulent wind), "dopri5", "ros34pw2"
 rtol = 5e-5               # relative tolerance; [1e-13, 1) (5e-5: the sweep's amplitudes within 0.5 % of rtol 1e-9)
 atol = 1e-9               # absolute tolerance [m, rad, m/s, rad/s]; [1e-15, 1]
 max_steps = 20000000      # largest number of steps per simulation

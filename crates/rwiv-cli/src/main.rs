@@ -119,8 +119,8 @@ struct Run {
     #[arg(long)]
     atol: Option<f64>,
     /// The integrator: auto (ROS34PW2 for the bare cable, the damper and the
-    /// MR damper, DOPRI5 for active control and for the bare cable in a
-    /// turbulent wind), dopri5 or ros34pw2.
+    /// MR damper, DOPRI5 for active control that applies force and for the
+    /// bare cable in a turbulent wind), dopri5 or ros34pw2.
     #[arg(long, value_name = "auto|dopri5|ros34pw2")]
     method: Option<rwiv_core::SolverMethod>,
     /// Along-wind turbulence intensity I_u of a turbulent wind along the

@@ -153,7 +153,9 @@ pub trait Device: Send + Sync {
     /// The local Jacobians of its nonlinear forces at this state, for an
     /// implicit integrator (pushed onto `out`, state indices into `own`): a
     /// force that is stiff in its own states (an MR damper's hysteresis) is
-    /// then bordered into the implicit solve. Default: none.
+    /// then bordered into the implicit solve. Default: none. A device that
+    /// gives them also sets [`LinearPart::bordered`] in its
+    /// [`Device::linear_part`], so that `auto` knows its states are stiff.
     fn local_jacobians(
         &self,
         _t: f64,

@@ -1055,8 +1055,9 @@ pub struct SolverParams {
     /// The integrator: `"dopri5"` (explicit Dormand-Prince 5(4)),
     /// `"ros34pw2"` (the linearly implicit Rosenbrock-W method of order 3, with
     /// the cable's linear part implicit) or `"auto"`: ROS34PW2 for the bare
-    /// cable and the damper, DOPRI5 for an active controller that applies
-    /// force. Default `"auto"`.
+    /// cable, the damper and the MR damper, DOPRI5 for an active controller
+    /// that applies force and for the bare cable in a wind field (turbulent
+    /// wind; [`crate::simulation::resolve_method`]). Default `"auto"`.
     pub method: SolverMethod,
     /// Relative tolerance \[-\]. Default 5e-5 ([`DEFAULT_RTOL`]). Valid:
     /// 1e-13 <= rtol < 1.
@@ -2005,9 +2006,11 @@ pub struct SemiactiveParams {
     /// force is `f_c tanh(x'/v_s)`. Default 0.005. Valid: [1e-6, 1].
     pub bingham_smoothing_mps: f64,
     /// `delta` \[-\], the clipped laws' switching band: the command is
-    /// `V_max (1 + tanh(w / delta)) / 2` with `w = (f_c - f) f / F_max^2`
-    /// instead of the exact step `V_max H(w)` (which chatters in a sliding
-    /// mode no adaptive integrator steps through). Default 0.01.
+    /// `V_max (1 + tanh(w / delta - 3)) / 2` with `w` Dyke's `(f_c - f) f`
+    /// made relative to the forces ([`crate::control::switch_argument`];
+    /// `F_max` only sets its floor `0.01 F_max`) instead of the exact step
+    /// `V_max H(w)` (which chatters in a sliding mode no adaptive integrator
+    /// steps through). Default 0.01.
     /// Valid: [1e-4, 1].
     pub switching_band: f64,
     /// `X_lin` \[m\], the stroke amplitude at which a constant-command

@@ -496,7 +496,8 @@ impl Simulation {
 /// active controller here: its local Jacobian borders the W-method's solve,
 /// which then steps over its hysteresis 4 to 13 times faster than DOPRI5.
 ///
-/// In a turbulent wind (`buffeted`) the bare cable never rests: ROS34PW2's
+/// In a wind field (`buffeted`: any [`crate::WindField`], a turbulent one in
+/// practice) the bare cable never rests: ROS34PW2's
 /// order-3 steps are then set by accuracy (130k at 14 m/s, I_u = 10 %)
 /// while DOPRI5's stay at its stability bound (41k), so `auto` takes DOPRI5
 /// there unless a dashpot or a device's own stiff states (an MR damper's)

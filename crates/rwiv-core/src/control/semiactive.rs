@@ -419,9 +419,9 @@ pub struct MrDamper {
     layout: StateLayout,
     /// Own states before the damper's: the clipped controller's.
     controller_states: usize,
-    /// `F_max` \[N\], the force the switching band is relative to.
+    /// `F_max` \[N\]: the switch's force floor is 1 % of it.
     capacity_n: f64,
-    /// `delta`, the clipping's switching band relative to `F_max^2`.
+    /// `delta`, the clipping's switching band on [`switch_argument`]'s `w`.
     switching_band: f64,
     /// The stroke the equivalent linear damper is taken at (constant
     /// commands only; a clipped law has no linear model).
@@ -525,7 +525,8 @@ impl MrDamper {
             .map(|m| equivalent_linearization(&self.model, self.filter, &m))
     }
 
-    /// The clipping's band: `delta` relative to `capacity_n^2`.
+    /// The clipping's band `delta` (on [`switch_argument`]'s `w`) and the
+    /// capacity whose 1 % is the switch's force floor.
     pub fn with_switching(mut self, capacity_n: f64, band: f64) -> Self {
         self.capacity_n = capacity_n;
         self.switching_band = band;
