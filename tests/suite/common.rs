@@ -69,3 +69,27 @@ pub fn same_spectrum(a: &[Complex64], b: &[Complex64], tol: f64) {
         used[k] = true;
     }
 }
+
+/// The default parameters at `n` elements for `duration` s in a turbulent
+/// wind of I_u = 10 %.
+pub fn windy_params(n: usize, duration: f64) -> rwiv::Params {
+    let mut p = rwiv::Params::default();
+    p.cable.elements = n;
+    p.simulation.duration_s = duration;
+    p.turbulence.intensity_u = 0.1;
+    p
+}
+
+/// One run of `case` at `u0` in the turbulent wind of `p` and `seed`.
+pub fn buffeted_run(
+    p: &rwiv::Params,
+    u0: f64,
+    seed: u64,
+    case: rwiv::ControlCase,
+) -> rwiv::Simulation {
+    let model = CableRivuletModel::assemble(p, &rwiv::AeroData::default(), u0)
+        .unwrap()
+        .with_turbulence(seed)
+        .unwrap();
+    rwiv::simulate(&model, case, rwiv::Record::Midspan).unwrap()
+}

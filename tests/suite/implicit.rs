@@ -2,7 +2,7 @@
 //! against the dense linearisation, the order of convergence, stiff stability,
 //! and agreement with DOPRI5.
 
-use crate::common::check_inverse;
+use crate::common::{buffeted_run, check_inverse, windy_params};
 use rwiv::control::{PassiveDamper, design_active};
 
 use rwiv::integrate::LinearlyImplicit;
@@ -196,17 +196,8 @@ fn auto_picks_the_implicit_method_where_the_explicit_one_is_stability_bound() {
 /// are stiff.
 #[test]
 fn auto_picks_dopri5_for_the_buffeted_cable_unless_a_device_is_stiff() {
-    let mut p = Params::default();
-    p.cable.elements = 10;
-    p.simulation.duration_s = 2.0;
-    p.turbulence.intensity_u = 0.1;
-    let m = |u0, c| {
-        let model = CableRivuletModel::assemble(&p, &AeroData::default(), u0)
-            .unwrap()
-            .with_turbulence(1)
-            .unwrap();
-        simulate(&model, c, Record::Midspan).unwrap().method
-    };
+    let p = windy_params(10, 2.0);
+    let m = |u0, c| buffeted_run(&p, u0, 1, c).method;
     assert_eq!(m(9.0, ControlCase::None), SolverMethod::Dopri5);
     assert_eq!(m(9.0, ControlCase::Active), SolverMethod::Dopri5);
     // At 7 m/s the controller applies no force: the bare cable, buffeted.
@@ -221,17 +212,8 @@ fn auto_picks_dopri5_for_the_buffeted_cable_unless_a_device_is_stiff() {
 /// tolerances within 1e-4 relative.
 #[test]
 fn the_buffeted_cable_on_auto_matches_a_tight_run() {
-    let mut p = Params::default();
-    p.cable.elements = 12;
-    p.simulation.duration_s = 120.0;
-    p.turbulence.intensity_u = 0.1;
-    let run = |p: &Params| {
-        let model = CableRivuletModel::assemble(p, &AeroData::default(), 11.5)
-            .unwrap()
-            .with_turbulence(3)
-            .unwrap();
-        simulate(&model, ControlCase::None, Record::Midspan).unwrap()
-    };
+    let p = windy_params(12, 120.0);
+    let run = |p: &Params| buffeted_run(p, 11.5, 3, ControlCase::None);
     let auto = run(&p);
     assert_eq!(auto.method, SolverMethod::Dopri5);
     let mut tight = p.clone();

@@ -9,6 +9,8 @@ use rustfft::FftPlanner;
 use rwiv::turbulence::{Component, davenport, markov_factor, spectrum};
 use rwiv::{SpectrumKind, TurbulenceParams, TurbulentField, WindField};
 
+use crate::common::windy_params;
+
 const U0: f64 = 9.0;
 
 fn params(intensity: f64) -> TurbulenceParams {
@@ -373,14 +375,6 @@ fn a_reversing_wind_is_a_named_error() {
     );
     let calm = TurbulentField::generate(&params(0.0), &x, U0, 600.0, 3, 6.4).unwrap();
     assert!((0..calm.samples()).all(|k| calm.speed_row(k).iter().all(|&v| v == U0)));
-}
-
-fn windy_params(n: usize, duration: f64) -> rwiv::Params {
-    let mut p = rwiv::Params::default();
-    p.cable.elements = n;
-    p.simulation.duration_s = duration;
-    p.turbulence.intensity_u = 0.1;
-    p
 }
 
 /// A vertical air velocity `w` acts as a cable velocity of `-w cos alpha`
