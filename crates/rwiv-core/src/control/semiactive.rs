@@ -455,9 +455,16 @@ pub fn smooth_step(w: f64) -> f64 {
 /// off the other), and `sign(f_c) f / floor` as `f` passes through zero.
 #[inline]
 pub fn switch_argument(fc: f64, applied: f64, floor: f64) -> f64 {
+    switch_parts(fc, applied, floor).0
+}
+
+/// `w` of [`switch_argument`] with its two scales `a = max(|f|, floor)` and
+/// `b = max(|f_c|, |f|, floor)` (which its derivative needs).
+#[inline]
+fn switch_parts(fc: f64, applied: f64, floor: f64) -> (f64, f64, f64) {
     let a = applied.abs().max(floor);
     let b = fc.abs().max(applied.abs()).max(floor);
-    (fc - applied) * applied / (a * b)
+    ((fc - applied) * applied / (a * b), a, b)
 }
 
 /// The names of an MR damper's extra records.
@@ -560,6 +567,12 @@ impl MrDamper {
         }
     }
 
+    /// The switch's force floor `f0`: 1 % of the capacity.
+    #[inline]
+    fn switch_floor(&self) -> f64 {
+        0.01 * self.capacity_n
+    }
+
     /// The force on the cable the law asks for (`f_c`), or the applied one
     /// for a constant command.
     #[inline]
@@ -588,7 +601,7 @@ impl MrDamper {
             RunningLaw::Constant(v) => *v,
             _ => {
                 let fc = self.desired(plant, own, s, applied);
-                let w = switch_argument(fc, applied, 0.01 * self.capacity_n);
+                let w = switch_argument(fc, applied, self.switch_floor());
                 self.filter.v_max * smooth_step(w / self.switching_band - SWITCH_OFFSET)
             }
         }
@@ -610,10 +623,8 @@ impl MrDamper {
         };
         let applied = -self.model.rates(s).force;
         let fc = self.desired(plant, own, s, applied);
-        let floor = 0.01 * self.capacity_n;
-        let a = applied.abs().max(floor);
-        let b = fc.abs().max(applied.abs()).max(floor);
-        let w = switch_argument(fc, applied, floor);
+        let floor = self.switch_floor();
+        let (w, a, b) = switch_parts(fc, applied, floor);
         let th = (w / self.switching_band - SWITCH_OFFSET).tanh();
         let slope = self.filter.v_max * 0.5 * (1.0 - th * th) / self.switching_band;
         std::array::from_fn(|q| {
