@@ -197,6 +197,23 @@ n = 2.0                   # [-]; [1, 10]
 eta = 190.0               # [1/s], the command filter; (0, 1e5]
 v_max = 2.25              # [V]
 
+[turbulence]
+# A turbulent wind along the cable (docs/turbulence.md): u and w at every element midpoint by the
+# spectral representation method (Shinozuka and Deodatis 1991), Davenport coherence. Off while I_u = I_w = 0.
+intensity_u = 0.0         # I_u = sigma_u / U0 [-]; [0, 0.5] (0: the steady wind, to the bit)
+# intensity_w = 0.05      # I_w = sigma_w / U0 [-]; [0, 0.5]; default I_u / 2
+spectrum = "von-karman"   # "von-karman" (ESDU 85020) or "kaimal" (EN 1991-1-4 Annex B)
+length_scale_u_m = 150.0  # xL_u [m], along-wind integral length scale; (0, 10000]
+length_scale_w_m = 17.5   # xL_w [m], vertical integral length scale; (0, 10000]
+coherence_decay_u = 10.0  # C_u [-]: root-coherence exp(-C_u f dx / U0); [0, 100]
+coherence_decay_w = 6.5   # C_w [-]; [0, 100]
+cutoff_hz = 4.0           # f_c [Hz], the highest frequency generated; (0, sample_rate_hz / 2]
+sample_rate_hz = 16.0     # f_s [Hz], generated samples (C1 cubic in time between them); [2 f_c, 1000]
+# frequency_resolution_hz = 0.001  # df [Hz], the field repeats after 1/df >= duration; default 1 / duration_s
+seed = 1                  # the realisation; the same field for a seed on any number of threads
+# equilibrium_time_constant_s = 6.4  # tau [s] of theta0 following the cable-mean speed (inf: the mean U0); default 2 zeta_r / omega_r
+exceedance_m = 0.05       # a [m], the statistics report the time fraction with |u_mid - u_s| > a; > 0
+
 # Devices of the `devices` case, as many as you like, e.g.:
 # [[device]]
 # kind = "mr"             # the [semiactive] damper; also "viscous" (position_m, coefficient) and "active"
@@ -459,6 +476,68 @@ mod tests {
         let c = StudyConfig::from_toml(TEMPLATE, "template").unwrap();
         assert_eq!(c.params, rwiv_core::Params::default());
         assert!(c.data.aero.is_none());
+    }
+
+    /// The template shows every parameter: each key of each section's
+    /// defaults (a `None` option is not serialised, so it may be missing)
+    /// appears in that section of the template, set or commented out. The
+    /// parse test above cannot see a missing key: it defaults.
+    #[test]
+    fn init_template_lists_every_parameter() {
+        fn keys(prefix: &str, v: &toml::Value, out: &mut Vec<(String, String)>) {
+            for (k, v) in v.as_table().expect("a section is a table") {
+                match v {
+                    toml::Value::Table(_) => keys(&format!("{prefix}.{k}"), v, out),
+                    _ => out.push((prefix.to_string(), k.clone())),
+                }
+            }
+        }
+        let p = rwiv_core::Params::default();
+        let sections = [
+            ("cable", toml::Value::try_from(&p.cable)),
+            ("wind", toml::Value::try_from(&p.wind)),
+            ("rivulet", toml::Value::try_from(&p.rivulet)),
+            ("damper", toml::Value::try_from(&p.damper)),
+            ("control", toml::Value::try_from(&p.control)),
+            ("initial", toml::Value::try_from(&p.initial)),
+            ("solver", toml::Value::try_from(&p.solver)),
+            ("simulation", toml::Value::try_from(&p.simulation)),
+            ("semiactive", toml::Value::try_from(&p.semiactive)),
+            ("turbulence", toml::Value::try_from(&p.turbulence)),
+        ];
+        let mut expected = Vec::new();
+        for (name, v) in &sections {
+            keys(name, v.as_ref().unwrap(), &mut expected);
+        }
+        assert!(expected.len() >= 70, "{}", expected.len());
+        // The template's keys, by the section they are under.
+        let mut found = std::collections::HashSet::new();
+        let mut section = String::new();
+        for line in TEMPLATE.lines() {
+            let t = line.trim();
+            // A list of tables (`[[control.sensor]]`) is shown by an example.
+            let example = t.trim_start_matches('#').trim();
+            if let Some(list) = example.strip_prefix("[[") {
+                if let Some((s, k)) = list.trim_end_matches("]]").rsplit_once('.') {
+                    found.insert((s.to_string(), k.to_string()));
+                }
+            } else if t.starts_with('[') {
+                section = t.trim_matches(['[', ']']).to_string();
+            } else if let Some((k, _)) = t.trim_start_matches('#').trim().split_once(" = ") {
+                found.insert((section.clone(), k.trim().to_string()));
+            }
+        }
+        let missing: Vec<_> = expected.iter().filter(|k| !found.contains(*k)).collect();
+        assert!(missing.is_empty(), "not in the init template: {missing:?}");
+    }
+
+    /// The repository's own `rwiv.toml` is the template `rwiv init` writes.
+    #[test]
+    fn the_shipped_config_is_the_init_template() {
+        assert!(
+            include_str!("../../../rwiv.toml") == TEMPLATE,
+            "rwiv.toml differs from `rwiv init`'s template: rewrite it with `rwiv init rwiv.toml --force`"
+        );
     }
 
     #[test]
