@@ -207,25 +207,36 @@ fn the_welch_spectrum_matches_the_target_in_every_octave_band() {
     assert_eq!(bands, 9);
 }
 
-/// Over one hour the standard deviation of `u` is within 3 % of I_u U0 at
-/// every point, its mean within 1 % of that standard deviation of U0 (a whole
-/// period: 0 to round-off), and `w`'s the same with I_w = I_u / 2.
+/// Over a long record, ten hours, the standard deviation of `u` is within
+/// 3 % of I_u U0 at every point, its mean within 1 % of that standard
+/// deviation of U0 (a whole period: 0 to round-off), and `w`'s the same with
+/// I_w = I_u / 2. (One hour is not long enough for 3 %: most of `u`'s
+/// variance is in a few bins below 0.01 Hz, and over one hour the standard
+/// deviation at these points misses it by up to 6.7 % over seeds 0 to 19;
+/// over ten hours by at most 2.6 %, both components, checked when this was
+/// written.) Three points at 0, 14 and 50 m: their coherence is that of
+/// the points 0, 7 and 25 of a 2 m line, and the field's memory stays small.
 #[test]
 fn the_standard_deviation_and_the_mean_match_the_intensity() {
-    let field = hour_field(3);
+    const HOURS: f64 = 10.0;
+    let mut p = params(0.1);
+    p.frequency_resolution_hz = Some(1.0 / (3600.0 * HOURS));
+    let x = [0.0, 14.0, 50.0];
+    let field = TurbulentField::generate(&p, &x, U0, 3600.0 * HOURS, 3, f64::INFINITY).unwrap();
     // `realised_std` (what `rwiv wind` prints) is the elements' mean of it.
     let sd = |x: &[f64]| {
         let m = x.iter().sum::<f64>() / x.len() as f64;
         (x.iter().map(|v| (v - m).powi(2)).sum::<f64>() / x.len() as f64).sqrt()
     };
-    let mean_sd = (0..26).fold([0.0, 0.0], |[a, b], e| {
+    let mean_sd = (0..x.len()).fold([0.0, 0.0], |[a, b], e| {
         let (u, w) = field.series(e);
-        [a + sd(&u) / 26.0, b + sd(&w) / 26.0]
+        let n = x.len() as f64;
+        [a + sd(&u) / n, b + sd(&w) / n]
     });
     let got = field.realised_std();
     assert!((got[0] - mean_sd[0]).abs() < 1e-12 && (got[1] - mean_sd[1]).abs() < 1e-12);
     assert!((got[0] / (0.1 * U0) - 1.0).abs() < 0.03, "{got:?}");
-    for e in [0, 7, 25] {
+    for e in 0..x.len() {
         let (u, w) = field.series(e);
         for (name, x, mean, sigma) in [("u", &u, U0, 0.1 * U0), ("w", &w, 0.0, 0.05 * U0)] {
             let n = x.len() as f64;
@@ -414,6 +425,75 @@ fn turbulence_off_leaves_the_steady_model() {
     let p = windy_params(12, 20.0);
     let m = rwiv::CableRivuletModel::assemble(&p, &rwiv::AeroData::default(), 9.0).unwrap();
     assert!(m.with_turbulence(3).unwrap().wind_field().is_some());
+}
+
+/// Turbulence intensity 0 is the steady wind to the bit, whatever the rest of
+/// `[turbulence]` says (another spectrum, seed, length scales, coherence,
+/// cut-off, sampling, time constant): `simulate`'s records for the three
+/// cases and a sweep's figures are bitwise those of the default parameters.
+#[test]
+fn intensity_zero_reproduces_the_steady_results_to_the_bit() {
+    let mut steady = rwiv::Params::default();
+    steady.cable.elements = 12;
+    steady.simulation.duration_s = 20.0;
+    let mut off = steady.clone();
+    off.turbulence = rwiv::TurbulenceParams {
+        intensity_u: 0.0,
+        intensity_w: Some(0.0),
+        spectrum: rwiv::SpectrumKind::Kaimal,
+        length_scale_u_m: 90.0,
+        length_scale_w_m: 9.0,
+        coherence_decay_u: 7.0,
+        coherence_decay_w: 4.0,
+        cutoff_hz: 2.0,
+        sample_rate_hz: 10.0,
+        frequency_resolution_hz: Some(0.01),
+        seed: 7,
+        equilibrium_time_constant_s: Some(1.0),
+        exceedance_m: 0.02,
+    };
+    assert!(!off.turbulence.is_on() && off.turbulence != steady.turbulence);
+    let data = rwiv::AeroData::default();
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    for case in [
+        rwiv::ControlCase::None,
+        rwiv::ControlCase::Passive,
+        rwiv::ControlCase::Active,
+    ] {
+        let run = |p: &rwiv::Params| {
+            let m = rwiv::CableRivuletModel::assemble(p, &data, 9.0)
+                .unwrap()
+                .with_turbulence(p.turbulence.seed)
+                .unwrap();
+            rwiv::simulate(&m, case, rwiv::Record::Full).unwrap()
+        };
+        let (a, b) = (run(&steady), run(&off));
+        assert_eq!(a.t.len(), 1001, "{case:?}");
+        assert_eq!(bits(&a.midspan), bits(&b.midspan), "{case:?}");
+        assert_eq!(bits(&a.force), bits(&b.force), "{case:?}");
+        let (da, db) = (a.displacement.unwrap(), b.displacement.unwrap());
+        assert_eq!(bits(&da), bits(&db), "{case:?}");
+        assert_eq!(a.stats.n_accepted, b.stats.n_accepted, "{case:?}");
+    }
+    let speeds = [8.0, 9.0, 11.0];
+    let cases = [rwiv::ControlCase::None, rwiv::ControlCase::Passive];
+    let (a, b) = (
+        rwiv::sweep(&steady, &data, &speeds, &cases, &|_| {}).unwrap(),
+        rwiv::sweep(&off, &data, &speeds, &cases, &|_| {}).unwrap(),
+    );
+    assert_eq!(a.len(), 6);
+    for (x, y) in a.iter().zip(&b) {
+        let (rx, ry) = (x.result.as_ref().unwrap(), y.result.as_ref().unwrap());
+        for (u, v) in [
+            (rx.peak_midspan_m, ry.peak_midspan_m),
+            (rx.steady_midspan_m, ry.steady_midspan_m),
+            (rx.rms_midspan_m, ry.rms_midspan_m),
+            (rx.peak_force_n, ry.peak_force_n),
+        ] {
+            assert_eq!(u.to_bits(), v.to_bits(), "{} m/s", x.wind_speed);
+        }
+        assert!(rx.peak_midspan_m > 0.0);
+    }
 }
 
 /// A seed fixes the response to the bit, in `simulate` and in a sweep over

@@ -1505,6 +1505,24 @@ fn run_turbulent_sweep(
 
 /// `rwiv wind`: the turbulent field alone.
 fn run_wind(a: &WindArgs) -> Result<(), Failure> {
+    // The field is not integrated: the integrator's flags would be ignored.
+    let r = &a.run;
+    for (flag, given, why) in [
+        (
+            "--output-interval",
+            r.output_interval.is_some(),
+            "the field is written at its own samples, turbulence.sample_rate_hz",
+        ),
+        ("--rtol", r.rtol.is_some(), "nothing is integrated"),
+        ("--atol", r.atol.is_some(), "nothing is integrated"),
+        ("--method", r.method.is_some(), "nothing is integrated"),
+    ] {
+        if given {
+            return Err(Failure::input(format!(
+                "{flag} does not apply to `rwiv wind`: {why}"
+            )));
+        }
+    }
     let (params, data, inputs) = resolve(&a.common, &a.run, &Control::default())?;
     check_outputs(&[("--out", Some(&a.out))], &inputs)?;
     let t = &params.turbulence;

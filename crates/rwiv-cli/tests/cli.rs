@@ -530,6 +530,19 @@ fn wind_writes_the_field_and_refuses_bad_turbulence() {
             vec!["--turbulence-intensity", "0"],
             vec!["--turbulence-intensity above 0"],
         ),
+        // The integrator's flags would be ignored: they are refused.
+        (
+            vec!["--turbulence-intensity", "0.1", "--output-interval", "0.5"],
+            vec!["--output-interval", "rwiv wind", "sample_rate_hz"],
+        ),
+        (
+            vec!["--turbulence-intensity", "0.1", "--rtol", "1e-6"],
+            vec!["--rtol", "rwiv wind"],
+        ),
+        (
+            vec!["--turbulence-intensity", "0.1", "--method", "dopri5"],
+            vec!["--method", "rwiv wind"],
+        ),
     ] {
         let mut v = vec!["wind", "--wind", "9", "--out", "x.csv"];
         v.extend(flags);
