@@ -255,10 +255,12 @@ fn the_standard_deviation_and_the_mean_match_the_intensity() {
 }
 
 /// The co-coherence (the real part of the coherency: Davenport's is real)
-/// of `u` between points 10 m and 40 m apart, per octave band from 0.01 Hz
-/// until Davenport's falls below 0.05, within 0.05 of Davenport's
-/// `exp(-C f dx / U0)` averaged over the same bins (8 seeds, 200 s
-/// segments); `w` with its own decay coefficient the same.
+/// of `u` between points 10 m and 40 m apart, in every octave band from
+/// 0.01 Hz to the cut-off, within 0.05 of Davenport's `exp(-C f dx / U0)`
+/// averaged over the same bins (16 seeds, 200 s segments); `w` with its own
+/// decay coefficient the same. (With 8 seeds the estimate's scatter reaches
+/// 0.059 for one of six groups of seeds; with 16 it stays below 0.036 in
+/// each of four groups, every band, checked when this was written.)
 #[test]
 fn the_coherence_follows_davenport_at_10_and_40_m() {
     let p = params(0.1);
@@ -270,7 +272,7 @@ fn the_coherence_follows_davenport_at_10_and_40_m() {
             let mut sbb: Vec<f64> = Vec::new();
             let mut sab: Vec<Complex64> = Vec::new();
             let mut freqs = Vec::new();
-            for seed in 10..18 {
+            for seed in 0..16 {
                 let field = hour_field(seed);
                 let (a, b) = if name == "u" {
                     (field.series(0).0, field.series(j).0)
@@ -292,10 +294,10 @@ fn the_coherence_follows_davenport_at_10_and_40_m() {
             }
             let mut lo = 0.01;
             let mut checked = 0;
-            while davenport(decay, lo, dx, U0) > 0.05 && lo < p.cutoff_hz {
+            while lo < p.cutoff_hz {
                 let hi = 2.0 * lo;
                 let inside: Vec<usize> = (0..freqs.len())
-                    .filter(|&k| freqs[k] >= lo && freqs[k] < hi)
+                    .filter(|&k| freqs[k] >= lo && freqs[k] < hi.min(p.cutoff_hz))
                     .collect();
                 let got = inside
                     .iter()
@@ -314,7 +316,7 @@ fn the_coherence_follows_davenport_at_10_and_40_m() {
                 checked += 1;
                 lo = hi;
             }
-            assert!(checked >= 2, "{name}, dx = {dx}: {checked} bands");
+            assert_eq!(checked, 9, "{name}, dx = {dx}: {checked} bands");
         }
     }
 }
