@@ -87,6 +87,7 @@ __all__ = [
     "bridge",
     "BridgeResult",
     "CASES",
+    "CONTROL_CASES",
     "SWEEP_SCHEMA",
     "DamperCurve",
     "EquivalentPoint",
@@ -97,9 +98,15 @@ __all__ = [
     "Band",
 ]
 
-#: The control cases: bare cable, optimal viscous damper, active modal control.
-#: A fourth, ``"devices"``, runs the devices of ``params.devices`` (``[[device]]``).
+#: The default control cases: bare cable, optimal viscous damper, active
+#: modal control.
 CASES = ("none", "passive", "active")
+
+#: Every case a point can run, in report order: also ``"semiactive"`` (the MR
+#: damper of ``params.semiactive``), ``"tuned"`` (the fixed-order controller of
+#: ``params.tuned``) and ``"devices"`` (the devices of ``params.devices``,
+#: ``[[device]]``).
+CONTROL_CASES: tuple[str, ...] = tuple(_rwiv.CONTROL_CASES)
 
 
 def _summary_repr(name: str, items: list[tuple[str, Any]]) -> str:
@@ -751,7 +758,8 @@ def _with_controller(params: Params, controller: Any) -> Params:
 
 class Model:
     """The nonlinear model assembled once at one wind speed [m/s], with the
-    controller of ``control`` (``"none"``, ``"passive"`` or ``"active"``).
+    controller of ``control`` (one of :data:`CONTROL_CASES`: ``"none"``,
+    ``"passive"``, ``"semiactive"``, ``"active"``, ``"tuned"``, ``"devices"``).
 
     ``model.simulate()``, ``model.linearize()`` and
     ``model.design_modal_controller()`` reuse the assembly; ``model.rhs(t, z)`` is
@@ -910,8 +918,10 @@ def simulate(
 ) -> Simulation:
     """Integrates the nonlinear cable-rivulet system at mean wind speed
     ``wind_speed`` [m/s] for ``params.simulation.duration_s`` with control
-    ``"none"``, ``"passive"`` (the damper of ``params.damper``) or ``"active"``
-    (the controller of ``params.control``). ``controller``: run this active
+    ``"none"``, ``"passive"`` (the damper of ``params.damper``),
+    ``"semiactive"`` (the MR damper of ``params.semiactive``), ``"active"``
+    (the controller of ``params.control``), ``"tuned"`` or ``"devices"``
+    (``params.devices``); see :data:`CONTROL_CASES`. ``controller``: run this active
     controller instead (implies ``control="active"``): a :class:`ControllerDesign`
     (run as designed: its ``gain`` and observer gain ``L`` unchanged, its
     observer's model the design's, its actuator and sensors those of

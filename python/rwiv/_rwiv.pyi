@@ -8,6 +8,7 @@ import numpy.typing as npt
 
 __version__: str
 SWEEP_COLUMNS: list[str]
+CONTROL_CASES: list[str]
 SWEEP_SCHEMA: list[tuple[str, str, str]]
 
 FloatArray = npt.NDArray[np.float64]

@@ -63,8 +63,9 @@ class StreamedSweep:
     path: str
 
 
-#: The cases a point can run (the paper's three and the configured devices).
-_CASES = (*rwiv.CASES, "devices")
+#: The cases a point can run: core's list (the paper's three, the MR damper,
+#: a tuned controller and the configured devices).
+_CASES = rwiv.CONTROL_CASES
 
 #: Each column's kind (float, count, flag, text) from core's one schema: what a
 #: point that did not run holds there (NaN, -1, False, "").

@@ -184,3 +184,21 @@ def test_a_fixed_design_it_cannot_make_is_refused_before_sending(cluster_address
         # Without the active case the design is not needed.
         ok = rwiv.distributed.sweep(client, [p], [9.0], ["none", "passive"])
         assert list(ok.status) == ["ok", "ok"]
+
+
+def test_every_case_the_core_runs_runs_on_the_cluster(cluster_address):
+    """The cluster takes every case ``rwiv.sweep`` does (the MR damper's
+    ``semiactive`` among them), and its rows are the in-process ones."""
+    import rwiv.distributed
+
+    assert rwiv.CONTROL_CASES == ("none", "passive", "semiactive", "active", "tuned", "devices")
+    p = rwiv.Params(cable={"elements": 12}, simulation={"duration_s": 10.0})
+    p.semiactive.law = "passive-on"
+    cases = ["none", "semiactive"]
+    with _client(cluster_address) as client:
+        got = rwiv.distributed.sweep(client, [p], [9.0], cases)
+    expected = rwiv.sweep(p, [9.0], cases, progress=False)
+    assert list(got["case"]) == cases and list(got["status"]) == ["ok", "ok"]
+    for k in ("peak_midspan_m", "steady_midspan_m", "peak_force_n", "n_rhs"):
+        np.testing.assert_array_equal(got[k], expected[k], err_msg=k)
+    assert got["peak_force_n"][1] > 0.0

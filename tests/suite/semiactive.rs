@@ -109,7 +109,7 @@ fn the_energy_per_cycle_is_the_loop_area() {
 }
 
 /// The scale factor makes the peak force at `V_max`, at the reference
-/// stroke, the capacity (checked on a run resolved 50 times finer than the
+/// stroke, the capacity (checked on a run resolved five times finer than the
 /// one the factor came from), also on slow cables and at fast strokes; and
 /// the scaled damper's force is the laboratory damper's times the factor at
 /// every instant.
@@ -168,39 +168,60 @@ fn model(elements: usize, wind: f64, law: SemiactiveLaw, kind: MrModelKind) -> C
     CableRivuletModel::assemble(&p, &AeroData::default(), wind).unwrap()
 }
 
-/// At every galloping speed and with every law: the energy the damper has
-/// taken out of the cable is never negative, and its force never exceeds
-/// its capacity at the instant's motion.
+/// At every galloping speed (9 to 11 m/s in steps of 0.5) and with every
+/// law: the energy the damper has taken out of the cable is never negative,
+/// and its force never exceeds its capacity at the instant's motion. The
+/// energy counts from the static state at rest: at t = 0 it is what the
+/// start's perturbation stored in the springs, `(k0 + k1) x(0)^2 / 2`
+/// (recomputed here from the scaled model and the initial stroke, 1e-12);
+/// without it the springs' release makes `int -f x' dt` dip below 0 by some
+/// 1e-6 J in the first 0.04 s.
 #[test]
 fn a_semiactive_damper_never_feeds_the_cable_and_never_exceeds_its_capacity() {
     let mut runs: Vec<(f64, SemiactiveLaw, MrModelKind)> = Vec::new();
-    for wind in [9.0, 10.0, 11.0] {
+    for wind in [9.0, 9.5, 10.0, 10.5, 11.0] {
         runs.extend(SemiactiveLaw::ALL.map(|l| (wind, l, MrModelKind::BoucWen)));
     }
     runs.extend(
         [SemiactiveLaw::PassiveOn, SemiactiveLaw::ClippedViscous]
             .map(|l| (10.0, l, MrModelKind::Bingham)),
     );
-    {
-        {
-            for (wind, law, kind) in runs {
-                let m = model(12, wind, law, kind);
-                let sim = simulate(&m, ControlCase::Semiactive, Record::Midspan).unwrap();
-                let energy = sim.channel("dissipated_energy_j").unwrap();
-                let capacity = sim.channel("capacity_n").unwrap();
-                let tag = format!("{wind} m/s, {}, {}", law.name(), kind.name());
-                let scale = energy.iter().fold(1.0f64, |m, e| m.max(e.abs()));
-                for (i, e) in energy.iter().enumerate() {
-                    assert!(*e >= -1e-9 * scale, "{tag}: E = {e} J at t = {}", sim.t[i]);
-                }
-                assert!(energy.last().unwrap() > &0.0, "{tag}");
-                for ((f, c), t) in sim.force.iter().zip(capacity).zip(&sim.t) {
-                    assert!(
-                        f.abs() <= c * (1.0 + 1e-9),
-                        "{tag}: |f| = {f} N > {c} N at t = {t}"
-                    );
-                }
-            }
+    for (wind, law, kind) in runs {
+        let m = model(12, wind, law, kind);
+        let sim = simulate(&m, ControlCase::Semiactive, Record::Midspan).unwrap();
+        let energy = sim.channel("dissipated_energy_j").unwrap();
+        let capacity = sim.channel("capacity_n").unwrap();
+        let tag = format!("{wind} m/s, {}, {}", law.name(), kind.name());
+        // The springs' energy at the start, from the scaled model.
+        let sp = &m.params().semiactive;
+        let f1 = rwiv::taut_string::taut_string_frequency_hz(&m.cable().string(), 1);
+        let position = sp.position_m.unwrap_or(m.params().damper.position_m);
+        let point = m.cable().locate(position, false).unwrap();
+        let u = m.layout().u();
+        let x0 = point.interpolate(&m.initial_state()[u.clone()])
+            - point.interpolate(&m.static_state()[u]);
+        let stored = match MrModel::of(sp, f1).unwrap() {
+            MrModel::BoucWen(b) => 0.5 * (b.p.k0 + b.p.k1) * x0 * x0,
+            MrModel::Bingham(_) => 0.0,
+        };
+        assert!(
+            (energy[0] - stored).abs() <= 1e-12 * stored.max(1e-300),
+            "{tag}: E(0) = {} J, the springs hold {stored} J",
+            energy[0]
+        );
+        if kind == MrModelKind::BoucWen {
+            assert!(stored > 1e-5, "{tag}: {stored} J at a stroke of {x0} m");
+        }
+        let scale = energy.iter().fold(1.0f64, |m, e| m.max(e.abs()));
+        for (i, e) in energy.iter().enumerate() {
+            assert!(*e >= -1e-9 * scale, "{tag}: E = {e} J at t = {}", sim.t[i]);
+        }
+        assert!(energy.last().unwrap() > &0.0, "{tag}");
+        for ((f, c), t) in sim.force.iter().zip(capacity).zip(&sim.t) {
+            assert!(
+                f.abs() <= c * (1.0 + 1e-9),
+                "{tag}: |f| = {f} N > {c} N at t = {t}"
+            );
         }
     }
 }

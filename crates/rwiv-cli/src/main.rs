@@ -404,7 +404,8 @@ impl SpeedGrid {
 struct SweepArgs {
     #[command(flatten)]
     grid: SpeedGrid,
-    /// Cases to run, comma-separated: none, passive, active, devices (the
+    /// Cases to run, comma-separated: none, passive, semiactive (the MR
+    /// damper), active, tuned (the --controller of `rwiv tune`), devices (the
     /// config's `[[device]]` list).
     #[arg(long, value_delimiter = ',', default_value = "none,passive,active")]
     cases: Vec<ControlCase>,
@@ -571,7 +572,10 @@ struct StabilityArgs {
     /// Wind-speed step [m/s].
     #[arg(long, default_value_t = 0.1)]
     step: f64,
-    /// Control: none (open loop), passive (with the damper) or active (closed loop).
+    /// Control: none (open loop), passive (with the damper), semiactive (the
+    /// MR damper at a constant command, as its equivalent damper), active
+    /// (closed loop), tuned (the --controller of `rwiv tune`) or devices (the
+    /// config's `[[device]]` list).
     #[arg(long, default_value = "none")]
     control: ControlCase,
     /// Cable modes to track.

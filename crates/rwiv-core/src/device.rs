@@ -125,8 +125,9 @@ pub trait Device: Send + Sync {
     fn states(&self) -> usize {
         0
     }
-    /// The own states at t = 0 (default: zero).
-    fn initial_states(&self, x: &mut [f64]) {
+    /// The own states at t = 0 given the plant's initial state `plant`
+    /// (default: zero).
+    fn initial_states(&self, _plant: &[f64], x: &mut [f64]) {
         x.fill(0.0);
     }
     /// The own states' derivatives into `d_own`, given the plant state, the own
@@ -268,10 +269,10 @@ impl Device for Devices {
         self.state_start.last().copied().unwrap_or(0)
     }
 
-    fn initial_states(&self, x: &mut [f64]) {
+    fn initial_states(&self, plant: &[f64], x: &mut [f64]) {
         for (i, d) in self.members.iter().enumerate() {
             let (_, s) = self.ranges(i);
-            d.initial_states(&mut x[s]);
+            d.initial_states(plant, &mut x[s]);
         }
     }
 

@@ -415,7 +415,8 @@ fn start_state(model: &CableRivuletModel, device: Option<&dyn Device>) -> Vec<f6
     if let Some(d) = device.filter(|d| d.states() > 0) {
         let n = z.len();
         z.resize(n + d.states(), 0.0);
-        d.initial_states(&mut z[n..]);
+        let (plant, own) = z.split_at_mut(n);
+        d.initial_states(plant, own);
     }
     z
 }

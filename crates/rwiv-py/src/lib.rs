@@ -2135,6 +2135,9 @@ fn _rwiv(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let _ = PyArray1::<f64>::zeros(m.py(), 0, false);
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("SWEEP_COLUMNS", rwiv_core::SWEEP_COLUMNS.to_vec())?;
+    // Every case a point can run, in report order (core's one list).
+    let cases: Vec<&str> = ControlCase::EVERY.iter().map(|c| c.name()).collect();
+    m.add("CONTROL_CASES", cases)?;
     // (name, kind, unit) of each column: kind float, count, flag or text.
     let schema: Vec<(&str, &str, &str)> = rwiv_core::SWEEP_SCHEMA
         .iter()

@@ -32,7 +32,10 @@ pub fn closed_loop(model: &CableRivuletModel, device: &dyn Device) -> Result<Mat
         .linearization()
         .ok_or_else(|| ControlError::BadMatrix {
             what: "the closed loop".to_owned(),
-            reason: format!("the device has no linear model: {}", device.describe()),
+            reason: format!(
+                "cannot be formed: the device has no linear model ({})",
+                device.describe()
+            ),
         })?;
     let plant = linearize(model, &lin.dashpots)?;
     Ok(feedback(&plant, &lin.blocks)?)

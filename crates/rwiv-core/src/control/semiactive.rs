@@ -13,7 +13,8 @@
 //! estimate; none for full-state feedback), then `y` and `z` (Bouc-Wen only),
 //! `u`, and `E`, the energy the damper has taken out of the cable
 //! (`E' = -f x'`, `f` its force on the cable and `x'` the cable's velocity at
-//! the damper).
+//! the damper), counted from the static state at rest: `E(0)` is what the
+//! start's perturbation stored in the springs ([`MrModel::spring_energy`]).
 
 use serde::Serialize;
 
@@ -276,6 +277,16 @@ impl MrModel {
                 MrModel::Bingham(Bingham::post_yield_of(&bw, p.bingham_smoothing_mps))
             }
         })
+    }
+
+    /// The energy \[J\] its springs hold at stroke `x` and internal
+    /// displacement `y`: `k0 (x - y)^2 / 2 + k1 x^2 / 2` for Bouc-Wen (the
+    /// accumulator's preload taken at installation), none for Bingham.
+    pub fn spring_energy(&self, x: f64, y: f64) -> f64 {
+        match self {
+            MrModel::BoucWen(b) => 0.5 * b.p.k0 * (x - y).powi(2) + 0.5 * b.p.k1 * x * x,
+            MrModel::Bingham(_) => 0.0,
+        }
     }
 
     /// Own hysteresis states (`y`, `z` for Bouc-Wen; none for Bingham).
@@ -743,15 +754,22 @@ impl Device for MrDamper {
         out.push(j);
     }
 
-    fn initial_states(&self, x: &mut [f64]) {
+    fn initial_states(&self, plant: &[f64], x: &mut [f64]) {
         x.fill(0.0);
         if let RunningLaw::ClippedOptimal(c) = &self.law {
-            c.initial_states(&mut x[..self.controller_states]);
+            c.initial_states(plant, &mut x[..self.controller_states]);
         }
         // A constant command is on from the start; a clipped one starts off.
         if let RunningLaw::Constant(v) = self.law {
             x[self.u_index()] = v;
         }
+        // `E` counts from the static state at rest: the start's perturbation
+        // has already stretched the springs (y = z = 0 at t = 0), and
+        // `E = int -f x' dt` plus that energy is what the damper has
+        // dissipated plus what its springs hold now, never negative for a
+        // damper that puts no net energy into the cable.
+        let stroke = self.point.interpolate(&plant[self.layout.u()]) - self.static_x;
+        x[self.u_index() + 1] = self.model.spring_energy(stroke, 0.0);
     }
 
     fn state_derivative(
