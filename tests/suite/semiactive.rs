@@ -359,6 +359,23 @@ fn bad_semiactive_input_is_refused_by_name() {
         "[[device]]\nkind = \"mr\"\ncoefficient = 3.0\n",
         "coefficient",
     );
+    // Inside the documented ranges but a hysteresis too fast to scale the
+    // force (the scaling run would take minutes): refused at once, by name.
+    for (toml, field) in [
+        ("[semiactive.bouc_wen]\na = 1e12\n", "semiactive.bouc_wen.a"),
+        (
+            "[semiactive.bouc_wen]\nn = 10.0\ngamma = 1e9\nbeta = 1e9\n",
+            "semiactive.bouc_wen.gamma",
+        ),
+    ] {
+        let c = StudyConfig::from_toml(toml, "x.toml").unwrap();
+        c.params.validate().unwrap();
+        let m = CableRivuletModel::assemble(&c.params, &AeroData::default(), 9.0).unwrap();
+        let e = control::mr_damper(&m, 3.0, SemiactiveLaw::PassiveOn)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(field) && e.contains("too fast"), "{toml}: {e}");
+    }
 }
 
 /// `[[device]] kind = "mr"` runs the same damper as the `semiactive` case.

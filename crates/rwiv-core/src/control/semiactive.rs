@@ -98,7 +98,21 @@ pub struct MrRates {
     pub force: f64,
 }
 
+/// The cycles and samples a cycle of [`equivalent_linearization`]'s run.
+const EQUIVALENT_CYCLES: usize = 4;
+const EQUIVALENT_PER_CYCLE: usize = 2000;
+
 impl BoucWen {
+    /// The two parts of the hysteresis's largest rate \[1/s\] under
+    /// `motion`: `2 (gamma + beta) z_max X omega` and `A omega`.
+    fn rate_parts(&self, motion: &Stroke) -> (f64, f64) {
+        let w = 2.0 * std::f64::consts::PI * motion.frequency_hz;
+        (
+            2.0 * (self.p.gamma + self.p.beta) * self.z_max() * motion.amplitude_m * w,
+            self.p.a * w,
+        )
+    }
+
     /// `(alpha, c0, c1)` at command `u`.
     #[inline]
     fn coefficients(&self, u: f64) -> (f64, f64, f64) {
@@ -359,6 +373,31 @@ pub fn force_scale(
         eta: lab.p.eta,
         v_max: lab.p.v_max,
     };
+    // The scaling run resolves the hysteresis's rate: parameters that make it
+    // too fast are refused by name before minutes are spent on them.
+    let (hysteresis, elastic) = lab.rate_parts(&motion);
+    let rate = (hysteresis + elastic).max(filter.eta);
+    let h_sample = 1.0 / (frequency_hz * EQUIVALENT_PER_CYCLE as f64);
+    let steps =
+        (EQUIVALENT_CYCLES * EQUIVALENT_PER_CYCLE) as f64 * (rate * h_sample / DERIVED_STEP).ceil();
+    if steps > MAX_STROKE_STEPS {
+        let (field, value) = if elastic >= hysteresis {
+            ("semiactive.bouc_wen.a", lab.p.a)
+        } else {
+            ("semiactive.bouc_wen.gamma", lab.p.gamma)
+        };
+        return Err(ParamError::number(
+            field,
+            value,
+            &format!(
+                "makes the hysteresis too fast to scale the force: at the reference stroke its rate is {rate:.1e} 1/s (gamma = {}, beta = {}, a = {}, n = {}), and the scaling run would take {steps:.1e} integration steps, more than {MAX_STROKE_STEPS:.0e}",
+                Num(lab.p.gamma),
+                Num(lab.p.beta),
+                Num(lab.p.a),
+                Num(lab.p.n)
+            ),
+        ));
+    }
     // The steady cycle's peak (the last of the equivalent damper's four).
     let peak = equivalent_linearization(&MrModel::BoucWen(*lab), filter, &motion).peak_force_n;
     let s = p.max_force_n / peak;
@@ -950,7 +989,7 @@ pub fn equivalent_linearization(
     filter: CommandFilter,
     motion: &Stroke,
 ) -> EquivalentDamper {
-    let (cycles, per_cycle) = (4, 2000);
+    let (cycles, per_cycle) = (EQUIVALENT_CYCLES, EQUIVALENT_PER_CYCLE);
     let sub = substeps(model, filter.eta, motion, per_cycle, DERIVED_STEP);
     let samples = stroke_test(model, filter, motion, cycles, per_cycle, sub);
     equivalent_of(&samples[(cycles - 1) * per_cycle..], motion)
@@ -1138,7 +1177,8 @@ fn substeps(model: &MrModel, eta: f64, motion: &Stroke, per_cycle: usize, accura
     let w = 2.0 * std::f64::consts::PI * motion.frequency_hz;
     let rate = match model {
         MrModel::BoucWen(b) => {
-            2.0 * (b.p.gamma + b.p.beta) * b.z_max() * motion.amplitude_m * w + b.p.a * w
+            let (hysteresis, elastic) = b.rate_parts(motion);
+            hysteresis + elastic
         }
         MrModel::Bingham(b) => motion.amplitude_m * w / b.smoothing,
     }
