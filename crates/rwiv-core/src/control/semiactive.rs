@@ -375,12 +375,17 @@ pub fn force_scale(
     };
     // The scaling run resolves the hysteresis's rate: parameters that make it
     // too fast are refused by name before minutes are spent on them.
-    let (hysteresis, elastic) = lab.rate_parts(&motion);
-    let rate = (hysteresis + elastic).max(filter.eta);
-    let h_sample = 1.0 / (frequency_hz * EQUIVALENT_PER_CYCLE as f64);
-    let steps =
-        (EQUIVALENT_CYCLES * EQUIVALENT_PER_CYCLE) as f64 * (rate * h_sample / DERIVED_STEP).ceil();
+    let model = MrModel::BoucWen(*lab);
+    let steps = (EQUIVALENT_CYCLES * EQUIVALENT_PER_CYCLE) as f64
+        * substep_count(
+            &model,
+            filter.eta,
+            &motion,
+            EQUIVALENT_PER_CYCLE,
+            DERIVED_STEP,
+        );
     if steps > MAX_STROKE_STEPS {
+        let (hysteresis, elastic) = lab.rate_parts(&motion);
         let (field, value) = if elastic >= hysteresis {
             ("semiactive.bouc_wen.a", lab.p.a)
         } else {
@@ -390,7 +395,8 @@ pub fn force_scale(
             field,
             value,
             &format!(
-                "makes the hysteresis too fast to scale the force: at the reference stroke its rate is {rate:.1e} 1/s (gamma = {}, beta = {}, a = {}, n = {}), and the scaling run would take {steps:.1e} integration steps, more than {MAX_STROKE_STEPS:.0e}",
+                "makes the hysteresis too fast to scale the force: at the reference stroke its rate is {:.1e} 1/s (gamma = {}, beta = {}, a = {}, n = {}), and the scaling run would take {steps:.1e} integration steps, more than {MAX_STROKE_STEPS:.0e}",
+                hysteresis + elastic,
                 Num(lab.p.gamma),
                 Num(lab.p.beta),
                 Num(lab.p.a),
@@ -399,7 +405,7 @@ pub fn force_scale(
         ));
     }
     // The steady cycle's peak (the last of the equivalent damper's four).
-    let peak = equivalent_linearization(&MrModel::BoucWen(*lab), filter, &motion).peak_force_n;
+    let peak = equivalent_linearization(&model, filter, &motion).peak_force_n;
     let s = p.max_force_n / peak;
     if s.is_finite() && s > 0.0 {
         Ok(s)
@@ -1174,6 +1180,17 @@ const DERIVED_STEP: f64 = 0.1;
 /// fastest rate, `2 (gamma + beta) z_max X w`, (and the filter's `eta h`)
 /// at most `accuracy`.
 fn substeps(model: &MrModel, eta: f64, motion: &Stroke, per_cycle: usize, accuracy: f64) -> usize {
+    (substep_count(model, eta, motion, per_cycle, accuracy) as usize).clamp(1, 100_000)
+}
+
+/// [`substeps`] before its clamp (what the accuracy asks for).
+fn substep_count(
+    model: &MrModel,
+    eta: f64,
+    motion: &Stroke,
+    per_cycle: usize,
+    accuracy: f64,
+) -> f64 {
     let w = 2.0 * std::f64::consts::PI * motion.frequency_hz;
     let rate = match model {
         MrModel::BoucWen(b) => {
@@ -1184,7 +1201,7 @@ fn substeps(model: &MrModel, eta: f64, motion: &Stroke, per_cycle: usize, accura
     }
     .max(eta);
     let h_sample = 1.0 / (motion.frequency_hz * per_cycle as f64);
-    ((rate * h_sample / accuracy).ceil() as usize).clamp(1, 100_000)
+    (rate * h_sample / accuracy).ceil()
 }
 
 /// Runs a stroke test of `params`' MR damper, scaled as on `params`'
