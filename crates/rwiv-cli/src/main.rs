@@ -1586,7 +1586,14 @@ fn run_poles(a: &PolesArgs) -> Result<(), Failure> {
     if params.tuned.is_some() {
         return tuned_poles(a, &params, &data);
     }
-    warn_inert(&params, &[ControlCase::Active]);
+    // The report shows the active design and, with `[[device]]`s, the
+    // devices case: settings either uses are not inert.
+    let shown: &[ControlCase] = if params.devices.is_empty() {
+        &[ControlCase::Active]
+    } else {
+        &[ControlCase::Active, ControlCase::Devices]
+    };
+    warn_inert(&params, shown);
     warn_linear(&params);
     let winds = a
         .wind_range

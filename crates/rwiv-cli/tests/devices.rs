@@ -164,6 +164,28 @@ fn the_semiactive_damper_runs_in_simulate_sweep_and_device() {
         std::fs::read_to_string(dir.path().join(file)).unwrap()
     };
     assert_eq!(run("semiactive", "a.csv"), run("devices", "b.csv"));
+    // `poles` shows the devices case beside the active design: the MR
+    // damper's settings are used there, not inert; without the device they are.
+    let poles = |file: &str| {
+        let out = rwiv(
+            dir.path(),
+            &["poles", "--wind", "9", "--elements", "12", "--config", file],
+        );
+        assert!(out.status.success(), "{}", text(&out.stderr));
+        text(&out.stderr)
+    };
+    let stderr = poles("mr.toml");
+    assert!(!stderr.contains("are not used"), "{stderr}");
+    std::fs::write(
+        dir.path().join("no_device.toml"),
+        "[semiactive]\nlaw = \"passive-on\"\n",
+    )
+    .unwrap();
+    let stderr = poles("no_device.toml");
+    assert!(
+        stderr.contains("semiactive") && stderr.contains("are not used"),
+        "{stderr}"
+    );
 
     let out = rwiv(dir.path(), &["device", "--json", "--command", "0,2.25"]);
     assert!(out.status.success(), "{}", text(&out.stderr));
