@@ -1286,14 +1286,16 @@ pub fn device_test(
         frequency_hz,
         command_v: v_max,
     };
+    // What the accuracy asks for, as the scaling run's guard counts it (the
+    // run's substeps are clamped: a count past the clamp would run coarser).
     let steps = samples as f64
-        * substeps(
+        * substep_count(
             &model,
             filter.eta,
             &probe,
             spec.samples_per_cycle,
             FINE_STEP,
-        ) as f64;
+        );
     if steps > MAX_STROKE_STEPS {
         return bad(
             "device.amplitude_m",
